@@ -1,0 +1,88 @@
+#include "tensor/rng.hpp"
+
+#include <cmath>
+
+#include "tensor/error.hpp"
+#include "tensor/threads.hpp"
+
+DG_NAMESPACE_BEGIN
+
+std::array<uint32_t, 4> philox4x32(uint64_t counter, uint64_t key) {
+  constexpr uint32_t kM0 = 0xD2511F53u, kM1 = 0xCD9E8D57u;
+  constexpr uint32_t kW0 = 0x9E3779B9u, kW1 = 0xBB67AE85u;
+  uint32_t c0 = static_cast<uint32_t>(counter), c1 = static_cast<uint32_t>(counter >> 32), c2 = 0, c3 = 0;
+  uint32_t k0 = static_cast<uint32_t>(key), k1 = static_cast<uint32_t>(key >> 32);
+  for (int round = 0; round < 10; ++round) {
+    const uint64_t p0 = static_cast<uint64_t>(kM0) * c0;
+    const uint64_t p1 = static_cast<uint64_t>(kM1) * c2;
+    const uint32_t n0 = static_cast<uint32_t>(p1 >> 32) ^ c1 ^ k0;
+    const uint32_t n2 = static_cast<uint32_t>(p0 >> 32) ^ c3 ^ k1;
+    c1 = static_cast<uint32_t>(p1);
+    c3 = static_cast<uint32_t>(p0);
+    c0 = n0;
+    c2 = n2;
+    k0 += kW0;
+    k1 += kW1;
+  }
+  return {c0, c1, c2, c3};
+}
+
+namespace {
+// 53 random bits -> [0, 1).
+inline double to_unit(uint32_t hi, uint32_t lo) {
+  const uint64_t bits = (static_cast<uint64_t>(hi) << 21) ^ (lo >> 11);
+  return static_cast<double>(bits & ((uint64_t{1} << 53) - 1)) * 0x1.0p-53;
+}
+}  // namespace
+
+void Generator::uniform(real* out, int64_t n) {
+  const uint64_t base = take(n), key = seed_;
+  parallel_for(n, 20, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      const auto r = philox4x32(base + i, key);
+      out[i] = static_cast<real>(to_unit(r[0], r[1]));
+      if (out[i] >= real(1)) out[i] = std::nextafter(real(1), real(0));  // float rounding
+    }
+  });
+}
+
+void Generator::normal(real* out, int64_t n) {
+  const uint64_t base = take(n), key = seed_;
+  parallel_for(n, 40, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      const auto r = philox4x32(base + i, key);
+      const double u1 = 1.0 - to_unit(r[0], r[1]);  // (0, 1]: log is finite
+      const double u2 = to_unit(r[2], r[3]);
+      out[i] = static_cast<real>(std::sqrt(-2.0 * std::log(u1)) * std::cos(2.0 * M_PI * u2));
+    }
+  });
+}
+
+void Generator::bernoulli(real* out, int64_t n, double p) {
+  DG_CHECK(p >= 0 && p <= 1, "bernoulli probability must be in [0, 1], got ", p);
+  const uint64_t base = take(n), key = seed_;
+  parallel_for(n, 20, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) {
+      const auto r = philox4x32(base + i, key);
+      out[i] = to_unit(r[0], r[1]) < p ? real(1) : real(0);
+    }
+  });
+}
+
+double Generator::next_uniform() {
+  const auto r = philox4x32(take(1), seed_);
+  return to_unit(r[0], r[1]);
+}
+
+uint64_t Generator::next_below(uint64_t n) {
+  DG_CHECK(n > 0, "next_below(0)");
+  // 64 random bits, rejection to avoid modulo bias.
+  const uint64_t limit = UINT64_MAX - UINT64_MAX % n;
+  for (;;) {
+    const auto r = philox4x32(take(1), seed_);
+    const uint64_t v = (static_cast<uint64_t>(r[0]) << 32) | r[1];
+    if (v < limit) return v % n;
+  }
+}
+
+DG_NAMESPACE_END

@@ -1,0 +1,36 @@
+#include "tensor/storage.hpp"
+
+#include <cstdlib>
+#include <new>
+
+DG_NAMESPACE_BEGIN
+
+namespace {
+constexpr size_t kAlign = 64;
+std::atomic<int64_t> g_live{0};
+std::atomic<int64_t> g_peak{0};
+}  // namespace
+
+Storage::Storage(int64_t count) : count_(count) {
+  const size_t bytes = static_cast<size_t>(count) * sizeof(real);
+  const size_t rounded = (bytes + kAlign - 1) / kAlign * kAlign;  // aligned_alloc needs a multiple
+  if (rounded > 0) {
+    data_ = static_cast<real*>(std::aligned_alloc(kAlign, rounded));
+    if (!data_) throw std::bad_alloc();
+  }
+  const int64_t now = g_live.fetch_add(static_cast<int64_t>(bytes)) + static_cast<int64_t>(bytes);
+  int64_t peak = g_peak.load();
+  while (now > peak && !g_peak.compare_exchange_weak(peak, now)) {
+  }
+}
+
+Storage::~Storage() {
+  std::free(data_);
+  g_live.fetch_sub(count_ * static_cast<int64_t>(sizeof(real)));
+}
+
+int64_t Storage::live_bytes() { return g_live.load(); }
+int64_t Storage::peak_bytes() { return g_peak.load(); }
+void Storage::reset_peak() { g_peak.store(g_live.load()); }
+
+DG_NAMESPACE_END

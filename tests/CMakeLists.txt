@@ -1,0 +1,48 @@
+find_package(Catch2 2 REQUIRED)
+include(Catch)
+
+add_library(dg_catch_main OBJECT catch_main.cpp)
+target_link_libraries(dg_catch_main PUBLIC Catch2::Catch2)
+
+# The shared fixtures live beside the project (../shared/fixtures); tests skip when absent.
+get_filename_component(DG_FIXTURES ${CMAKE_SOURCE_DIR}/../shared/fixtures ABSOLUTE)
+
+# One executable per area: tests/<area>/*.cpp.
+#   lib     - `deepgesture` (float) or `deepgesture_f64` (double, for gradient checks)
+#   threads - thread counts to run every test case at (DG_THREADS)
+function(dg_test_area area lib)
+  cmake_parse_arguments(ARG "" "" "THREADS" ${ARGN})
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  if(NOT _src)
+    return()
+  endif()
+  set(exe test_${area})
+  add_executable(${exe} ${_src} $<TARGET_OBJECTS:dg_catch_main>)
+  target_link_libraries(${exe} PRIVATE ${lib} Catch2::Catch2)
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_compile_definitions(${exe} PRIVATE
+    DG_FIXTURES_DIR="${DG_FIXTURES}"
+    DG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+    DG_BINARY_DIR="${CMAKE_BINARY_DIR}")
+  if(NOT ARG_THREADS)
+    set(ARG_THREADS 2)
+  endif()
+  foreach(nt ${ARG_THREADS})
+    catch_discover_tests(${exe}
+      TEST_PREFIX "${area}[t${nt}]: "
+      PROPERTIES ENVIRONMENT "DG_THREADS=${nt};OMP_WAIT_POLICY=PASSIVE"
+                 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+  endforeach()
+endfunction()
+
+dg_test_area(tensor    deepgesture     THREADS 1 2)
+dg_test_area(autograd  deepgesture_f64 THREADS 1 2)
+dg_test_area(nn        deepgesture_f64 THREADS 1 2)
+dg_test_area(model     deepgesture     THREADS 2)
+dg_test_area(diffusion deepgesture     THREADS 2)
+dg_test_area(data      deepgesture     THREADS 2)
+dg_test_area(apps      deepgesture     THREADS 2)
+
+# Layering: nothing includes a layer above its own.
+add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/src
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
