@@ -9,7 +9,9 @@ get_filename_component(DG_FIXTURES ${CMAKE_SOURCE_DIR}/../shared/fixtures ABSOLU
 
 # One executable per area: tests/<area>/*.cpp.
 #   lib     - `deepgesture` (float) or `deepgesture_f64` (double, for gradient checks)
-#   threads - thread counts to run every test case at (DG_THREADS)
+#   THREADS - thread counts (DG_THREADS) to run the area at. The first count registers every
+#             test case with ctest on its own ("area[tN]: name"); each further count runs the
+#             whole executable once ("area[tN]: all"), since Catch's discovery runs once per target.
 function(dg_test_area area lib)
   cmake_parse_arguments(ARG "" "" "THREADS" ${ARGN})
   file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
@@ -19,7 +21,7 @@ function(dg_test_area area lib)
   set(exe test_${area})
   add_executable(${exe} ${_src} $<TARGET_OBJECTS:dg_catch_main>)
   target_link_libraries(${exe} PRIVATE ${lib} Catch2::Catch2)
-  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+  target_include_directories(${exe} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/apps/common)
   target_compile_definitions(${exe} PRIVATE
     DG_FIXTURES_DIR="${DG_FIXTURES}"
     DG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
@@ -27,17 +29,20 @@ function(dg_test_area area lib)
   if(NOT ARG_THREADS)
     set(ARG_THREADS 2)
   endif()
+  list(POP_FRONT ARG_THREADS first)
+  catch_discover_tests(${exe}
+    TEST_PREFIX "${area}[t${first}]: "
+    PROPERTIES ENVIRONMENT "DG_THREADS=${first};OMP_WAIT_POLICY=PASSIVE"
+    WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   foreach(nt ${ARG_THREADS})
-    catch_discover_tests(${exe}
-      TEST_PREFIX "${area}[t${nt}]: "
-      PROPERTIES ENVIRONMENT "DG_THREADS=${nt};OMP_WAIT_POLICY=PASSIVE"
-                 WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+    add_test(NAME "${area}[t${nt}]: all" COMMAND ${exe} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+    set_tests_properties("${area}[t${nt}]: all" PROPERTIES ENVIRONMENT "DG_THREADS=${nt};OMP_WAIT_POLICY=PASSIVE")
   endforeach()
 endfunction()
 
-dg_test_area(tensor    deepgesture     THREADS 1 2)
-dg_test_area(autograd  deepgesture_f64 THREADS 1 2)
-dg_test_area(nn        deepgesture_f64 THREADS 1 2)
+dg_test_area(tensor    deepgesture     THREADS 2 1)
+dg_test_area(autograd  deepgesture_f64 THREADS 2 1)
+dg_test_area(nn        deepgesture_f64 THREADS 2 1)
 dg_test_area(model     deepgesture     THREADS 2)
 dg_test_area(diffusion deepgesture     THREADS 2)
 dg_test_area(data      deepgesture     THREADS 2)

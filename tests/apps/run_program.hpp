@@ -1,0 +1,28 @@
+// Runs one of the project's programs (from the build directory) and captures what it printed.
+#pragma once
+#include <array>
+#include <cstdio>
+#include <string>
+#include <sys/wait.h>
+
+namespace dgtest {
+
+struct ProgramResult {
+  int exit_code = -1;
+  std::string output;  // stdout and stderr, interleaved
+};
+
+inline ProgramResult run_program(const std::string& program, const std::string& args) {
+  const std::string cmd = std::string(DG_BINARY_DIR) + "/" + program + " " + args + " 2>&1";
+  ProgramResult r;
+  FILE* p = popen(cmd.c_str(), "r");
+  if (!p) return r;
+  std::array<char, 4096> buf;
+  size_t n;
+  while ((n = fread(buf.data(), 1, buf.size(), p)) > 0) r.output.append(buf.data(), n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+}  // namespace dgtest

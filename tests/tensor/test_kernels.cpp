@@ -1,0 +1,131 @@
+// Optimised kernels against their naive references.
+#include <catch2/catch.hpp>
+#include <cfloat>
+#include <cmath>
+
+#include "tensor/broadcast.hpp"
+#include "tensor/gemm.hpp"
+#include "tensor/layernorm.hpp"
+#include "tensor/reduce.hpp"
+#include "tensor/rng.hpp"
+#include "tensor/softmax.hpp"
+
+using namespace dg;
+
+namespace {
+Tensor rand_t(const Shape& s, uint64_t seed) {
+  Generator g(seed);
+  Tensor t = Tensor::empty(s, "r");
+  g.normal(t.data(), t.numel());
+  return t;
+}
+double max_abs_diff(const Tensor& a, const Tensor& b) {
+  REQUIRE(a.numel() == b.numel());
+  double m = 0;
+  for (int64_t i = 0; i < a.numel(); ++i) m = std::max(m, std::abs(double(a[i]) - double(b[i])));
+  return m;
+}
+}  // namespace
+
+TEST_CASE("kernels: gemm matches the naive product for every transpose, small and large") {
+  for (auto [M, N, K] : {std::tuple<int, int, int>{3, 5, 7}, {89, 256, 64}, {176, 1024, 256}})
+    for (int ta = 0; ta < 2; ++ta)
+      for (int tb = 0; tb < 2; ++tb)
+        for (float beta : {0.0f, 1.0f}) {
+          const Tensor A = rand_t({M * K}, 1), B = rand_t({K * N}, 2), C0 = rand_t({M * N}, 3);
+          Tensor C = C0.clone(), R = C0.clone();
+          gemm(ta, tb, M, N, K, A.data(), B.data(), beta, C.data());
+          gemm_ref(ta, tb, M, N, K, A.data(), B.data(), beta, R.data());
+          INFO("M=" << M << " N=" << N << " K=" << K << " ta=" << ta << " tb=" << tb << " beta=" << beta);
+          CHECK(max_abs_diff(C, R) < 2e-5 * std::sqrt(K));
+        }
+}
+
+TEST_CASE("kernels: batched gemm with a broadcast operand") {
+  const int batch = 6, M = 11, N = 22, K = 32;
+  const Tensor A = rand_t({batch * M * K}, 4), B = rand_t({K * N}, 5);
+  Tensor C = Tensor::zeros({batch * M * N}), R = Tensor::zeros({batch * M * N});
+  gemm_batched(batch, false, true, M, N, K, A.data(), M * K, B.data(), 0, 0, C.data(), M * N);
+  for (int b = 0; b < batch; ++b)
+    gemm_ref(false, true, M, N, K, A.data() + b * M * K, B.data(), 0, R.data() + b * M * N);
+  CHECK(max_abs_diff(C, R) < 1e-4);
+}
+
+TEST_CASE("kernels: broadcasting arithmetic matches the reference on awkward shapes") {
+  const std::vector<std::pair<Shape, Shape>> cases = {
+      {{4, 5}, {4, 5}}, {{4, 5}, {5}}, {{4, 5}, {4, 1}}, {{2, 3, 4}, {3, 1}}, {{1, 3, 1}, {2, 1, 4}}, {{7}, {}},
+      {{2, 1, 3, 1}, {1, 4, 1, 5}}};
+  for (const auto& [sa, sb] : cases)
+    for (BinaryOp op : {BinaryOp::Add, BinaryOp::Sub, BinaryOp::Mul, BinaryOp::Div}) {
+      const Tensor a = rand_t(sa, 6), b = rand_t(sb, 7);
+      INFO(sa.str() << " op " << sb.str());
+      const Tensor out = binary(op, a, b), ref = binary_ref(op, a, b);
+      REQUIRE(out.shape() == ref.shape());
+      CHECK(max_abs_diff(out, ref) == 0);
+      const Tensor swapped = binary(op, b, a), ref2 = binary_ref(op, b, a);
+      CHECK(max_abs_diff(swapped, ref2) == 0);
+    }
+}
+
+TEST_CASE("kernels: sum_to_shape inverts broadcasting") {
+  const Tensor g = rand_t({2, 3, 4}, 8);
+  for (const Shape& target : {Shape{2, 3, 4}, Shape{4}, Shape{3, 1}, Shape{1, 3, 4}, Shape{2, 1, 1}, Shape{}}) {
+    const Tensor s = sum_to_shape(g, target);
+    REQUIRE(s.shape() == target);
+    // Reference: Σ over g's elements that broadcast onto each target element.
+    const Tensor ones = Tensor::full(target, 1);
+    Tensor expect = Tensor::zeros(target);
+    const Shape os = g.shape();
+    for (int64_t i = 0; i < g.numel(); ++i) {
+      int64_t rem = i, off = 0, mul = 1;
+      std::vector<int64_t> idx(3);
+      for (int d = 2; d >= 0; --d) idx[d] = rem % os.dims()[d], rem /= os.dims()[d];
+      for (int d = target.ndim() - 1, od = 2; d >= 0; --d, --od) {
+        off += (target.dims()[d] == 1 ? 0 : idx[od]) * mul;
+        mul *= target.dims()[d];
+      }
+      expect[off] += g[i];
+    }
+    INFO("target " << target.str());
+    CHECK(max_abs_diff(s, expect) < 1e-5);
+  }
+  CHECK_THROWS_WITH(sum_to_shape(g, {5}), Catch::Contains("(5,)") && Catch::Contains("(2, 3, 4)"));
+}
+
+TEST_CASE("kernels: softmax with an additive -FLT_MAX mask matches the reference") {
+  const int rows = 2 * 4 * 22, cols = 22;
+  const Tensor x = rand_t({rows * cols}, 9);
+  Tensor mask = Tensor::zeros({22 * 22});
+  for (int i = 0; i < 22; ++i)
+    for (int j = 0; j < 22; ++j)
+      if (j > i || j / 11 < i / 11 - 1) mask[i * 22 + j] = -FLT_MAX;
+  Tensor y = Tensor::empty({rows * cols}), r = Tensor::empty({rows * cols});
+  softmax_forward(x.data(), mask.data(), 22, y.data(), rows, cols);
+  softmax_forward_ref(x.data(), mask.data(), 22, r.data(), rows, cols);
+  CHECK(max_abs_diff(y, r) < 1e-6);
+  for (int c = 1; c < cols; ++c) CHECK(y[c] == 0);  // row 0 may only see key 0
+  CHECK(y[0] == Approx(1));
+}
+
+TEST_CASE("kernels: fused layernorm matches the two-pass reference") {
+  const int rows = 89, C = 256;
+  const Tensor x = rand_t({rows * C}, 10), w = rand_t({C}, 11), b = rand_t({C}, 12);
+  Tensor y = Tensor::empty({rows * C}), r = Tensor::empty({rows * C});
+  Tensor mean = Tensor::empty({rows}), rstd = Tensor::empty({rows});
+  layernorm_forward(x.data(), w.data(), b.data(), y.data(), mean.data(), rstd.data(), rows, C, 1e-5);
+  layernorm_forward_ref(x.data(), w.data(), b.data(), r.data(), rows, C, 1e-5);
+  CHECK(max_abs_diff(y, r) < 1e-5);
+}
+
+TEST_CASE("kernels: reductions over an axis and over everything") {
+  const Tensor x = rand_t({3, 4, 5}, 13);
+  const Tensor s = sum_axis(x, 1, false);
+  REQUIRE(s.shape() == Shape{3, 5});
+  double expect = 0;
+  for (int k = 0; k < 4; ++k) expect += x[(2 * 4 + k) * 5 + 3];
+  CHECK(s[2 * 5 + 3] == Approx(expect));
+  CHECK(sum_axis(x, -1, true).shape() == Shape{3, 4, 1});
+  double total = 0;
+  for (int64_t i = 0; i < x.numel(); ++i) total += x[i];
+  CHECK(sum_all(x) == Approx(total).epsilon(1e-12));
+}
