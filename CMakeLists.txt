@@ -80,6 +80,7 @@ file(GLOB DG_BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
 if(TARGET dg-bench)
   target_sources(dg-bench PRIVATE ${DG_BENCH_SOURCES})
   target_include_directories(dg-bench PRIVATE ${CMAKE_SOURCE_DIR}/bench)
+  target_compile_definitions(dg-bench PRIVATE DG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 
 # ---- tests -----------------------------------------------------------------------

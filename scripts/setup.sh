@@ -10,6 +10,8 @@ PACKAGES=(
   libfasttext-dev libcxxopts-dev catch2 libyaml-cpp-dev
   # Test reference only (PyTorch parity tests and the side-by-side benchmarks).
   python3 python3-numpy python3-h5py python3-scipy python3-torch
+  # PyTorch's BLAS: without it Debian's torch falls back to the reference BLAS (~5 GFLOP/s).
+  libopenblas0-pthread
 )
 
 missing=()

@@ -1,0 +1,26 @@
+// Shared helpers for the benchmarks: robust timing, peak RSS, and running the PyTorch reference.
+#pragma once
+#include <chrono>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace dg::bench {
+
+// Median seconds per call of fn over `reps` timed batches, after a warm-up; each batch runs fn
+// enough times to last about min_seconds / reps.
+double time_per_call(const std::function<void()>& fn, double min_seconds = 0.5, int reps = 5);
+
+// Peak resident set size of this process in MiB (VmHWM).
+double peak_rss_mib();
+
+// Whether /usr/bin/python3 can import torch (the reference is optional: Debian's python3-torch).
+bool torch_available();
+
+// Runs a reference script in bench/reference/ with /usr/bin/python3 and returns its stdout
+// ("" if it failed). Lines of the form key=value are easy to parse with parse_value().
+std::string run_reference(const std::string& script, const std::string& args);
+// The value of `key=` in the text, or NaN.
+double parse_value(const std::string& text, const std::string& key);
+
+}  // namespace dg::bench

@@ -1,0 +1,88 @@
+// dg-bench gemm: GFLOP/s of the model's GEMM shapes at 1 and 2 threads, beside PyTorch.
+//
+// The shapes are those of one denoiser step (SPEC §1) for B windows:
+//   ffn.linear1 fwd   (B·89)×256 · 256×1024      ffn.linear1 dX   (B·89)×1024 · 1024×256
+//   ffn.linear1 dW    1024×(B·89) · (B·89)×256
+//   poseEmbedding fwd (B·88)×1141 · 1141×256     poseFinal dX / poseEmbedding dW: the transposes
+#include <cstdio>
+#include <cmath>
+#include <cxxopts.hpp>
+#include <sstream>
+
+#include "bench_util.hpp"
+#include "cli.hpp"
+#include "tensor/gemm.hpp"
+#include "tensor/rng.hpp"
+#include "tensor/tensor.hpp"
+#include "tensor/threads.hpp"
+
+namespace {
+using namespace dg;
+
+struct GemmShape {
+  std::string name;
+  bool ta, tb;
+  int64_t M, N, K;
+};
+
+std::vector<GemmShape> model_shapes(int64_t B) {
+  const int64_t t = B * 89, f = B * 88;
+  const std::string b = "B=" + std::to_string(B) + " ";
+  return {
+      {b + "linear1 fwd  (B·89×256)·(256×1024)", false, true, t, 1024, 256},
+      {b + "linear1 dX   (B·89×1024)·(1024×256)", false, false, t, 256, 1024},
+      {b + "linear1 dW   (1024×B·89)·(B·89×256)", true, false, 1024, 256, t},
+      {b + "pose fwd     (B·88×1141)·(1141×256)", false, true, f, 256, 1141},
+      {b + "pose dX      (B·88×256)·(256×1141)", false, false, f, 1141, 256},
+      {b + "pose dW      (256×B·88)·(B·88×1141)", true, false, 256, 1141, f},
+  };
+}
+
+double gflops_of(const GemmShape& s) {
+  Generator g(1);
+  Tensor A = Tensor::empty({s.M * s.K}), B = Tensor::empty({s.K * s.N}), C = Tensor::zeros({s.M * s.N});
+  g.normal(A.data(), A.numel());
+  g.normal(B.data(), B.numel());
+  const double sec = bench::time_per_call([&] { gemm(s.ta, s.tb, s.M, s.N, s.K, A.data(), B.data(), 0, C.data()); }, 0.4);
+  return 2.0 * s.M * s.N * s.K / sec / 1e9;
+}
+
+int run(int argc, char** argv) {
+  cxxopts::Options opts("dg-bench gemm", "GFLOP/s of the denoiser's GEMM shapes, ours beside PyTorch");
+  opts.add_options()("no-torch", "skip the PyTorch reference")("h,help", "show help");
+  auto args = opts.parse(argc, argv);
+  if (args.count("help")) {
+    std::puts(opts.help().c_str());
+    return 0;
+  }
+  std::vector<GemmShape> shapes = {{"square 2048³ (peak reference)", false, false, 2048, 2048, 2048}};
+  for (int64_t B : {1, 64})
+    for (auto& s : model_shapes(B)) shapes.push_back(s);
+
+  // The reference: torch.matmul on the same shapes, same machine, same run.
+  std::string torch_out;
+  if (!args.count("no-torch") && bench::torch_available()) {
+    std::ostringstream spec;
+    for (size_t i = 0; i < shapes.size(); ++i)
+      spec << i << ":" << shapes[i].ta << ":" << shapes[i].tb << ":" << shapes[i].M << ":" << shapes[i].N << ":"
+           << shapes[i].K << " ";
+    torch_out = bench::run_reference("gemm.py", spec.str());
+  }
+  const bool have_torch = !torch_out.empty();
+  std::printf("%-40s %10s %10s %10s %10s %8s\n", "shape", "ours 1t", "ours 2t", "torch 1t", "torch 2t", "2t ratio");
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    set_num_threads(1);
+    const double g1 = gflops_of(shapes[i]);
+    set_num_threads(2);
+    const double g2 = gflops_of(shapes[i]);
+    const double t1 = have_torch ? bench::parse_value(torch_out, "gflops_" + std::to_string(i) + "_t1") : NAN;
+    const double t2 = have_torch ? bench::parse_value(torch_out, "gflops_" + std::to_string(i) + "_t2") : NAN;
+    std::printf("%-40s %10.1f %10.1f %10.1f %10.1f %7.2fx\n", shapes[i].name.c_str(), g1, g2, t1, t2, g2 / t2);
+  }
+  std::printf("(GFLOP/s; ratio = ours / torch at 2 threads%s)\n",
+              have_torch ? "" : "; PyTorch not available: install python3-torch for the reference");
+  return 0;
+}
+
+const dg::cli::Register reg("gemm", "GFLOP/s of the model's GEMM shapes at 1 and 2 threads vs PyTorch", run);
+}  // namespace
