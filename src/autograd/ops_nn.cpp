@@ -48,27 +48,24 @@ Var layer_norm(const Var& x, const Var& weight, const Var& bias, double eps) {
   });
 }
 
-Var gelu(const Var& x) {
+namespace {
+// A pointwise activation from its forward/backward kernel pair; backward needs only x.
+using PointwiseForward = void (*)(const real*, real*, int64_t);
+using PointwiseBackward = void (*)(const real*, const real*, real*, int64_t);
+Var pointwise(const Var& x, const char* op, PointwiseForward forward, PointwiseBackward backward) {
   Tensor vx = x.value();
-  Tensor y = Tensor::empty(vx.shape(), "gelu");
-  gelu_forward(vx.data(), y.data(), vx.numel());
-  return record(y, "gelu", {&x}, [vx](const BackwardContext& c) {
+  Tensor y = Tensor::empty(vx.shape(), op);
+  forward(vx.data(), y.data(), vx.numel());
+  return record(y, op, {&x}, [vx, backward](const BackwardContext& c) {
     Tensor dx = Tensor::empty(vx.shape());
-    gelu_backward(vx.data(), c.grad_output().data(), dx.data(), vx.numel());
+    backward(vx.data(), c.grad_output().data(), dx.data(), vx.numel());
     c.add(0, dx);
   });
 }
+}  // namespace
 
-Var silu(const Var& x) {
-  Tensor vx = x.value();
-  Tensor y = Tensor::empty(vx.shape(), "silu");
-  silu_forward(vx.data(), y.data(), vx.numel());
-  return record(y, "silu", {&x}, [vx](const BackwardContext& c) {
-    Tensor dx = Tensor::empty(vx.shape());
-    silu_backward(vx.data(), c.grad_output().data(), dx.data(), vx.numel());
-    c.add(0, dx);
-  });
-}
+Var gelu(const Var& x) { return pointwise(x, "gelu", gelu_forward, gelu_backward); }
+Var silu(const Var& x) { return pointwise(x, "silu", silu_forward, silu_backward); }
 
 Var dropout(const Var& x, double p, bool training, Generator& gen) {
   DG_CHECK(p >= 0 && p < 1, "dropout probability must be in [0, 1), got ", p);
