@@ -24,10 +24,15 @@ struct DenoiserConfig {
   int64_t local_heads = 8;    // heads of the cross-local attention / rotary split
   int64_t attention_window = 11;  // cross-local attention window
   double dropout = 0.1;
+  double cond_mask_prob = 0.1;  // training: Bernoulli drop of style and of seed, independently
+  int64_t max_timesteps = 5000;  // rows of the sinusoidal timestep table
   std::vector<std::string> styles = {"Happy", "Sad", "Neutral", "Old", "Angry", "Relaxed"};
 
   int64_t style_dim() const { return static_cast<int64_t>(styles.size()); }
   int64_t seed_latent() const { return latent_dim - style_latent; }
+  bool has_text() const { return text_dim > 0; }
+  // Throws a dg::Error naming the first inconsistent field.
+  void validate() const;
 };
 
 DG_NAMESPACE_END

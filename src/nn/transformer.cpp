@@ -1,0 +1,53 @@
+#include "nn/transformer.hpp"
+
+#include "autograd/ops.hpp"
+#include "autograd/ops_attention.hpp"
+#include "nn/init.hpp"
+
+DG_NAMESPACE_BEGIN
+
+MultiheadAttention::MultiheadAttention(int64_t width, int64_t heads, double dropout, Generator& init)
+    : out_proj(width, width, init), heads_(heads), dropout_(dropout) {
+  DG_CHECK(heads > 0 && width % heads == 0, "attention width ", width, " does not split into ", heads, " heads");
+  Tensor w = Tensor::empty(Shape{3 * width, width});  // (3C, C) rows q | k | v
+  xavier_uniform_init(w, init);
+  in_proj_weight = register_parameter("in_proj_weight", w);
+  in_proj_bias = register_parameter("in_proj_bias", Tensor::zeros(Shape{3 * width}));  // (3C,)
+  out_proj.bias.value().fill(0);  // PyTorch zeroes out_proj.bias in _reset_parameters
+  register_module("out_proj", out_proj);
+}
+
+Var MultiheadAttention::forward(const Var& x, Generator& gen) const {
+  Var qkv = linear(x, in_proj_weight, in_proj_bias);  // (B, L, 3C)
+  Var a = packed_self_attention(qkv, heads_, dropout_, training(), gen);  // (B, L, C)
+  return out_proj.forward(a);
+}
+
+TransformerEncoderLayer::TransformerEncoderLayer(int64_t width, int64_t heads, int64_t ff_size, double p,
+                                                 Generator& init)
+    : self_attn(width, heads, p, init),
+      linear1(width, ff_size, init),
+      linear2(ff_size, width, init),
+      norm1(width),
+      norm2(width),
+      dropout(p),
+      dropout1(p),
+      dropout2(p) {
+  register_module("self_attn", self_attn);
+  register_module("linear1", linear1);
+  register_module("dropout", dropout);
+  register_module("linear2", linear2);
+  register_module("norm1", norm1);
+  register_module("norm2", norm2);
+  register_module("dropout1", dropout1);
+  register_module("dropout2", dropout2);
+}
+
+Var TransformerEncoderLayer::forward(const Var& x, Generator& gen) const {
+  Var a = self_attn.forward(x, gen);                                      // (B, L, C)
+  Var s = norm1.forward(x + dropout1.forward(a, gen));                     // (B, L, C)
+  Var h = dropout.forward(gelu(linear1.forward(s)), gen);                  // (B, L, F)
+  return norm2.forward(s + dropout2.forward(linear2.forward(h), gen));     // (B, L, C)
+}
+
+DG_NAMESPACE_END

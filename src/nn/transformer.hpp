@@ -1,0 +1,33 @@
+// torch.nn.MultiheadAttention (self-attention, packed in_proj) and the post-norm
+// TransformerEncoderLayer of torch 1.9 with GELU (SPEC §1 step 11).
+#pragma once
+#include "nn/layers.hpp"
+
+DG_NAMESPACE_BEGIN
+
+// Self-attention: x (B, L, C) -> (B, L, C). in_proj_weight (3C, C) rows q | k | v,
+// in_proj_bias (3C,), out_proj (C -> C). Probability dropout p in training.
+class MultiheadAttention : public Module {
+ public:
+  MultiheadAttention(int64_t width, int64_t heads, double dropout, Generator& init);
+  Var forward(const Var& x, Generator& gen) const;
+  Var in_proj_weight, in_proj_bias;
+  Linear out_proj;
+
+ private:
+  int64_t heads_;
+  double dropout_;
+};
+
+//   a = MHA(s); s = LN1(s + drop(a)); f = linear2(drop(GELU(linear1(s)))); s = LN2(s + drop(f))
+class TransformerEncoderLayer : public Module {
+ public:
+  TransformerEncoderLayer(int64_t width, int64_t heads, int64_t ff_size, double dropout, Generator& init);
+  Var forward(const Var& x, Generator& gen) const;  // (B, L, C) -> (B, L, C)
+  MultiheadAttention self_attn;
+  Linear linear1, linear2;
+  LayerNorm norm1, norm2;
+  Dropout dropout, dropout1, dropout2;
+};
+
+DG_NAMESPACE_END

@@ -1,0 +1,57 @@
+// Scaled dot-product attention per (batch, head), fused: scores, softmax, probability dropout
+// and the weighted sum in one pass over cache-sized blocks, reading the heads straight out of
+// their interleaved channel layout (no permute copies).
+//
+// Layout. The input holds B·L rows of `in_stride` values. Head h of batch b reads
+//   Q[i, :] = in[(b·L + i)·in_stride + q_off + h·hd  … + hd)      i = 0…L−1
+// and likewise K (k_off) and V (v_off). The output row (b, i) of head h is written to
+//   out[(b·L + i)·out_stride + h·hd … + hd).
+// PyTorch's packed self-attention is in = qkv (B, L, 3C) with q_off 0, k_off C, v_off 2C;
+// the cross-local attention of SPEC §1 is in = u (B, L, C) with q_off = k_off = v_off = 0.
+//
+// Masking. window == 0: every key is allowed. window w > 0: key j is allowed for query i iff
+// j ≤ i and ⌊j/w⌋ ≥ ⌊i/w⌋ − 1 (causal, one window of look-back). Disallowed keys act as an
+// additive −FLT_MAX: their probability is exactly 0 (the optimised kernel skips them; the
+// reference adds −FLT_MAX). A query always allows itself, so no row is empty.
+//
+// Dropout. keep (B, H, L, L) holds 0/1 draws (1 = keep) or is nullptr (no dropout);
+// the kept probabilities are scaled by keep_scale = 1/(1−p).
+#pragma once
+#include <cstdint>
+
+#include "tensor/real.hpp"
+
+DG_NAMESPACE_BEGIN
+
+struct AttentionLayout {
+  int64_t batch = 0, len = 0, heads = 0, head_dim = 0;
+  int64_t in_stride = 0, q_off = 0, k_off = 0, v_off = 0;
+  int64_t out_stride = 0;
+  int64_t window = 0;  // 0 = full attention
+  double scale = 1;    // applied to ⟨q, k⟩
+};
+
+//   in: (B·L, in_stride);  keep: (B, H, L, L) or nullptr;  probs: (B, H, L, L) softmax before
+//   dropout, saved for the backward pass;  out: (B·L, out_stride), head columns overwritten.
+void attention_forward(const AttentionLayout& s, const real* in, const real* keep, real keep_scale, real* probs,
+                       real* out);
+// dout: (B·L, out_stride);  din: (B·L, in_stride), ACCUMULATED (+=) so q, k and v that share
+// columns add up; the caller zeroes it.
+void attention_backward(const AttentionLayout& s, const real* in, const real* keep, real keep_scale,
+                        const real* probs, const real* dout, real* din);
+
+// The naive reference: explicit loops, the −FLT_MAX additive mask and a full softmax.
+void attention_forward_ref(const AttentionLayout& s, const real* in, const real* keep, real keep_scale, real* probs,
+                           real* out);
+void attention_backward_ref(const AttentionLayout& s, const real* in, const real* keep, real keep_scale,
+                            const real* probs, const real* dout, real* din);
+
+// The allowed key range [first, i] of query i (window > 0), [0, L) otherwise.
+inline int64_t attention_first_key(int64_t i, int64_t window) {
+  if (window <= 0) return 0;
+  const int64_t w = i / window - 1;
+  return w < 0 ? 0 : w * window;
+}
+inline int64_t attention_last_key(int64_t i, int64_t len, int64_t window) { return window <= 0 ? len - 1 : i; }
+
+DG_NAMESPACE_END
