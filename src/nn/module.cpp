@@ -50,7 +50,7 @@ void Module::train(bool on) {
   for (auto& [n, m] : children_) m->train(on);
 }
 
-void Module::zero_grad() {
+void Module::zero_grad() const {
   for (auto& [n, v] : named_parameters()) v.zero_grad();
 }
 

@@ -31,7 +31,7 @@ class Module {
   void eval() { train(false); }
   bool training() const { return training_; }
 
-  void zero_grad();
+  void zero_grad() const;  // parameters are handles: their gradients are not the tree's structure
 
  protected:
   // Registers a trainable parameter (a leaf that wants gradients) and returns it.

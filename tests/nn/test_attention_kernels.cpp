@@ -1,0 +1,126 @@
+// The fused attention and rotary kernels against their naive references, and the ops'
+// gradients by central differences.
+#include <catch2/catch.hpp>
+#include <cfloat>
+
+#include "autograd/gradcheck.hpp"
+#include "autograd/ops_attention.hpp"
+#include "tensor/attention.hpp"
+#include "tensor/rotary.hpp"
+
+using namespace dg;
+using dgtest::random_tensor;
+
+namespace {
+double max_abs_diff(const Tensor& a, const Tensor& b) {
+  double d = 0;
+  for (int64_t i = 0; i < a.numel(); ++i) d = std::max(d, std::abs(double(a[i]) - double(b[i])));
+  return d;
+}
+
+AttentionLayout packed_layout(int64_t B, int64_t L, int64_t H, int64_t hd) {
+  AttentionLayout s;
+  s.batch = B, s.len = L, s.heads = H, s.head_dim = hd;
+  s.in_stride = 3 * H * hd, s.q_off = 0, s.k_off = H * hd, s.v_off = 2 * H * hd, s.out_stride = H * hd;
+  s.scale = 1 / std::sqrt(double(hd));
+  return s;
+}
+AttentionLayout local_layout(int64_t B, int64_t L, int64_t H, int64_t hd, int64_t window) {
+  AttentionLayout s;
+  s.batch = B, s.len = L, s.heads = H, s.head_dim = hd;
+  s.in_stride = H * hd, s.out_stride = H * hd, s.window = window;
+  s.scale = 1 / std::sqrt(double(hd));
+  return s;
+}
+
+void compare_with_reference(const AttentionLayout& s, bool with_dropout) {
+  const int64_t B = s.batch, L = s.len, H = s.heads, C = H * s.head_dim;
+  Tensor in = random_tensor(Shape{B * L, s.in_stride}, 1, -2, 2);
+  Tensor keep;
+  if (with_dropout) {
+    keep = Tensor::empty(Shape{B, H, L, L});
+    Generator g(7);
+    g.bernoulli(keep.data(), keep.numel(), 0.8);
+  }
+  const real ks = real(1 / 0.8);
+  const real* kp = with_dropout ? keep.data() : nullptr;
+  Tensor p1 = Tensor::empty(Shape{B, H, L, L}), p2 = p1.clone();
+  Tensor o1 = Tensor::empty(Shape{B * L, C}), o2 = o1.clone();
+  attention_forward(s, in.data(), kp, ks, p1.data(), o1.data());
+  attention_forward_ref(s, in.data(), kp, ks, p2.data(), o2.data());
+  CHECK(max_abs_diff(p1, p2) < 1e-12);
+  CHECK(max_abs_diff(o1, o2) < 1e-12);
+  Tensor dout = random_tensor(Shape{B * L, C}, 3);
+  Tensor d1 = Tensor::zeros(in.shape()), d2 = Tensor::zeros(in.shape());
+  attention_backward(s, in.data(), kp, ks, p1.data(), dout.data(), d1.data());
+  attention_backward_ref(s, in.data(), kp, ks, p2.data(), dout.data(), d2.data());
+  CHECK(max_abs_diff(d1, d2) < 1e-12);
+  // Disallowed keys get exactly zero probability.
+  if (s.window > 0)
+    for (int64_t i = 0; i < L; ++i)
+      for (int64_t j = 0; j < L; ++j) {
+        const bool allowed = j <= i && j / s.window >= i / s.window - 1;
+        if (!allowed) REQUIRE(p1[i * L + j] == 0);
+        else REQUIRE(p1[i * L + j] > 0);
+      }
+}
+}  // namespace
+
+TEST_CASE("packed self-attention kernel matches the naive reference") {
+  compare_with_reference(packed_layout(2, 9, 2, 4), false);
+  compare_with_reference(packed_layout(2, 9, 2, 4), true);
+}
+
+TEST_CASE("cross-local attention kernel matches the naive reference (window, causal, look-back)") {
+  compare_with_reference(local_layout(2, 33, 2, 4, 11), false);
+  compare_with_reference(local_layout(1, 22, 3, 2, 11), true);
+  // The first key of each query: windows of 11, one window back.
+  CHECK(attention_first_key(0, 11) == 0);
+  CHECK(attention_first_key(10, 11) == 0);
+  CHECK(attention_first_key(21, 11) == 0);
+  CHECK(attention_first_key(22, 11) == 11);
+  CHECK(attention_first_key(32, 11) == 11);
+  CHECK(attention_first_key(40, 11) == 22);
+}
+
+TEST_CASE("rotary kernel matches the reference and its inverse undoes it") {
+  const int64_t B = 2, L = 5, H = 3, hd = 4;
+  Tensor x = random_tensor(Shape{B, L, H * hd}, 5);
+  Tensor y1 = Tensor::empty(x.shape()), y2 = Tensor::empty(x.shape()), back = Tensor::empty(x.shape());
+  RotaryTable t = make_rotary_table(L, hd, 2);
+  rotary_apply(t, x.data(), y1.data(), B, H, false);
+  rotary_apply_ref(x.data(), y2.data(), B, L, H, hd, 2, false);
+  CHECK(max_abs_diff(y1, y2) < 1e-13);
+  rotary_apply(t, y1.data(), back.data(), B, H, true);
+  CHECK(max_abs_diff(back, x) < 1e-13);
+  // Hand value: head 0 of row l = 0 (position 2), k = 0: f = 2.
+  const double u1 = x[0], u2 = x[2];
+  CHECK(y1[0] == Approx(u1 * std::cos(2.0) - u2 * std::sin(2.0)).epsilon(1e-12));
+  CHECK(y1[2] == Approx(u2 * std::cos(2.0) + u1 * std::sin(2.0)).epsilon(1e-12));
+}
+
+TEST_CASE("gradients of rotary, packed and local attention ops") {
+  Generator gen(11);
+  CHECK_GRADIENTS([](const std::vector<Var>& v) { return rotary(v[0], 2, 1); },
+                  std::vector<Tensor>{random_tensor(Shape{2, 3, 8}, 1)}, 1e-6);
+  CHECK_GRADIENTS([&](const std::vector<Var>& v) { return packed_self_attention(v[0], 2, 0.0, false, gen); },
+                  std::vector<Tensor>{random_tensor(Shape{2, 5, 12}, 2)}, 1e-6);
+  CHECK_GRADIENTS([&](const std::vector<Var>& v) {
+                    Generator g(3);  // the same dropout mask every evaluation
+                    return packed_self_attention(v[0], 2, 0.3, true, g);
+                  },
+                  std::vector<Tensor>{random_tensor(Shape{2, 5, 12}, 2)}, 1e-6);
+  CHECK_GRADIENTS([&](const std::vector<Var>& v) {
+                    Generator g(4);
+                    return local_self_attention(v[0], 2, 11, 0.2, true, g);
+                  },
+                  std::vector<Tensor>{random_tensor(Shape{2, 22, 4}, 3)}, 1e-6);
+  CHECK_GRADIENTS([&](const std::vector<Var>& v) { return local_self_attention(v[0], 1, 11, 0.1, false, gen); },
+                  std::vector<Tensor>{random_tensor(Shape{1, 33, 4}, 4)}, 1e-6);
+}
+
+TEST_CASE("cross-local attention rejects a length that is not a multiple of the window") {
+  Generator gen(0);
+  Var u(random_tensor(Shape{1, 20, 4}, 1));
+  CHECK_THROWS_WITH(local_self_attention(u, 2, 11, 0.0, false, gen), Catch::Contains("multiple of the attention window"));
+}
