@@ -1,0 +1,79 @@
+// Shared by the float model tests: configurations, random inputs, scratch files, the reference.
+#pragma once
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <filesystem>
+#include <string>
+
+#include "nn/denoiser.hpp"
+
+namespace mtest {
+using namespace dg;
+
+inline Tensor random_tensor(const Shape& shape, uint64_t seed, double scale = 1) {
+  Generator g(seed);
+  Tensor t = Tensor::empty(shape);
+  g.normal(t.data(), t.numel());
+  for (int64_t i = 0; i < t.numel(); ++i) t[i] = static_cast<real>(scale * t[i]);
+  return t;
+}
+
+inline DenoiserConfig small_config(int64_t text_dim) {
+  DenoiserConfig c;
+  c.motion_dim = 13;
+  c.latent_dim = 16;
+  c.style_latent = 4;
+  c.audio_dim = 7;
+  c.audio_latent = 4;
+  c.text_dim = text_dim;
+  c.layers = 2;
+  c.n_poses = 22;
+  c.n_seed = 2;
+  c.heads = 2;
+  c.local_heads = 2;
+  c.ff_size = 32;
+  return c;
+}
+
+inline DenoiserInput random_input(const DenoiserConfig& c, int64_t B, uint64_t seed) {
+  DenoiserInput in;
+  in.x_t = random_tensor(Shape{B, c.n_poses, c.motion_dim}, seed);
+  for (int64_t b = 0; b < B; ++b) in.t.push_back((b * 617 + 3) % 1000);
+  in.style = Tensor::zeros(Shape{B, c.style_dim()});
+  for (int64_t b = 0; b < B; ++b) in.style[b * c.style_dim() + (b + 1) % c.style_dim()] = 1;
+  in.seed = random_tensor(Shape{B, c.n_seed, c.motion_dim}, seed + 1);
+  in.audio = random_tensor(Shape{B, c.n_poses, c.audio_dim}, seed + 2);
+  if (c.has_text()) in.text = random_tensor(Shape{B, c.n_poses, c.text_dim}, seed + 3);
+  return in;
+}
+
+// A fresh directory under the build tree for one test's files.
+inline std::string scratch_dir(const std::string& name) {
+  const std::filesystem::path p = std::filesystem::path(DG_BINARY_DIR) / "test_scratch" / name;
+  std::filesystem::remove_all(p);
+  std::filesystem::create_directories(p);
+  return p.string();
+}
+
+// Whether /usr/bin/python3 can import torch and h5py (the reference is optional).
+inline bool reference_available() {
+  static const int rc = std::system("/usr/bin/python3 -c 'import torch, h5py' >/dev/null 2>&1");
+  return rc == 0;
+}
+
+// Runs tests/reference/denoiser_ref.py; returns its exit status.
+inline int run_reference(const std::string& args) {
+  const std::string cmd = std::string("OMP_WAIT_POLICY=PASSIVE /usr/bin/python3 ") + DG_SOURCE_DIR +
+                          "/tests/reference/denoiser_ref.py --threads 2 " + args;
+  return std::system(cmd.c_str());
+}
+
+#define SKIP_WITHOUT_REFERENCE()                                                                         \
+  do {                                                                                                   \
+    if (!::mtest::reference_available()) {                                                               \
+      WARN("skipped: /usr/bin/python3 cannot import torch and h5py (install python3-torch, python3-h5py)"); \
+      return;                                                                                            \
+    }                                                                                                    \
+  } while (0)
+
+}  // namespace mtest
