@@ -241,6 +241,7 @@ std::vector<std::string> H5File::read_strings(const std::string& path) const {
   if (H5Tis_variable_str(ftype.get()) > 0) {
     Handle mtype(H5Tcopy(H5T_C_S1), H5Tclose);
     H5Tset_size(mtype.get(), H5T_VARIABLE);
+    H5Tset_cset(mtype.get(), H5Tget_cset(ftype.get()));  // HDF5 converts no character sets (ASCII vs UTF-8)
     std::vector<char*> ptrs(n, nullptr);
     DG_CHECK(H5Dread(o.ds.get(), mtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) >= 0, "cannot read ",
              where(path));
