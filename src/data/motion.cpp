@@ -13,17 +13,18 @@ void Motion::resize(int64_t n_frames) {
   positions.assign(static_cast<size_t>(n_frames) * joints(), Vec3::Zero());
 }
 
-Motion motion_from_bvh(const Bvh& bvh) {
+Motion motion_from_bvh(const Bvh& bvh, int stride) {
+  DG_CHECK(stride >= 1, "motion_from_bvh: stride ", stride);
   Motion m;
   m.skeleton = bvh.skeleton();
   m.skeleton.validate();
-  m.frame_time = bvh.frame_time;
-  m.resize(bvh.frames);
+  m.frame_time = bvh.frame_time * stride;
+  m.resize((bvh.frames + stride - 1) / stride);
   const int J = m.joints();
   constexpr double kDeg = M_PI / 180.0;
-  parallel_for(bvh.frames, J * 40, [&](int64_t begin, int64_t end) {
+  parallel_for(m.frames, J * 40, [&](int64_t begin, int64_t end) {
     for (int64_t t = begin; t < end; ++t) {
-      const double* row = bvh.row(t);
+      const double* row = bvh.row(t * stride);
       for (int j = 0; j < J; ++j) {
         const BvhJoint& joint = bvh.joints[j];
         Vec3 p = joint.offset;

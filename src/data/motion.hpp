@@ -27,8 +27,10 @@ struct Motion {
 
 // Local transforms from BVH channels: a joint's translation is its OFFSET with each position
 // channel replacing that axis (as ZeroEGGS' loader does); its rotation is the product of its
-// rotation channels in file order (degrees; "Z Y X" gives q_z ⊗ q_y ⊗ q_x).
-Motion motion_from_bvh(const Bvh& bvh);
+// rotation channels in file order (degrees; "Z Y X" gives q_z ⊗ q_y ⊗ q_x). With stride > 1 only
+// every stride-th frame is converted (decimation without filtering) and the frame time is
+// multiplied by the stride.
+Motion motion_from_bvh(const Bvh& bvh, int stride = 1);
 
 // The ZeroEGGS layout of SPEC §6: the root with Xposition Yposition Zposition then the rotation
 // channels in `order`, every other joint with the rotation channels only, an End Site (offset 0)

@@ -213,7 +213,13 @@ MotionFeatures extract_motion_features(const Motion& motion, const MotionFeature
 }
 
 MotionFeatures extract_motion_features(const Bvh& bvh, const MotionFeatureOptions& options) {
-  return extract_motion_features(motion_from_bvh(bvh), options, bvh.source.empty() ? "BVH" : bvh.source);
+  const std::string source = bvh.source.empty() ? "BVH" : bvh.source;
+  const RatePlan plan = plan_frame_rate(bvh.frame_time, options, source);
+  if (plan.kind != RatePlan::Decimate) return extract_motion_features(motion_from_bvh(bvh), options, source);
+  // Convert only the frames that are kept.
+  MotionFeatures f = motion_features_at_rate(motion_from_bvh(bvh, plan.stride), plan.dt, options);
+  f.fps = plan.fps;
+  return f;
 }
 
 MotionFeatures extract_motion_features(const Bvh& bvh, double out_fps) {
