@@ -30,6 +30,8 @@ int run(int argc, char** argv) {
       ("no-resample", "reject source rates that are not a whole multiple of --fps")
       ("stats", "normalise with these statistics: a directory with mean.csv/std.csv (or dsg_*), or FILE.h5[:/group]",
        cxxopts::value<std::string>())
+      ("ground-joint", "root_pos is this joint's ground projection", cxxopts::value<std::string>()->default_value("Spine2"))
+      ("head-joint", "the gaze comes from this joint", cxxopts::value<std::string>()->default_value("Head"))
       ("f32", "write float32 .npy instead of float64")
       ("h,help", "show this help");
   opts.parse_positional({"bvh"});
@@ -47,6 +49,8 @@ int run(int argc, char** argv) {
   dg::MotionFeatureOptions options;
   options.fps = args["fps"].as<double>();
   if (args.count("no-resample")) options.mismatch = dg::RateMismatch::Reject;
+  options.ground_joint = args["ground-joint"].as<std::string>();
+  options.head_joint = args["head-joint"].as<std::string>();
   const dg::RatePlan plan = dg::plan_frame_rate(bvh.frame_time, options, bvh.source);
   dg::MotionFeatures f = dg::extract_motion_features(bvh, options);
   if (args.count("stats")) {

@@ -182,3 +182,30 @@ TEST_CASE("features to BVH: normalising the root rotation matters only for non-u
   f.dim = 1140;
   CHECK_THROWS_AS(features_to_motion(f, src.skeleton(), ours), Error);
 }
+
+TEST_CASE("the real take: features -> BVH -> features at 30 fps on its own skeleton") {
+  if (motion_test::fixtures_missing()) return;
+  const Bvh src = read_bvh(fixture("zeggs_take/067_Speech_2_x_1_0.bvh"));
+  MotionFeatureOptions native;
+  native.fps = 0;
+  const MotionFeatures f = extract_motion_features(src, native);
+  InverseOptions o;
+  o.upsample_factor = 1;
+  const Bvh back = parse_bvh(format_bvh(features_to_bvh(f, src.skeleton(), o)), "take round trip");
+  const MotionFeatures g = extract_motion_features(back, native);
+  REQUIRE(g.frames == f.frames);
+  // The written frame time has 6 decimals (0.033333), so velocities agree relatively, the rest
+  // at the README tolerances; Euler angles written to 1e-6° limit the 6-D agreement to ~1e-7.
+  const MotionLayout L;
+  double worst = 0;
+  int worst_col = -1;
+  for (int64_t t = 0; t < f.frames; ++t)
+    for (int c = 0; c < f.dim; ++c) {
+      const bool velocity = (c >= L.root_vel && c < L.local_pos) || (c >= L.local_vel() && c < L.gaze());
+      const double tol = velocity ? 5e-4 + 2e-5 * std::abs(f.at(t, c)) : motion_test::feature_tolerance(L, c);
+      const double e = std::abs(f.at(t, c) - g.at(t, c)) / tol;
+      if (e > worst) worst = e, worst_col = c;
+    }
+  INFO("worst column " << worst_col);
+  CHECK(worst <= 1.0);
+}
