@@ -197,19 +197,30 @@ MotionFeatures motion_features_at_rate(const Motion& m, double dt, const MotionF
   return f;
 }
 
-MotionFeatures extract_motion_features(const Motion& motion, const MotionFeatureOptions& options,
-                                       const std::string& source) {
-  const RatePlan plan = plan_frame_rate(motion.frame_time, options, source);
+namespace {
+// motion_features_at_rate with the source named in its errors.
+MotionFeatures features_of(const Motion& motion, const RatePlan& plan, const MotionFeatureOptions& options,
+                           const std::string& source) {
   MotionFeatures f;
-  switch (plan.kind) {
-    case RatePlan::Native: f = motion_features_at_rate(motion, plan.dt, options); break;
-    case RatePlan::Decimate:
-      f = motion_features_at_rate(decimate_motion(motion, plan.stride, plan.dt), plan.dt, options);
-      break;
-    case RatePlan::Resample: f = motion_features_at_rate(resample_motion(motion, plan.fps), plan.dt, options); break;
+  try {
+    f = motion_features_at_rate(motion, plan.dt, options);
+  } catch (const Error& e) {
+    DG_FAIL(source, ": ", e.what());
   }
   f.fps = plan.fps;
   return f;
+}
+}  // namespace
+
+MotionFeatures extract_motion_features(const Motion& motion, const MotionFeatureOptions& options,
+                                       const std::string& source) {
+  const RatePlan plan = plan_frame_rate(motion.frame_time, options, source);
+  switch (plan.kind) {
+    case RatePlan::Native: return features_of(motion, plan, options, source);
+    case RatePlan::Decimate: return features_of(decimate_motion(motion, plan.stride, plan.dt), plan, options, source);
+    case RatePlan::Resample: return features_of(resample_motion(motion, plan.fps), plan, options, source);
+  }
+  return {};
 }
 
 MotionFeatures extract_motion_features(const Bvh& bvh, const MotionFeatureOptions& options) {
@@ -217,9 +228,7 @@ MotionFeatures extract_motion_features(const Bvh& bvh, const MotionFeatureOption
   const RatePlan plan = plan_frame_rate(bvh.frame_time, options, source);
   if (plan.kind != RatePlan::Decimate) return extract_motion_features(motion_from_bvh(bvh), options, source);
   // Convert only the frames that are kept.
-  MotionFeatures f = motion_features_at_rate(motion_from_bvh(bvh, plan.stride), plan.dt, options);
-  f.fps = plan.fps;
-  return f;
+  return features_of(motion_from_bvh(bvh, plan.stride), plan, options, source);
 }
 
 MotionFeatures extract_motion_features(const Bvh& bvh, double out_fps) {
