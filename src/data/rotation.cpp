@@ -7,13 +7,6 @@
 
 DG_NAMESPACE_BEGIN
 
-Quat operator*(const Quat& a, const Quat& b) {
-  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,  //
-          a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,  //
-          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,  //
-          a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
-}
-
 Quat normalized(const Quat& q) {
   const double n = norm(q);
   DG_CHECK(n > 0 && std::isfinite(n), "cannot normalise the quaternion (", q.w, ", ", q.x, ", ", q.y, ", ", q.z, ")");
@@ -24,12 +17,6 @@ Quat inverse(const Quat& q) {
   const double n2 = dot(q, q);
   DG_CHECK(n2 > 0, "cannot invert a zero quaternion");
   return {q.w / n2, -q.x / n2, -q.y / n2, -q.z / n2};
-}
-
-Vec3 rotate(const Quat& q, const Vec3& v) {
-  const Vec3 u = q.vec();
-  const Vec3 t = 2.0 * u.cross(v);
-  return v + q.w * t + u.cross(t);
 }
 
 Quat quat_from_axis_angle(const Vec3& a, double radians) {

@@ -31,7 +31,13 @@ struct Quat {
   Vec3 vec() const { return {x, y, z}; }
 };
 
-Quat operator*(const Quat& a, const Quat& b);  // Hamilton product: (a*b) rotates by b, then by a
+// Hamilton product: (a*b) rotates by b, then by a. Inline: it is in the inner loop of FK.
+inline Quat operator*(const Quat& a, const Quat& b) {
+  return {a.w * b.w - a.x * b.x - a.y * b.y - a.z * b.z,  //
+          a.w * b.x + a.x * b.w + a.y * b.z - a.z * b.y,  //
+          a.w * b.y - a.x * b.z + a.y * b.w + a.z * b.x,  //
+          a.w * b.z + a.x * b.y - a.y * b.x + a.z * b.w};
+}
 inline Quat operator-(const Quat& q) { return {-q.w, -q.x, -q.y, -q.z}; }
 inline Quat conjugate(const Quat& q) { return {q.w, -q.x, -q.y, -q.z}; }  // the inverse of a unit quaternion
 inline double dot(const Quat& a, const Quat& b) { return a.w * b.w + a.x * b.x + a.y * b.y + a.z * b.z; }
@@ -42,7 +48,11 @@ Quat inverse(const Quat& q);     // conjugate / |q|²
 inline Quat positive_w(const Quat& q) { return q.w > 0 ? q : -q; }
 
 // q·v·q⁻¹ for a unit q, computed as v + w·t + u×t with t = 2·(u×v), u = (x, y, z).
-Vec3 rotate(const Quat& q, const Vec3& v);
+inline Vec3 rotate(const Quat& q, const Vec3& v) {
+  const Vec3 u = q.vec();
+  const Vec3 t = 2.0 * u.cross(v);
+  return v + q.w * t + u.cross(t);
+}
 
 Quat quat_from_axis_angle(const Vec3& unit_axis, double radians);
 // The shortest-arc rotation taking direction `from` to `to` (not necessarily unit vectors);
