@@ -1,5 +1,6 @@
 #include "data/bvh.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 #include <cstring>
@@ -315,8 +316,10 @@ Bvh parse_bvh(std::string_view text, const std::string& source) {
   // The motion lines: find the non-blank ones, then parse them in parallel.
   std::vector<size_t> starts;  // offset of each motion line
   std::vector<int64_t> numbers;  // its line number
-  starts.reserve(static_cast<size_t>(bvh.frames));
-  numbers.reserve(static_cast<size_t>(bvh.frames));
+  // A motion line has at least two characters, so a huge "Frames:" cannot make us over-allocate.
+  const size_t expected_lines = std::min<size_t>(static_cast<size_t>(bvh.frames), text.size() / 2 + 1);
+  starts.reserve(expected_lines);
+  numbers.reserve(expected_lines);
   int64_t line = lx.line();
   for (size_t p = lx.pos(); p < text.size(); ++line) {
     const char* nl = static_cast<const char*>(std::memchr(text.data() + p, '\n', text.size() - p));

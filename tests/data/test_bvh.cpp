@@ -130,6 +130,8 @@ TEST_CASE("BVH: malformed input is an error naming the file and the line") {
   CHECK_THAT(error_of(replace(s, "1 90 2 0 0 0 0 0 0", "1 90 2 0 0 0 0 0 0 0")), Contains("clip.bvh:19:") && Contains("10 values"));
   // Truncated and over-long motion.
   CHECK_THAT(error_of(replace(s, "Frames: 2", "Frames: 3")), Contains("clip.bvh:20:") && Contains("truncated"));
+  CHECK_THAT(error_of(replace(s, "Frames: 2", "Frames: 1000000000000")), Contains("clip.bvh:20:") && Contains("truncated"));
+  CHECK_THAT(error_of(s.substr(0, s.find("1 90 2"))), Contains("clip.bvh:18:") && Contains("only 0 motion lines"));
   CHECK_THAT(error_of(s + "5 5 5 0 0 0 0 0 0\n"), Contains("clip.bvh:21:") && Contains("more motion lines"));
   CHECK_THAT(error_of(s.substr(0, s.find("MOTION"))), Contains("unexpected end of file"));
   CHECK_THAT(error_of(s.substr(0, s.find("\t}\n}"))), Contains("unexpected end of file"));

@@ -9,6 +9,7 @@
 #include "data/motion_inverse.hpp"
 #include "motion_fixtures.hpp"
 #include "tensor/error.hpp"
+#include "tensor/threads.hpp"
 
 using namespace dg;
 using motion_test::fixture;
@@ -208,4 +209,18 @@ TEST_CASE("the real take: features -> BVH -> features at 30 fps on its own skele
     }
   INFO("worst column " << worst_col);
   CHECK(worst <= 1.0);
+}
+
+TEST_CASE("BVH parsing and feature extraction give identical results at 1 and 2 threads") {
+  if (motion_test::fixtures_missing()) return;
+  const int before = num_threads();
+  set_num_threads(1);
+  const Bvh a = read_bvh(fixture("zeggs_take/067_Speech_2_x_1_0.bvh"));
+  const MotionFeatures fa = extract_motion_features(a, 20.0);
+  set_num_threads(2);
+  const Bvh b = read_bvh(fixture("zeggs_take/067_Speech_2_x_1_0.bvh"));
+  const MotionFeatures fb = extract_motion_features(b, 20.0);
+  set_num_threads(before);
+  CHECK(a.motion == b.motion);
+  CHECK(fa.values == fb.values);
 }
