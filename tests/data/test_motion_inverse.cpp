@@ -46,18 +46,23 @@ BvhDiff compare_bvh(const Bvh& a, const Bvh& b) {
   return d;
 }
 
+// Decodes the reference's features (and, as a second check, our own features of the same clip)
+// and compares with the reference's BVH.
 void check_against(const std::string& expected, bool smooth) {
-  const MotionFeatures f = features_from_csv(fixture("golden/expected_features_20fps.csv"), 20);
-  const Skeleton skel = read_bvh(fixture("golden/synthetic_zeggs_60fps.bvh")).skeleton();
-  const Bvh ours = features_to_bvh(f, skel, InverseOptions::reference(smooth));
-  const Bvh ref = read_bvh(fixture(expected));
-  CHECK(ours.frames == 3 * f.frames);
-  CHECK(format_bvh(ours).find("Frame Time: 0.016667\n") != std::string::npos);
-  const BvhDiff d = compare_bvh(ours, ref);
-  INFO("max differences: offsets " << d.offset << " cm, root " << d.root_pos << " cm, rotations " << d.rotation);
-  CHECK(d.offset <= 1e-4);
-  CHECK(d.root_pos <= 1e-4);
-  CHECK(d.rotation <= 1e-5);
+  const Bvh src = read_bvh(fixture("golden/synthetic_zeggs_60fps.bvh"));
+  const Skeleton skel = src.skeleton();
+  for (const MotionFeatures& f : {features_from_csv(fixture("golden/expected_features_20fps.csv"), 20),
+                                  extract_motion_features(src, 20.0)}) {
+    const Bvh ours = features_to_bvh(f, skel, InverseOptions::reference(smooth));
+    const Bvh ref = read_bvh(fixture(expected));
+    CHECK(ours.frames == 3 * f.frames);
+    CHECK(format_bvh(ours).find("Frame Time: 0.016667\n") != std::string::npos);
+    const BvhDiff d = compare_bvh(ours, ref);
+    INFO("max differences: offsets " << d.offset << " cm, root " << d.root_pos << " cm, rotations " << d.rotation);
+    CHECK(d.offset <= 1e-4);
+    CHECK(d.root_pos <= 1e-4);
+    CHECK(d.rotation <= 1e-5);
+  }
 }
 
 }  // namespace
