@@ -14,6 +14,27 @@ MotionLayout MotionLayout::for_dim(int64_t dim) {
   return MotionLayout{static_cast<int>((dim - 16) / 15)};
 }
 
+Tensor features_to_tensor(const MotionFeatures& f, std::string name) {
+  DG_CHECK(f.values.size() == static_cast<size_t>(f.frames) * f.dim, "features_to_tensor: ", f.values.size(),
+           " values for (", f.frames, ", ", f.dim, ")");
+  Tensor t = Tensor::empty(Shape({f.frames, f.dim}), std::move(name));  // (frames, dim)
+  for (size_t i = 0; i < f.values.size(); ++i) t[static_cast<int64_t>(i)] = static_cast<real>(f.values[i]);
+  return t;
+}
+
+MotionFeatures features_from_tensor(const Tensor& t, double fps) {
+  DG_CHECK(t.ndim() == 2, "features_from_tensor: expected (frames, features), got ", t.describe());
+  DG_CHECK(fps > 0, "features_from_tensor: the frame rate must be positive, not ", fps);
+  MotionFeatures f;
+  f.frames = t.dim(0);
+  f.dim = static_cast<int>(t.dim(1));
+  f.fps = fps;
+  f.dt = 1.0 / fps;
+  f.values.resize(static_cast<size_t>(t.numel()));
+  for (int64_t i = 0; i < t.numel(); ++i) f.values[i] = t[i];
+  return f;
+}
+
 RatePlan plan_frame_rate(double source_frame_time, const MotionFeatureOptions& options, const std::string& source) {
   DG_CHECK(source_frame_time > 0 && std::isfinite(source_frame_time), source, ": the frame time must be positive, not ",
            source_frame_time);

@@ -10,6 +10,7 @@
 
 #include "data/bvh.hpp"
 #include "data/motion.hpp"
+#include "tensor/tensor.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -41,6 +42,11 @@ struct MotionFeatures {
   const double* row(int64_t t) const { return values.data() + t * dim; }
   double at(int64_t t, int c) const { return values[t * dim + c]; }
 };
+
+// Conversions for the model side: a (frames, dim) Tensor of `real` (float32 in `deepgesture`),
+// e.g. a dataset entry or a sampled motion, and back (dt = 1/fps).
+Tensor features_to_tensor(const MotionFeatures& features, std::string name = "motion");
+MotionFeatures features_from_tensor(const Tensor& t, double fps);
 
 // What to do when the output rate does not divide the source rate.
 enum class RateMismatch {

@@ -224,3 +224,19 @@ TEST_CASE("BVH parsing and feature extraction give identical results at 1 and 2 
   CHECK(a.motion == b.motion);
   CHECK(fa.values == fb.values);
 }
+
+TEST_CASE("motion features convert to and from (frames, dim) tensors") {
+  MotionFeatures f;
+  f.frames = 2;
+  f.dim = kZeggsMotionDim;
+  f.fps = 20;
+  f.dt = 0.05;
+  for (int i = 0; i < 2 * kZeggsMotionDim; ++i) f.values.push_back(0.25 * i);
+  const Tensor t = features_to_tensor(f);
+  CHECK(t.shape() == Shape({2, kZeggsMotionDim}));
+  CHECK(t[1141] == 0.25f * 1141);
+  const MotionFeatures g = features_from_tensor(t, 20);
+  CHECK(g.values == f.values);  // quarter steps are exact in float32
+  CHECK(g.dt == 0.05);
+  CHECK_THROWS_AS(features_from_tensor(Tensor::zeros(Shape({3})), 20), Error);
+}
