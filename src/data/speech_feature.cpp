@@ -54,6 +54,10 @@ void check_config(const std::vector<float>& samples, const SpeechFeatureConfig& 
 void windowed_frame(const std::vector<float>& x, int64_t t, const SpeechFeatureConfig& cfg,
                     const std::vector<double>& window, std::vector<double>& out) {
   const int64_t n = x.size(), start = t * cfg.hop - cfg.n_fft / 2;
+  if (start >= 0 && start + cfg.n_fft <= n) {  // interior frames: no padding involved
+    for (int k = 0; k < cfg.n_fft; ++k) out[k] = window[k] * x[start + k];
+    return;
+  }
   for (int k = 0; k < cfg.n_fft; ++k) out[k] = window[k] * x[reflect_index(start + k, n)];
 }
 
@@ -81,6 +85,27 @@ FeatureMatrix slaney_mel_filterbank(int rate, int n_fft, int n_mels, double fmin
   return w;
 }
 
+// Calls per_frame(t, mag) for frames [begin, end) with mag = |rfft(window · frame t)| / n_fft
+// (bins values). One FFT plan per call: callers run it once per thread.
+template <class PerFrame>
+void for_each_spectrum(const std::vector<float>& samples, const SpeechFeatureConfig& cfg, const std::vector<double>& window,
+                       int64_t begin, int64_t end, PerFrame&& per_frame) {
+  const int bins = cfg.n_fft / 2 + 1;
+  Eigen::FFT<double> fft;  // caches its plan
+  fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);
+  std::vector<double> frame(cfg.n_fft), mag(bins);   // (n_fft,), (bins,)
+  std::vector<std::complex<double>> spectrum(bins);  // (bins,)
+  for (int64_t t = begin; t < end; ++t) {
+    windowed_frame(samples, t, cfg, window, frame);
+    fft.fwd(spectrum, frame);
+    for (int k = 0; k < bins; ++k) {
+      const double re = spectrum[k].real(), im = spectrum[k].imag();
+      mag[k] = std::sqrt(re * re + im * im) / cfg.n_fft;
+    }
+    per_frame(t, mag.data());
+  }
+}
+
 FeatureMatrix magnitude_spectrogram(const std::vector<float>& samples, const SpeechFeatureConfig& cfg) {
   check_config(samples, cfg);
   const int64_t frames = n_mel_frames(samples.size(), cfg.hop);
@@ -88,15 +113,8 @@ FeatureMatrix magnitude_spectrogram(const std::vector<float>& samples, const Spe
   const std::vector<double> window = symmetric_hann(cfg.n_fft);
   FeatureMatrix mag(frames, bins);  // (T, bins)
   parallel_for(frames, int64_t(cfg.n_fft) * 40, [&](int64_t begin, int64_t end) {
-    Eigen::FFT<double> fft;  // caches its plan: one per thread
-    fft.SetFlag(Eigen::FFT<double>::HalfSpectrum);
-    std::vector<double> frame(cfg.n_fft);                   // (n_fft,)
-    std::vector<std::complex<double>> spectrum(bins);       // (bins,)
-    for (int64_t t = begin; t < end; ++t) {
-      windowed_frame(samples, t, cfg, window, frame);
-      fft.fwd(spectrum, frame);
-      for (int k = 0; k < bins; ++k) mag(t, k) = std::abs(spectrum[k]) / cfg.n_fft;
-    }
+    for_each_spectrum(samples, cfg, window, begin, end,
+                      [&](int64_t t, const double* m) { std::copy(m, m + bins, &mag(t, 0)); });
   });
   return mag;
 }
@@ -124,7 +142,7 @@ FeatureMatrix magnitude_spectrogram_naive(const std::vector<float>& samples, con
 }
 
 FeatureMatrix zeggs_logmel(const std::vector<float>& samples, const SpeechFeatureConfig& cfg) {
-  const FeatureMatrix mag = magnitude_spectrogram(samples, cfg);  // (T, bins)
+  check_config(samples, cfg);
   const FeatureMatrix bank = slaney_mel_filterbank(cfg.rate, cfg.n_fft, cfg.n_mels, cfg.fmin, cfg.fmax);
   // Each band is non-zero over a few bins only: multiply over that range.
   std::vector<int> first(cfg.n_mels), last(cfg.n_mels);
@@ -134,14 +152,17 @@ FeatureMatrix zeggs_logmel(const std::vector<float>& samples, const SpeechFeatur
       if (bank(i, k) != 0) first[i] = std::min(first[i], k), last[i] = k;
   }
   const double floor_value = 1.25e-8, scale = -20.0 * std::log10(floor_value), offset = std::log(10.0) / 20.0;
-  FeatureMatrix out(mag.rows(), cfg.n_mels);  // (T, n_mels)
-  parallel_for(mag.rows(), int64_t(cfg.n_mels) * 20, [&](int64_t begin, int64_t end) {
-    for (int64_t t = begin; t < end; ++t)
+  const std::vector<double> window = symmetric_hann(cfg.n_fft);
+  const int64_t frames = n_mel_frames(samples.size(), cfg.hop);
+  FeatureMatrix out(frames, cfg.n_mels);  // (T, n_mels); the spectrogram itself is never stored
+  parallel_for(frames, int64_t(cfg.n_fft) * 40, [&](int64_t begin, int64_t end) {
+    for_each_spectrum(samples, cfg, window, begin, end, [&](int64_t t, const double* mag) {
       for (int i = 0; i < cfg.n_mels; ++i) {
         double mel = 0;
-        for (int k = first[i]; k <= last[i]; ++k) mel += bank(i, k) * mag(t, k);
+        for (int k = first[i]; k <= last[i]; ++k) mel += bank(i, k) * mag[k];
         out(t, i) = std::log(std::max(mel, floor_value)) / scale + offset;
       }
+    });
   });
   return out;
 }

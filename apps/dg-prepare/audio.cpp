@@ -1,0 +1,72 @@
+// dg-prepare audio SPEECH -o OUT.npy|OUT.csv: the built-in 81-d speech feature of one file, so
+// the representation can be inspected and compared with other implementations.
+#include <cxxopts.hpp>
+#include <cstdio>
+#include <fstream>
+#include <iomanip>
+
+#include "cli.hpp"
+#include "data/speech_feature.hpp"
+#include "data/speech_input.hpp"
+#include "tensor/atomic_file.hpp"
+#include "tensor/error.hpp"
+#include "tensor/npy.hpp"
+
+namespace {
+
+void write_csv(const std::string& path, const dg::FeatureMatrix& m) {
+  dg::write_atomically(path, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    DG_CHECK(out, "cannot write '", path, "'");
+    out << std::setprecision(9);
+    for (int64_t t = 0; t < m.rows(); ++t)
+      for (int64_t c = 0; c < m.cols(); ++c) out << m(t, c) << (c + 1 == m.cols() ? '\n' : ',');
+    DG_CHECK(out.good(), "writing '", path, "' failed");
+  });
+}
+
+int run(int argc, char** argv) {
+  cxxopts::Options opts("dg-prepare audio", "the built-in 81-d speech feature (ZeroEGGS log-mel + energy) of one file");
+  opts.add_options()
+    ("input", "speech file (wav, flac, ogg, ...)", cxxopts::value<std::string>())
+    ("o,output", "output .npy (float32, frames x 81) or .csv", cxxopts::value<std::string>())
+    ("fps", "output frame rate", cxxopts::value<double>()->default_value("20"))
+    ("frames", "number of output frames (default: floor(seconds * fps))", cxxopts::value<int64_t>())
+    ("no-static-gain", "skip our static EBU R128 gain to -23 LUFS")
+    ("no-zeggs-loudnorm", "skip ZeroEGGS' -20 LUFS normalisation before the log-mel")
+    ("h,help", "show this help");
+  opts.parse_positional({"input"});
+  opts.positional_help("SPEECH");
+  auto args = opts.parse(argc, argv);
+  if (args.count("help")) {
+    std::printf("%s\n", opts.help().c_str());
+    return 0;
+  }
+  DG_CHECK(args.count("input"), "no input file (see --help)");
+  DG_CHECK(args.count("output"), "no output file: give -o OUT.npy or OUT.csv");
+  const std::string in = args["input"].as<std::string>(), out = args["output"].as<std::string>();
+  const double fps = args["fps"].as<double>();
+
+  dg::SpeechInputOptions input;
+  input.normalise_loudness = !args.count("no-static-gain");
+  const dg::Audio speech = dg::prepare_speech(in, input);
+  dg::SpeechFeatureConfig cfg;
+  cfg.loudness_normalise = !args.count("no-zeggs-loudnorm");
+  const int64_t frames = args.count("frames") ? args["frames"].as<int64_t>()
+                                              : dg::frames_covered(speech.samples.size(), speech.rate, fps);
+  const dg::FeatureMatrix f = dg::zeggs_speech_feature(speech.samples, fps, frames, cfg);  // (frames, 81)
+
+  if (out.size() >= 4 && out.compare(out.size() - 4, 4, ".csv") == 0) {
+    write_csv(out, f);
+  } else {
+    DG_CHECK(out.size() >= 4 && out.compare(out.size() - 4, 4, ".npy") == 0, "output '", out, "' must end in .npy or .csv");
+    dg::write_npy(out, {f.rows(), f.cols()}, std::vector<double>(f.data(), f.data() + f.size()), false);
+  }
+  std::printf("%s: %.2f s of speech -> %lld x %lld features at %g fps -> %s\n", in.c_str(), speech.seconds(),
+              static_cast<long long>(f.rows()), static_cast<long long>(f.cols()), fps, out.c_str());
+  return 0;
+}
+
+dg::cli::Register reg("audio", "the built-in 81-d speech feature of one file (.npy/.csv)", run);
+
+}  // namespace
