@@ -178,4 +178,54 @@ FeatureMatrix stretch_quaternions(const FeatureMatrix& quats, int64_t m) {
   return out;
 }
 
+Motion trim_motion(const Motion& motion, int64_t begin, int64_t end, const std::string& what) {
+  DG_CHECK(begin >= 0 && begin < end && end <= motion.frames, what, ": frames [", begin, ", ", end,
+           ") are outside the motion's ", motion.frames, " frames");
+  Motion out;
+  out.skeleton = motion.skeleton;
+  out.frame_time = motion.frame_time;
+  out.frames = end - begin;
+  const int64_t J = motion.joints();
+  out.rotations.assign(motion.rotations.begin() + begin * J, motion.rotations.begin() + end * J);
+  out.positions.assign(motion.positions.begin() + begin * J, motion.positions.begin() + end * J);
+  return out;
+}
+
+Motion stretch_motion(const Motion& motion, int64_t m) {
+  const int64_t F = motion.frames, J = motion.joints();
+  FeatureMatrix pos(F, 3 * J), rot(F, 4 * J);  // (F, J·3), (F, J·4)
+  for (int64_t t = 0; t < F; ++t)
+    for (int64_t j = 0; j < J; ++j) {
+      const Vec3& p = motion.pos(t, j);
+      const Quat& q = motion.rot(t, j);
+      pos.block(t, 3 * j, 1, 3) << p.x(), p.y(), p.z();
+      rot.block(t, 4 * j, 1, 4) << q.w, q.x, q.y, q.z;
+    }
+  const FeatureMatrix p2 = cubic_resample_not_a_knot(pos, m), r2 = stretch_quaternions(rot, m);
+  Motion out;
+  out.skeleton = motion.skeleton;
+  out.frame_time = motion.frame_time;
+  out.resize(m);
+  for (int64_t t = 0; t < m; ++t)
+    for (int64_t j = 0; j < J; ++j) {
+      out.pos(t, j) = Vec3(p2(t, 3 * j), p2(t, 3 * j + 1), p2(t, 3 * j + 2));
+      out.rot(t, j) = Quat{r2(t, 4 * j), r2(t, 4 * j + 1), r2(t, 4 * j + 2), r2(t, 4 * j + 3)};
+    }
+  return out;
+}
+
+void centre_motion(Motion& motion) {
+  if (motion.frames == 0) return;
+  const Vec3 offset(motion.pos(0, 0).x(), 0.0, motion.pos(0, 0).z());
+  const Quat r0 = motion.rot(0, 0);
+  Quat yaw{r0.w, 0.0, r0.y, 0.0};
+  // A root rotated by 180° about a horizontal axis has no yaw part to remove.
+  if (norm(yaw) < 1e-12) return;
+  const Quat undo = conjugate(normalized(yaw));
+  for (int64_t t = 0; t < motion.frames; ++t) {
+    motion.pos(t, 0) = rotate(undo, motion.pos(t, 0) - offset);
+    motion.rot(t, 0) = undo * motion.rot(t, 0);
+  }
+}
+
 DG_NAMESPACE_END

@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "data/feature_matrix.hpp"
+#include "data/motion.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -48,5 +49,20 @@ std::vector<float> cubic_resample_not_a_knot(const std::vector<float>& samples, 
 // Quaternion tracks (frames, joints·4, w x y z per joint): unrolled so consecutive quaternions
 // of a joint have a non-negative dot product, resampled like the positions, renormalised.
 FeatureMatrix stretch_quaternions(const FeatureMatrix& quats, int64_t m);
+
+// ---- the same steps on whole motions -------------------------------------------------------
+
+// Frames [begin, end) of a motion; out-of-range bounds are a dg::Error naming `what`.
+Motion trim_motion(const Motion& motion, int64_t begin, int64_t end, const std::string& what);
+
+// m frames by the not-a-knot cubic through every joint's local positions and (unrolled,
+// renormalised) rotations at stretch_positions(frames, m). The frame time is unchanged: the
+// motion plays r times longer at the same rate, like the stretched audio at 16 kHz.
+Motion stretch_motion(const Motion& motion, int64_t m);
+
+// Puts frame 0's root on the origin facing +Z (SPEC §9 step 4): subtracts frame 0's root XZ
+// from every root position and removes frame 0's root yaw, taken as the (w, 0, y, 0) part of
+// its rotation — normalised [ours; the reference leaves it unnormalised].
+void centre_motion(Motion& motion);
 
 DG_NAMESPACE_END

@@ -1,5 +1,6 @@
 // The ZeroEGGS release preparation against the reference: trim table, stretches, silencing.
 #include "data/zeggs_release.hpp"
+#include "data/skeleton.hpp"
 
 #include <catch2/catch.hpp>
 #include <fstream>
@@ -94,4 +95,40 @@ TEST_CASE("zeggs release: speaker regions, timecodes and bad rows", "[dataset]")
   CHECK_THROWS_WITH(speaker_mask((dir / "bad.csv").string(), 100), Catch::Contains("bad.csv:2"));
   CHECK(timecode_to_sixtieths("09:28:00:01", 2, "x") == 9 * 216000 + 28 * 3600 + 2);
   CHECK_THROWS_WITH(timecode_to_sixtieths("09:28:00", 1, "info.csv:7"), Catch::Contains("info.csv:7"));
+}
+
+TEST_CASE("zeggs release: trimming, stretching and centring a motion", "[dataset]") {
+  Motion m;
+  m.skeleton = zeggs_skeleton();
+  m.frame_time = 1.0 / 60;
+  m.resize(40);
+  const Vec3 up(0, 1, 0);
+  for (int64_t t = 0; t < 40; ++t) {
+    m.pos(t, 0) = Vec3(10 + t, 90, -5 + 0.5 * t);
+    m.rot(t, 0) = quat_from_axis_angle(up, 0.7 + 0.01 * t);
+    m.rot(t, 5) = quat_from_axis_angle(Vec3(1, 0, 0), 0.02 * t);
+  }
+  Motion cut = trim_motion(m, 5, 35, "take");
+  REQUIRE(cut.frames == 30);
+  CHECK(cut.pos(0, 0).x() == 15);
+  CHECK_THROWS_WITH(trim_motion(m, 5, 41, "take 007"), Catch::Contains("take 007"));
+
+  Motion s = stretch_motion(cut, stretched_length(30, 1.1));
+  REQUIRE(s.frames == 33);
+  const std::vector<double> x = stretch_positions(30, 33);
+  for (int64_t t = 0; t < 33; ++t) {
+    REQUIRE(s.pos(t, 0).x() == Approx(15 + x[t]));  // linear tracks stay linear
+    REQUIRE(norm(s.rot(t, 5)) == Approx(1.0));
+    REQUIRE(s.rot(t, 5).x == Approx(std::sin(0.01 * (5 + x[t]))).margin(1e-6));
+  }
+
+  centre_motion(s);
+  CHECK(s.pos(0, 0).x() == Approx(0).margin(1e-12));
+  CHECK(s.pos(0, 0).z() == Approx(0).margin(1e-12));
+  CHECK(s.pos(0, 0).y() == Approx(90));
+  CHECK(s.rot(0, 0).y == Approx(0).margin(1e-12));  // frame 0 faces +Z
+  CHECK(s.rot(0, 0).w == Approx(1));
+  // Later frames keep their motion relative to frame 0: the yaw advances by 0.01 rad per frame.
+  CHECK(2 * std::atan2(s.rot(32, 0).y, s.rot(32, 0).w) == Approx(0.01 * x[32]).margin(1e-6));
+  CHECK((s.pos(32, 0) - s.pos(0, 0)).norm() == Approx((cut.pos(29, 0) - cut.pos(0, 0)).norm()).margin(1e-9));
 }
