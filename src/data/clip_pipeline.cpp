@@ -51,17 +51,26 @@ std::vector<TimedWord> words_of(const ClipSource& s, const std::string& tier) {
 }
 
 PreparedClip prepare_clip(const ClipSource& s, const ClipPipelineOptions& o, const StyleMapping& styles) {
-  Motion motion;
-  Audio speech;
-  if (s.from_release) {
-    load_release_take(s, o, motion, speech);
-  } else {
-    motion = motion_from_bvh(read_bvh(s.bvh));
-    speech = prepare_speech(s.wav, o.speech);
-  }
   MotionFeatureOptions mo;
   mo.fps = o.fps;
-  const MotionFeatures mf = extract_motion_features(motion, mo, s.bvh);
+  MotionFeatures mf;
+  Skeleton skeleton;
+  double motion_seconds = 0;
+  Audio speech;
+  if (s.from_release) {
+    Motion motion;
+    load_release_take(s, o, motion, speech);
+    mf = extract_motion_features(motion, mo, s.bvh);
+    skeleton = motion.skeleton;
+    motion_seconds = motion.frames * motion.frame_time;
+  } else {
+    // From the BVH directly: 60 → 20 fps keeps every third frame before any conversion.
+    const Bvh bvh = read_bvh(s.bvh);
+    mf = extract_motion_features(bvh, mo);
+    skeleton = bvh.skeleton();
+    motion_seconds = bvh.frames * bvh.frame_time;
+    speech = prepare_speech(s.wav, o.speech);
+  }
 
   PreparedClip c;
   c.name = s.name;
@@ -69,8 +78,8 @@ PreparedClip prepare_clip(const ClipSource& s, const ClipPipelineOptions& o, con
   c.style = s.style;
   c.style_index = styles.index_of(s.style);
   c.source = s.from_release ? s.bvh + " (x" + std::to_string(s.ratio).substr(0, 3) + ")" : s.bvh;
-  c.skeleton = motion.skeleton;
-  c.source_seconds = motion.frames * motion.frame_time;
+  c.skeleton = std::move(skeleton);
+  c.source_seconds = motion_seconds;
   const int64_t F = mf.frames;
   c.motion = Eigen::Map<const FeatureMatrix>(mf.values.data(), F, mf.dim);
 
