@@ -8,6 +8,7 @@
 
 #include <cxxopts.hpp>
 #include <cstdio>
+#include <ctime>
 #include <sstream>
 
 #include "cli.hpp"
@@ -104,9 +105,15 @@ int run(int argc, char** argv) {
     ("tier", "TextGrid tier with the words", cxxopts::value<std::string>()->default_value("words"))
     ("strict", "a failing clip stops the build (default: report and skip it)")
     ("h,help", "show this help");
+  // The flags of --synthetic (read by synthetic.cpp), declared here so they parse as flags.
+  opts.add_options("synthetic")
+    ("seed", "synthetic: random seed", cxxopts::value<uint64_t>()->default_value("1"))
+    ("train-takes", "synthetic: train takes per style", cxxopts::value<int>()->default_value("3"))
+    ("valid-takes", "synthetic: valid takes per style", cxxopts::value<int>()->default_value("1"))
+    ("seconds", "synthetic: length of each take", cxxopts::value<double>()->default_value("12"))
+    ("skeleton", "synthetic: rest-pose BVH for the offsets", cxxopts::value<std::string>());
   opts.parse_positional({"input"});
   opts.positional_help("DIR");
-  opts.allow_unrecognised_options();
   auto args = opts.parse(argc, argv);
   if (args.count("help")) {
     std::printf("%s\n", opts.help().c_str());
@@ -116,7 +123,6 @@ int run(int argc, char** argv) {
     const int rc = dg::prepare::run_synthetic(argc, argv);
     if (rc != 0 || !args.count("output")) return rc;
   }
-  DG_CHECK(args.unmatched().empty() || args.count("synthetic"), "unknown option '", args.unmatched().empty() ? "" : args.unmatched()[0], "' (see --help)");
   DG_CHECK(args.count("output"), "no output file: give -o data.h5");
 
   dg::DatasetBuildOptions o;
@@ -164,7 +170,9 @@ int run(int argc, char** argv) {
   const std::string out = args["output"].as<std::string>();
   std::printf("dg-prepare: %zu candidate clips from %s (%s), %d threads\n", sources.size(), input.c_str(),
               mode.c_str(), dg::num_threads());
+  const std::clock_t cpu0 = std::clock();
   const dg::DatasetBuildReport r = dg::build_dataset(sources, o, out, draw_progress);
+  const double cpu_seconds = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
 
   for (const auto& [clip, message] : r.failures) std::fprintf(stderr, "dg-prepare: skipped clip %s: %s\n", clip.c_str(), message.c_str());
   std::printf("\n%-10s %7s %7s %9s %9s %9s\n", "style", "train", "valid", "minutes", "train_win", "valid_win");
@@ -178,10 +186,13 @@ int run(int argc, char** argv) {
   std::printf("%-10s %7lld %7lld %9.1f %9lld %9lld\n", "total", (long long)total.train_clips,
               (long long)total.valid_clips, total.minutes, (long long)total.train_windows,
               (long long)total.valid_windows);
-  std::printf("\n%lld clips written to %s (%lld filtered by style, %zu failed) in %.1f s: %.0fx real time "
-              "(%.1f min of mocap read)\n",
-              (long long)r.clips, out.c_str(), (long long)r.filtered_by_style, r.failures.size(), r.wall_seconds,
-              r.source_seconds / std::max(r.wall_seconds, 1e-9), r.source_seconds / 60.0);
+  const double minutes = r.source_seconds / 60.0;
+  std::printf("\n%lld clips written to %s (%lld filtered by style, %zu failed)\n", (long long)r.clips, out.c_str(),
+              (long long)r.filtered_by_style, r.failures.size());
+  std::printf("throughput: %.1f min of mocap + speech in %.1f s wall (%.0fx real time), %.1f s CPU; "
+              "an hour takes %.1f s wall, %.1f s CPU\n",
+              minutes, r.wall_seconds, r.source_seconds / std::max(r.wall_seconds, 1e-9), cpu_seconds,
+              r.wall_seconds * 60.0 / std::max(minutes, 1e-9), cpu_seconds * 60.0 / std::max(minutes, 1e-9));
   return 0;
 }
 
