@@ -36,7 +36,7 @@ TEST_CASE("dg-prepare --synthetic DIR -o data.h5 writes the files, the dataset a
   CHECK(info.header.config_yaml.find("mode: trimmed") != std::string::npos);
 }
 
-TEST_CASE("dg-prepare audio writes the 81-d feature; bad input exits non-zero naming the file") {
+TEST_CASE("dg-prepare audio writes the 81-d feature and bad input exits non-zero naming the file") {
   const fs::path d = scratch("audio");
   auto r = dgtest::run_program("dg-prepare", "--synthetic " + (d / "syn").string() + " --train-takes 1 --valid-takes 0 --seconds 5");
   REQUIRE(r.exit_code == 0);

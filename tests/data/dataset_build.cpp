@@ -109,7 +109,7 @@ TEST_CASE("dataset: the HDF5 layout, window index, statistics and skeleton", "[d
   CHECK(sk.names[0] == "Hips");
 }
 
-TEST_CASE("dataset: a failing clip is reported by name and skipped; --strict stops; output is atomic", "[dataset]") {
+TEST_CASE("dataset: a failing clip is reported by name and skipped, --strict stops, the output is atomic", "[dataset]") {
   const fs::path dir = copy_of_synthetic("dataset_failing");
   std::ofstream(dir / "train" / "041_Neutral_0.bvh") << "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n";
   const fs::path out = dg_test::scratch_dir("dataset_failing_out") / "data.h5";

@@ -101,7 +101,7 @@ TEST_CASE("loudness: pyloudnorm's BS.1770 reproduces the ZeroEGGS fixture value"
   CHECK(std::abs(ebu - reference) < 0.2);
 }
 
-TEST_CASE("loudness: one static gain brings speech to -23 LUFS; silence gets no gain", "[audio]") {
+TEST_CASE("loudness: one static gain brings speech to -23 LUFS and silence gets no gain", "[audio]") {
   std::vector<float> x = dg_test::sine(500, 3.0, 16000, 0.05);
   for (size_t i = 16000; i < 24000; ++i) x[i] = 0;  // a pause: the gate removes it
   const double before = ebur128_integrated_loudness(x, 16000);

@@ -28,7 +28,7 @@ TEST_CASE("precomputed features: align_corners interpolation is torch's (219 -> 
   CHECK(interpolate_align_corners(src, 1)(0, 0) == 1.0);
 }
 
-TEST_CASE("precomputed features: .npy float32/float64 and HDF5 are read; bad shapes name the file", "[audio]") {
+TEST_CASE("precomputed features: .npy float32/float64 and HDF5 are read and bad shapes name the file", "[audio]") {
   const auto dir = dg_test::scratch_dir("precomputed");
   std::vector<double> v(50 * 4);
   for (size_t i = 0; i < v.size(); ++i) v[i] = 0.25 * i;

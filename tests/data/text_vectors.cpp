@@ -37,7 +37,7 @@ std::string tiny_model() {
 
 }  // namespace
 
-TEST_CASE("text: fastText .bin and .vec give the same vectors; .vec reads only wanted words", "[text]") {
+TEST_CASE("text: fastText .bin and .vec give the same vectors and .vec reads only wanted words", "[text]") {
   const std::string p = tiny_model();
   if (p.empty()) {
     WARN("fasttext CLI not available: skipping");
@@ -87,7 +87,7 @@ struct FixedVectors : WordVectors {
 };
 }  // namespace
 
-TEST_CASE("text: frame alignment [floor(20 start), floor(20 end)), later words overwrite, unknown = 0", "[text]") {
+TEST_CASE("text: frame alignment from floor(20 start) to floor(20 end), later words overwrite, unknown words are zero", "[text]") {
   FixedVectors v;
   std::vector<TimedWord> words = {{0.13, 0.43, "nice"},   // frames 2..7
                                   {0.40, 0.56, "to"},     // 8..10, overwrites nothing before 8
