@@ -214,3 +214,25 @@ TEST_CASE("dataset: text features from a .vec file and precomputed speech featur
   CHECK(audio[0] == 0.0);
   CHECK(audio[119 * 4] == Approx(299 / 50.0));  // align_corners: the last frame is the last source frame
 }
+
+TEST_CASE("dataset: the real 30 fps ZeroEGGS take goes through at its own length without NaN", "[dataset]") {
+  if (dg_test::fixtures_missing("zeggs_take/067_Speech_2_x_1_0.bvh")) return;
+  const fs::path dir = dg_test::scratch_dir("dataset_real_take");
+  for (const char* ext : {".bvh", ".wav"})
+    fs::create_symlink(dg_test::fixture(std::string("zeggs_take/067_Speech_2_x_1_0") + ext),
+                       dir / (std::string("067_Speech_2_x_1_0") + ext));
+  DatasetBuildOptions o;
+  o.styles.styles = {"Speech"};  // not one of the six emotions: kept only when asked for
+  DatasetBuildReport r = build_dataset(scan_trimmed_folder(dir.string()), o, (dir / "data.h5").string());
+  for (const auto& [clip, msg] : r.failures) FAIL(clip << ": " << msg);
+  H5File f((dir / "data.h5").string(), H5File::Mode::Read);
+  const int64_t F = f.attr_int("/clips/067_Speech_2_x_1_0", "frames");
+  CHECK(std::abs(F - 68.83 * 20) <= 2);  // resampled from 30 fps, not mislabelled
+  CHECK(read_dataset_info(f).train_windows == (F - 88) / 10);
+  for (const char* what : {"motion", "audio"}) {
+    int64_t bad = 0;
+    for (double v : f.read_f64(std::string("/clips/067_Speech_2_x_1_0/") + what)) bad += !std::isfinite(v);
+    INFO(what);
+    CHECK(bad == 0);
+  }
+}

@@ -75,6 +75,13 @@ TEST_CASE("synthetic: the same seed writes identical files, another seed differe
 TEST_CASE("synthetic: loudness drives hand and head speed, silence is rest, styles differ", "[dataset]") {
   SyntheticOptions o;
   o.seconds = 20;
+  // On the built-in body and, when the fixtures are there, on Geno's stance.
+  const bool geno = GENERATE(false, true);
+  if (geno) {
+    if (dg_test::fixtures_missing("skeleton/Geno_stance.bvh")) return;
+    o.skeleton_bvh = dg_test::fixture("skeleton/Geno_stance.bvh");
+  }
+  INFO((geno ? "Geno stance" : "built-in skeleton"));
   const Motion rest = synthetic_rest_pose(o);
   const int hand = rest.skeleton.require("RightHand"), head = rest.skeleton.require("HeadEnd");
   std::vector<Vec3> mean_hand;
