@@ -50,15 +50,20 @@ std::string config_yaml(const cxxopts::ParseResult& args, const dg::DatasetBuild
   y << YAML::Key << "styles" << YAML::Value << YAML::Flow << o.styles.styles;
   y << YAML::Key << "style_token" << YAML::Value << o.styles.token;
   y << YAML::Key << "style_aliases" << YAML::Value << YAML::Flow << o.styles.aliases;
+  // A level in LUFS, or "off".
+  auto lufs = [&](bool on, double value) {
+    if (on) y << value;
+    else y << "off";
+  };
   y << YAML::Key << "speech" << YAML::Value << YAML::BeginMap << YAML::Key << "rate" << YAML::Value
-    << o.clip.speech.rate << YAML::Key << "static_gain_lufs" << YAML::Value
-    << (o.clip.speech.normalise_loudness ? std::to_string(o.clip.speech.target_lufs) : std::string("off"))
-    << YAML::EndMap;
+    << o.clip.speech.rate << YAML::Key << "static_gain_lufs" << YAML::Value;
+  lufs(o.clip.speech.normalise_loudness, o.clip.speech.target_lufs);
+  y << YAML::EndMap;
   if (o.clip.precomputed_dir.empty()) {
     y << YAML::Key << "audio_feature" << YAML::Value << YAML::BeginMap << YAML::Key << "kind" << YAML::Value
-      << "zeggs-logmel81" << YAML::Key << "zeggs_loudnorm_lufs" << YAML::Value
-      << (o.clip.builtin.loudness_normalise ? std::to_string(o.clip.builtin.loudness_lufs) : std::string("off"))
-      << YAML::EndMap;
+      << "zeggs-logmel81" << YAML::Key << "zeggs_loudnorm_lufs" << YAML::Value;
+    lufs(o.clip.builtin.loudness_normalise, o.clip.builtin.loudness_lufs);
+    y << YAML::EndMap;
   } else {
     y << YAML::Key << "audio_feature" << YAML::Value << YAML::BeginMap << YAML::Key << "kind" << YAML::Value
       << "precomputed" << YAML::Key << "dir" << YAML::Value << o.clip.precomputed_dir << YAML::Key << "ext"
@@ -196,6 +201,6 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-dg::cli::Register reg("", "build the HDF5 training dataset (default; see --help)", run);
+dg::cli::Register reg("", "build the HDF5 training dataset: DIR -o data.h5 (options: dg-prepare -o x --help)", run);
 
 }  // namespace
