@@ -62,7 +62,11 @@ std::vector<float> resample(const std::vector<float>& samples, double from_rate,
 Audio load_speech(const std::string& path, int rate) {
   Audio a = read_audio(path);
   if (a.rate != rate) {
-    a.samples = resample(a.samples, a.rate, rate);
+    try {
+      a.samples = resample(a.samples, a.rate, rate);
+    } catch (const Error& e) {
+      DG_FAIL("audio file '", path, "': ", e.what());
+    }
     a.rate = rate;
   }
   return a;
