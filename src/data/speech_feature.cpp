@@ -172,9 +172,11 @@ FeatureMatrix zeggs_speech_feature(const std::vector<float>& samples, double fps
   DG_CHECK(fps > 0 && n_frames >= 0, "speech feature: bad target rate ", fps, " fps / ", n_frames, " frames");
   std::vector<float> x = samples;  // (N,)
   if (cfg.loudness_normalise) {
-    // pyloudnorm.normalize.loudness multiplies the float32 waveform by a float64 gain.
-    const double gain = loudness_gain(bs1770_loudness_pyloudnorm(x, cfg.rate), cfg.loudness_lufs);
-    for (float& s : x) s = static_cast<float>(s * gain);
+    // pyloudnorm.normalize.loudness multiplies the float32 waveform by a float64 scalar, which
+    // NumPy does in float32 (the scalar is cast down). Near-silent bands of the log-mel are
+    // sensitive to that last bit, so do the same.
+    const float gain = static_cast<float>(loudness_gain(bs1770_loudness_pyloudnorm(x, cfg.rate), cfg.loudness_lufs));
+    for (float& s : x) s *= gain;
   }
   const FeatureMatrix logmel = zeggs_logmel(x, cfg);  // (T, 80)
   const int64_t T = logmel.rows();

@@ -38,11 +38,12 @@ TEST_CASE("speech feature: Slaney mel filterbank has librosa's shape and band ar
 TEST_CASE("speech feature: log-mel at 80 fps after -20 LUFS matches ZeroEGGS (1e-6)", "[audio]") {
   if (dg_test::fixtures_missing(kSynth)) return;
   std::vector<float> x = synth_input();
-  const double gain = std::pow(10.0, (-20.0 - (-13.154913575923116)) / 20.0);
-  for (float& s : x) s = static_cast<float>(s * gain);
+  // As NumPy applies pyloudnorm's gain to a float32 array: in float32.
+  const float gain = static_cast<float>(std::pow(10.0, (-20.0 - (-13.154913575923116)) / 20.0));
+  for (float& s : x) s *= gain;
   FeatureMatrix ours = zeggs_logmel(x);
   FeatureMatrix ref = read_numeric_csv(dg_test::fixture("golden/zeggs_pipeline/audio_synth_logmel80fps_loudnorm.csv"));
-  CHECK(dg_test::max_abs_diff(ours, ref) < 1e-6);
+  CHECK(dg_test::max_abs_diff(ours, ref) < 1e-9);  // the fixture asks 1e-6; we agree to ~1e-13
 }
 
 TEST_CASE("speech feature: 81-d feature at 60 fps matches ZeroEGGS with and without loudness normalisation", "[audio]") {
@@ -52,6 +53,7 @@ TEST_CASE("speech feature: 81-d feature at 60 fps matches ZeroEGGS with and with
   REQUIRE(n == 150);
   FeatureMatrix with = zeggs_speech_feature(x, 60, n);
   FeatureMatrix ref = read_numeric_csv(dg_test::fixture("golden/zeggs_pipeline/audio_synth_feat60_loudnorm.csv"));
+  // ~5e-7 remains: the reference stores the interpolated feature as float32 (energy is up to ~8).
   CHECK(dg_test::max_abs_diff(with, ref) < 1e-5);
   SpeechFeatureConfig raw;
   raw.loudness_normalise = false;
