@@ -1,6 +1,7 @@
 // Helpers shared by the speech, text and dataset tests.
 #pragma once
 #include <sndfile.h>
+#include <unistd.h>
 
 #include <catch2/catch.hpp>
 #include <cmath>
@@ -21,9 +22,19 @@ inline bool fixtures_missing(const std::string& rel) {
   return true;
 }
 
-// A fresh empty directory under the build tree.
+// A fresh empty directory under the build tree, private to this process (ctest runs test cases
+// as concurrent processes) and removed when the process ends.
 inline std::filesystem::path scratch_dir(const std::string& name) {
-  std::filesystem::path p = std::filesystem::path(DG_BINARY_DIR) / "test_scratch" / name;
+  struct ProcessDir {
+    std::filesystem::path path =
+        std::filesystem::path(DG_BINARY_DIR) / "test_scratch" / std::to_string(static_cast<long>(getpid()));
+    ~ProcessDir() {
+      std::error_code ec;
+      std::filesystem::remove_all(path, ec);
+    }
+  };
+  static ProcessDir root;
+  std::filesystem::path p = root.path / name;
   std::filesystem::remove_all(p);
   std::filesystem::create_directories(p);
   return p;
