@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 
 #include "cli.hpp"
 #include "data/audio_io.hpp"
@@ -41,6 +42,7 @@ int run(int argc, char** argv) {
   }
   std::printf("dg-bench audio: %.1f min of 44.1 kHz speech-like signal, %d threads\n", seconds / 60, dg::num_threads());
 
+  const std::clock_t cpu0 = std::clock();
   auto t0 = std::chrono::steady_clock::now();
   std::vector<float> y = dg::resample(x, source_rate, 16000);
   const double t_resample = seconds_since(t0);
@@ -53,6 +55,7 @@ int run(int argc, char** argv) {
   t0 = std::chrono::steady_clock::now();
   const dg::FeatureMatrix f = dg::zeggs_speech_feature(y, 20, dg::frames_covered(y.size(), 16000, 20));
   const double t_feature = seconds_since(t0);
+  const double cpu = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
 
   auto line = [&](const char* what, double t) {
     std::printf("  %-34s %8.3f s   %8.0f x real time\n", what, t, seconds / t);
@@ -63,8 +66,8 @@ int run(int argc, char** argv) {
   line("81-d log-mel feature (incl. BS.1770)", t_feature);
   const double total = t_resample + t_ebur128 + t_feature;
   line("total speech path", total);
-  std::printf("  (%lld frames, loudness %.2f LUFS; an hour of speech takes %.1f s)\n",
-              static_cast<long long>(f.rows()), lufs, total * 3600.0 / seconds);
+  std::printf("  (%lld frames, loudness %.2f LUFS; an hour of speech takes %.1f s wall, %.1f s CPU)\n",
+              static_cast<long long>(f.rows()), lufs, total * 3600.0 / seconds, cpu * 3600.0 / seconds);
   return 0;
 }
 
