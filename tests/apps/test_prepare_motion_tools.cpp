@@ -1,5 +1,6 @@
 // The single-file motion tools: `dg-prepare features` and `dg-prepare bvh`, run as programs.
 #include <catch2/catch.hpp>
+#include <unistd.h>
 
 #include <cmath>
 #include <cstdlib>
@@ -37,7 +38,8 @@ int run(const std::string& args) {
 }
 
 std::string scratch(const std::string& name) {
-  const fs::path dir = fs::path(DG_BINARY_DIR) / "test_prepare_motion_tools";
+  // One folder per process: ctest runs the cases of this file in parallel.
+  const fs::path dir = fs::path(DG_BINARY_DIR) / ("test_prepare_motion_tools." + std::to_string(::getpid()));
   fs::create_directories(dir);
   return (dir / name).string();
 }

@@ -150,7 +150,7 @@ TEST_CASE("BVH: malformed input is an error naming the file and the line") {
   CHECK_THAT(error_of(replace(s, "MOTION", "ROOT Other")), Contains("clip.bvh:16:") && Contains("second ROOT"));
 }
 
-TEST_CASE("BVH: read_bvh names the file; a missing file is an error") {
+TEST_CASE("BVH: read_bvh names the file, and a missing file is an error") {
   const std::string path = std::string(DG_BINARY_DIR) + "/test_bvh_bad.bvh";
   std::ofstream(path) << replace(kSmall, "0 45 0", "0 45");
   CHECK_THROWS_WITH(read_bvh(path), Catch::Contains(path + ":20:"));
