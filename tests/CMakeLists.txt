@@ -41,7 +41,7 @@ dg_test_area(nn        deepgesture_f64 THREADS 1 2)
 dg_test_area(model     deepgesture     THREADS 2)
 dg_test_area(diffusion deepgesture     THREADS 2)
 dg_test_area(data      deepgesture     THREADS 2)
-dg_test_area(apps      deepgesture     THREADS 2)
+dg_test_area(apps      dg_app_common   THREADS 2)
 
 # Layering: nothing includes a layer above its own.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/src

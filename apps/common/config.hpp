@@ -1,0 +1,69 @@
+// The run configuration of the programs: one YAML file with the sections model, diffusion, data
+// and train, plus `--set section.key=value` overrides from the command line.
+//
+// Parsing is strict: an unknown section or key, a value of the wrong type and a value out of
+// range are errors that name the key and where it came from (file and line, or the --set
+// argument). Omitted keys keep the defaults below, which are the reference values of SPEC §3.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "nn/denoiser_config.hpp"
+
+namespace dg {
+
+struct DiffusionConfig {
+  int64_t steps = 1000;              // T
+  std::string schedule = "cosine";   // the only schedule of the reference
+};
+
+struct DataConfig {
+  std::string dataset;                   // HDF5 file written by dg-prepare (relative to the working directory)
+  std::string audio_feature = "wavlm";   // wavlm | zeggs (the built-in 81-d log-mel + energy) | npy
+  int64_t audio_dim = 1024;              // A: the model's audio input width
+  bool text = false;                     // fastText word vectors (DeepGesture) or none (DSG)
+  int64_t text_dim = 300;                // V when text is on
+};
+
+struct TrainConfig {
+  int64_t batch_size = 300;
+  double lr = 3e-5;
+  double weight_decay = 0.0;
+  double beta1 = 0.9, beta2 = 0.999, eps = 1e-8;  // AdamW
+  int64_t steps = 450000;
+  double p_style_mask = 0.1;  // Bernoulli probability of dropping the style, per sample
+  double p_seed_mask = 0.1;   // ... and, independently, the seed
+  int64_t seed = 0;           // data order, timesteps, noise, masks, dropout, initialisation
+  int64_t threads = 0;        // 0 = DG_THREADS or all cores
+  int64_t log_every = 100;    // plain progress lines / JSONL records
+  int64_t val_every = 5000;   // validation loss (0 = never)
+  int64_t val_batches = 4;    // batches of the valid split per validation
+  int64_t checkpoint_every = 10000;
+  int64_t keep_last = 3;      // checkpoints kept in output_dir
+  std::string output_dir = "runs/zeroeggs";
+};
+
+struct Config {
+  DenoiserConfig model;
+  DiffusionConfig diffusion;
+  DataConfig data;
+  TrainConfig train;
+  std::string source;  // where it was read from, for messages
+
+  // The model configuration with the input widths that the data section implies.
+  DenoiserConfig denoiser() const;
+};
+
+// Reads a YAML file, then applies overrides of the form "train.batch_size=16" in order.
+Config load_config(const std::string& path, const std::vector<std::string>& overrides = {});
+// The same from YAML text; `source` names it in errors (a file name, "checkpoint ck.h5").
+Config parse_config(const std::string& yaml_text, const std::string& source,
+                    const std::vector<std::string>& overrides = {});
+// Applies one "section.key=value" override to an already valid configuration and re-validates.
+void apply_override(Config& config, const std::string& assignment);
+
+// Every key of every section, in a stable order; parse_config(to_yaml(c)) == c.
+std::string to_yaml(const Config& config);
+
+}  // namespace dg
