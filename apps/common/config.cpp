@@ -139,7 +139,7 @@ std::vector<Section> schema(Config& c) {
         int_field("audio_latent", m.audio_latent, 1), int_field("layers", m.layers, 1), int_field("heads", m.heads, 1),
         int_field("ff_size", m.ff_size, 1), int_field("local_heads", m.local_heads, 1),
         int_field("attention_window", m.attention_window, 1), real_field("dropout", m.dropout, 0.0, 1.0, false, true),
-        strings_field("styles", m.styles)}},
+        int_field("max_timesteps", m.max_timesteps, 1), strings_field("styles", m.styles)}},
       {"diffusion", {int_field("steps", d.steps, 2, 100000), string_field("schedule", d.schedule, {"cosine"})}},
       {"data",
        {string_field("dataset", a.dataset), string_field("audio_feature", a.audio_feature, {"wavlm", "zeggs", "npy"}),
@@ -176,10 +176,16 @@ void validate(Config& c) {
   DG_CHECK(m.n_poses % m.attention_window == 0, src, ": model.n_poses (", m.n_poses,
            ") must be a multiple of model.attention_window (", m.attention_window, ")");
   DG_CHECK(m.n_seed < m.n_poses, src, ": model.n_seed (", m.n_seed, ") must be smaller than model.n_poses (", m.n_poses, ")");
-  DG_CHECK(c.train.keep_last >= 1, src, ": train.keep_last must be at least 1");
+  DG_CHECK(c.diffusion.steps <= m.max_timesteps, src, ": diffusion.steps (", c.diffusion.steps,
+           ") exceeds model.max_timesteps (", m.max_timesteps, "), the rows of the timestep table");
   // The model's input widths follow the data.
   c.model.audio_dim = c.data.audio_dim;
   c.model.text_dim = c.data.text ? c.data.text_dim : 0;
+  try {
+    c.model.validate();
+  } catch (const Error& e) {
+    DG_FAIL(src, ": model section: ", e.what());
+  }
 }
 
 void read_field(Config& c, const std::string& section, const std::string& key, const YAML::Node& value,

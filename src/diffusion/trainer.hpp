@@ -1,0 +1,59 @@
+// One step of diffusion training (SPEC §2–§3) on a batch of windows, and the loss on held-out
+// windows. Data loading lives with the caller; this is the part that needs only the model and
+// the batch tensors, so tests and benchmarks drive it with in-memory batches.
+//
+// A training step draws, from the one training Generator and in this order: the timesteps
+// (B), the noise (B·M·D), the style and seed keep-masks (B each), then the model's dropout.
+// Saving that Generator's (seed, offset) with the weights and AdamW moments therefore makes a
+// resumed run continue bit for bit.
+#pragma once
+#include <cstdint>
+
+#include "diffusion/schedule.hpp"
+#include "nn/adamw.hpp"
+#include "nn/denoiser.hpp"
+
+DG_NAMESPACE_BEGIN
+
+struct TrainBatch {
+  Tensor motion;  // (B, M, D) normalised motion; its first N frames are the seed
+  Tensor style;   // (B, S) one-hot emotion
+  Tensor audio;   // (B, M, A) speech features
+  Tensor text;    // (B, M, V) word vectors; undefined for models without text
+  int64_t batch() const { return motion.dim(0); }
+};
+
+struct TrainerOptions {
+  double p_drop_style = 0.1;  // independent Bernoulli rates of condition dropout
+  double p_drop_seed = 0.1;
+};
+
+// The first n frames of each window.  motion (B, M, D) -> (B, n, D)
+Tensor seed_frames(const Tensor& motion, int64_t n);
+
+class Trainer {
+ public:
+  // The model, optimizer and generator are the caller's (they go into checkpoints).
+  Trainer(Denoiser& model, AdamW& optim, Generator& rng, NoiseSchedule schedule, TrainerOptions options);
+
+  // t ~ U{0…T−1}, ε ~ N(0, I), x_t = q_sample(x0, t, ε), masks, x̂0 = G(x_t, t, c) in training
+  // mode, smooth-L1(x̂0, x0), backward, AdamW. Returns the loss.
+  double step(const TrainBatch& batch);
+
+  // The same loss in eval mode (no dropout, every condition kept, no gradients), with t and ε
+  // drawn from `gen` instead of the training generator, so validating never changes training.
+  double evaluate(const TrainBatch& batch, Generator& gen);
+
+  const NoiseSchedule& schedule() const { return schedule_; }
+  int64_t step_count() const { return optim_.step_count(); }
+
+ private:
+  DenoiserInput make_input(const TrainBatch& batch, Generator& gen, Tensor* x0_out) const;
+  Denoiser& model_;
+  AdamW& optim_;
+  Generator& rng_;
+  NoiseSchedule schedule_;
+  TrainerOptions options_;
+};
+
+DG_NAMESPACE_END
