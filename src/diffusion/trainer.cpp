@@ -7,6 +7,11 @@
 
 DG_NAMESPACE_BEGIN
 
+uint64_t derive_seed(uint64_t seed, SeedStream stream) {
+  const auto r = philox4x32(static_cast<uint64_t>(stream), seed);
+  return (static_cast<uint64_t>(r[0]) << 32) | r[1];
+}
+
 Tensor seed_frames(const Tensor& motion, int64_t n) {
   DG_CHECK(motion.ndim() == 3 && n <= motion.dim(1), "seed_frames: need motion (B, M, D) with M >= ", n, ", got ",
            motion.describe());

@@ -28,6 +28,11 @@ struct TrainerOptions {
   double p_drop_seed = 0.1;
 };
 
+// One configured seed gives independent generators for each purpose, so that, e.g., changing
+// the validation schedule never changes the initialisation or the training draws.
+enum class SeedStream : uint64_t { Init = 1, Train = 2, DataOrder = 3, Validation = 4 };
+uint64_t derive_seed(uint64_t seed, SeedStream stream);
+
 // The first n frames of each window.  motion (B, M, D) -> (B, n, D)
 Tensor seed_frames(const Tensor& motion, int64_t n);
 

@@ -122,6 +122,14 @@ void H5File::create_group(const std::string& path) {
   DG_CHECK(g.ok(), "cannot create group ", where(path));
 }
 
+void H5File::copy_from(const H5File& src, const std::string& src_path, const std::string& dst_path) {
+  DG_CHECK(src.exists(src_path), "cannot copy ", src.where(src_path), ": it does not exist");
+  DG_CHECK(!exists(dst_path), "cannot copy to ", where(dst_path), ": it exists");
+  Handle lcpl = link_props();
+  DG_CHECK(H5Ocopy(static_cast<hid_t>(src.id_), src_path.c_str(), id_, dst_path.c_str(), H5P_DEFAULT, lcpl.get()) >= 0,
+           "cannot copy ", src.where(src_path), " to ", where(dst_path));
+}
+
 namespace {
 void write_raw(hid_t file, const std::string& where, const std::string& path, hid_t file_type, hid_t mem_type,
                const std::vector<hsize_t>& dims, const void* data) {

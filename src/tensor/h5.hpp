@@ -26,6 +26,9 @@ class H5File {
   // Full paths of every dataset below a group, sorted.
   std::vector<std::string> datasets_below(const std::string& group) const;
   void create_group(const std::string& path);
+  // Copies a group or dataset (with everything below it and its attributes) from another
+  // file, e.g. a dataset's statistics and skeleton into a checkpoint. Fails if dst exists.
+  void copy_from(const H5File& src, const std::string& src_path, const std::string& dst_path);
 
   // Datasets. write_* fails if the path exists. Element types are converted on read, so a
   // float32 file reads into a double build and vice versa.

@@ -1,0 +1,7 @@
+// dg-train: trains the denoiser on a dg-prepare dataset (SPEC §2–§3). The training run is the
+// default subcommand (apps/dg-train/train.cpp).
+#include "cli.hpp"
+
+int main(int argc, char** argv) {
+  return dg::cli::dispatch("dg-train", "train the gesture diffusion model on a prepared dataset", argc, argv);
+}

@@ -1,0 +1,158 @@
+// dg-train as a program: a tiny dataset in the dg-prepare layout, exact resume through the
+// checkpoint files, SIGTERM writes a checkpoint, configuration errors name key and file.
+#include <catch2/catch.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "run_program.hpp"
+#include "tensor/h5.hpp"
+
+using namespace dg;
+namespace fs = std::filesystem;
+
+namespace {
+
+// 6 clips of 60 frames, 12-d motion, 5-d speech, 3 styles; windows of 22 frames, stride 4.
+void write_tiny_dataset(const std::string& path) {
+  H5File f(path, H5File::Mode::Create);
+  f.set_attr("/", "window", int64_t{22});
+  f.set_attr("/", "audio_feature", std::string("zeggs"));
+  const int64_t F = 60, D = 12, A = 5;
+  const char* styles[] = {"A", "B", "C"};
+  std::vector<int64_t> train, valid;
+  for (int64_t c = 0; c < 6; ++c) {
+    Tensor motion = Tensor::empty({F, D}), audio = Tensor::empty({F, A});
+    for (int64_t t = 0; t < F; ++t) {
+      for (int64_t a = 0; a < A; ++a) audio[t * A + a] = static_cast<real>(std::sin(0.3 * t * (a + 1) + c));
+      for (int64_t d = 0; d < D; ++d)
+        motion[t * D + d] = static_cast<real>(10 + (1 + c % 3) * std::sin(0.2 * t + d) + audio[t * A + d % A]);
+    }
+    const std::string g = "/clips/clip" + std::to_string(c);
+    f.write(g + "/motion", motion);
+    f.write(g + "/audio", audio);
+    f.set_attr(g, "style", std::string(styles[c % 3]));
+    f.set_attr(g, "split", std::string(c < 5 ? "train" : "valid"));
+    for (int64_t s = 0; s + 22 <= F; s += 4) (c < 5 ? train : valid).insert((c < 5 ? train : valid).end(), {c, s});
+  }
+  f.write_i64("/windows/train", train, Shape{static_cast<int64_t>(train.size() / 2), 2});
+  f.write_i64("/windows/valid", valid, Shape{static_cast<int64_t>(valid.size() / 2), 2});
+  f.write_f64("/stats/mean", std::vector<double>(D, 10.0), Shape{D});
+  f.write_f64("/stats/std", std::vector<double>(D, 2.0), Shape{D});
+  f.write_strings("/skeleton/names", {"Hips", "Spine"});
+}
+
+std::string tiny_config(const std::string& dataset) {
+  return "model:\n  motion_dim: 12\n  n_poses: 22\n  n_seed: 2\n  latent_dim: 32\n  style_latent: 8\n"
+         "  audio_latent: 8\n  layers: 1\n  heads: 2\n  ff_size: 32\n  local_heads: 4\n  styles: [A, B, C]\n"
+         "data:\n  dataset: " + dataset + "\n  audio_feature: zeggs\n  audio_dim: 5\n"
+         "train:\n  batch_size: 8\n  lr: 1e-3\n  steps: 20\n  log_every: 1\n  val_every: 5\n  val_batches: 1\n"
+         "  checkpoint_every: 4\n  keep_last: 2\n  seed: 3\n";
+}
+
+std::vector<std::string> losses_of(const std::string& log) {
+  std::ifstream in(log);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l.substr(0, l.find(", \"samples_per_s\"")));
+  return out;
+}
+
+struct Dir {
+  fs::path path;
+  explicit Dir(const std::string& name) : path(fs::path(DG_BINARY_DIR) / "test_tmp" / name) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  std::string operator/(const std::string& f) const { return (path / f).string(); }
+};
+
+}  // namespace
+
+TEST_CASE("dg-train: 20 steps straight equal 10 + --resume + 10 (losses and weights)", "[dg-train]") {
+  const Dir dir("dg_train_resume");
+  write_tiny_dataset(dir / "data.h5");
+  std::ofstream(dir / "tiny.yaml") << tiny_config(dir / "data.h5");
+  const std::string cfg = "--config " + (dir / "tiny.yaml");
+  const auto a = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "a"));
+  INFO(a.output);
+  REQUIRE(a.exit_code == 0);
+  CHECK_THAT(a.output, Catch::Contains("batch_size: 8"));  // the effective configuration is printed
+  const auto b1 = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "b") + " --set train.steps=10");
+  INFO(b1.output);
+  REQUIRE(b1.exit_code == 0);
+  const auto b2 = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "b") + " --resume");
+  INFO(b2.output);
+  REQUIRE(b2.exit_code == 0);
+  CHECK_THAT(b2.output, Catch::Contains("resumed from") && Catch::Contains("at step 10"));
+
+  const auto la = losses_of(dir / "a/train_log.jsonl"), lb = losses_of(dir / "b/train_log.jsonl");
+  REQUIRE(la.size() >= 20);
+  CHECK(la == lb);  // every step's loss and every validation loss, exactly
+  // Final weights equal exactly; the last 2 checkpoints are kept.
+  H5File fa(dir / "a/ckpt-00000020.h5", H5File::Mode::Read), fb(dir / "b/ckpt-00000020.h5", H5File::Mode::Read);
+  const auto names = fa.datasets_below("/model");
+  REQUIRE(!names.empty());
+  CHECK(names == fb.datasets_below("/model"));
+  for (const auto& n : names) {
+    INFO(n);
+    CHECK(fa.read(n).to_vector() == fb.read(n).to_vector());
+  }
+  CHECK(fs::exists(dir / "a/ckpt-00000016.h5"));
+  CHECK_FALSE(fs::exists(dir / "a/ckpt-00000012.h5"));
+  // The checkpoint carries what the sampler needs.
+  CHECK(fa.read_f64("/stats/mean").size() == 12);
+  CHECK(fa.read_strings("/skeleton/names") == std::vector<std::string>{"Hips", "Spine"});
+  CHECK_THAT(fa.attr_string("/", "run_config"), Catch::Contains("batch_size: 8"));
+}
+
+TEST_CASE("dg-train: SIGTERM stops with a checkpoint that resumes", "[dg-train]") {
+  const Dir dir("dg_train_signal");
+  write_tiny_dataset(dir / "data.h5");
+  std::ofstream(dir / "tiny.yaml") << tiny_config(dir / "data.h5");
+  const std::string exe = std::string(DG_BINARY_DIR) + "/dg-train", cfg = dir / "tiny.yaml",
+                    out = "train.output_dir=" + (dir / "run");
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    freopen("/dev/null", "w", stdout);
+    freopen("/dev/null", "w", stderr);
+    execl(exe.c_str(), exe.c_str(), "--config", cfg.c_str(), "--set", out.c_str(), "--set", "train.steps=100000",
+          "--set", "train.checkpoint_every=100000", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait for a few logged steps, then ask it to stop.
+  const std::string log = dir / "run/train_log.jsonl";
+  for (int i = 0; i < 600 && losses_of(log).size() < 3; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 130);
+  const auto files = fs::directory_iterator(dir.path / "run");
+  int checkpoints = 0;
+  for (const auto& e : files) checkpoints += e.path().extension() == ".h5";
+  CHECK(checkpoints == 1);
+  const auto r = dgtest::run_program("dg-train", "--config " + cfg + " --set " + out + " --set train.steps=" +
+                                                     std::to_string(losses_of(log).size() + 2) + " --resume");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+}
+
+TEST_CASE("dg-train: configuration errors name the key and the file", "[dg-train]") {
+  const Dir dir("dg_train_errors");
+  std::ofstream(dir / "bad.yaml") << "train:\n  batch_size: 8\n  learning_rate: 1\n";
+  const auto r = dgtest::run_program("dg-train", "--config " + (dir / "bad.yaml"));
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Catch::Contains("bad.yaml:3") && Catch::Contains("train.learning_rate"));
+  const auto s = dgtest::run_program("dg-train", "--config " + (dir / "bad.yaml") + " --set train.batch_size=-1");
+  CHECK(s.exit_code == 1);
+  const auto m = dgtest::run_program("dg-train", "");
+  CHECK(m.exit_code == 1);
+  CHECK_THAT(m.output, Catch::Contains("--config"));
+}
