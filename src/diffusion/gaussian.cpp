@@ -1,5 +1,6 @@
 #include "diffusion/gaussian.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 #include "autograd/ops.hpp"
@@ -21,16 +22,23 @@ Tensor rowwise_combine(const Tensor& x, const std::vector<real>& a, const Tensor
                        const Tensor* z = nullptr, const std::vector<real>* e = nullptr) {
   Tensor out = Tensor::empty(x.shape(), x.name());
   const int64_t rows = x.dim(0), per_row = rows ? x.numel() / rows : 0;
+  // Work is split into chunks of whole rows' pieces so the inner loop is a plain axpy.
+  const int64_t chunk = 4096, chunks_per_row = (per_row + chunk - 1) / chunk;
   const real* px = x.data();
   const real* py = y.data();
   const real* pz = z ? z->data() : nullptr;
   real* po = out.data();
-  parallel_for(rows * per_row, 2, [&](int64_t begin, int64_t end) {
-    for (int64_t i = begin; i < end; ++i) {
-      const size_t b = static_cast<size_t>(i / per_row);
-      real v = a[b] * px[i] + c[b] * py[i];
-      if (pz) v += (*e)[b] * pz[i];
-      po[i] = v;
+  parallel_for(rows * chunks_per_row, 2 * chunk, [&](int64_t begin, int64_t end) {
+    for (int64_t k = begin; k < end; ++k) {
+      const int64_t b = k / chunks_per_row, i0 = b * per_row + (k % chunks_per_row) * chunk,
+                    i1 = std::min(i0 + chunk, (b + 1) * per_row);
+      const real ab = a[static_cast<size_t>(b)], cb = c[static_cast<size_t>(b)];
+      if (pz) {
+        const real eb = (*e)[static_cast<size_t>(b)];
+        for (int64_t i = i0; i < i1; ++i) po[i] = ab * px[i] + cb * py[i] + eb * pz[i];
+      } else {
+        for (int64_t i = i0; i < i1; ++i) po[i] = ab * px[i] + cb * py[i];
+      }
     }
   });
   return out;

@@ -1,0 +1,140 @@
+// dg-bench train: the trainer's end-to-end throughput (data order, batch gathering from the
+// dataset, noising, condition masks, model step, AdamW) against the bare model step on a fixed,
+// pre-built batch (forward, loss, backward, AdamW only). The difference is the trainer's cost.
+//
+//   dg-bench train [--config configs/quickstart.yaml] [--set k=v ...] [--steps 10] [--rounds 3]
+#include <cxxopts.hpp>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <ctime>
+#include <iostream>
+
+#include "bench_util.hpp"
+#include "cli.hpp"
+#include "config.hpp"
+#include "diffusion/condition_masks.hpp"
+#include "diffusion/gaussian.hpp"
+#include "diffusion/trainer.hpp"
+#include "diffusion/window_sampler.hpp"
+#include "tensor/threads.hpp"
+#include "window_dataset.hpp"
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double cpu_seconds() {
+  timespec t{};
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+double median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  return v[v.size() / 2];
+}
+
+int run(int argc, char** argv) {
+  std::vector<std::string> sets;
+  int out = 1;
+  for (int i = 1; i < argc; ++i) {  // --set values may contain commas; keep them away from cxxopts
+    if (std::string(argv[i]) == "--set" && i + 1 < argc) sets.push_back(argv[++i]);
+    else argv[out++] = argv[i];
+  }
+  argc = out;
+  cxxopts::Options opts("dg-bench train", "trainer end-to-end samples/s vs the bare model step");
+  opts.add_options()("config", "run configuration", cxxopts::value<std::string>()->default_value("configs/quickstart.yaml"))(
+      "set", "override a configuration key (repeatable)")(
+      "steps", "timed steps per round and mode", cxxopts::value<int>()->default_value("10"))(
+      "rounds", "alternating rounds (the median is reported)", cxxopts::value<int>()->default_value("3"))(
+      "threads", "threads (0 = all cores)", cxxopts::value<int>()->default_value("0"))("h,help", "help");
+  auto args = opts.parse(argc, argv);
+  if (args.count("help")) {
+    std::cout << opts.help() << "\n";
+    return 0;
+  }
+  const dg::Config config = dg::load_config(args["config"].as<std::string>(), sets);
+  if (args["threads"].as<int>() > 0) dg::set_num_threads(args["threads"].as<int>());
+  const dg::TrainConfig& tc = config.train;
+  const dg::DenoiserConfig mc = config.denoiser();
+  const dg::WindowDataset data(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text());
+
+  dg::Generator init(1), rng(2);
+  dg::Denoiser model(mc, init);
+  dg::AdamW optim(model.named_parameters(), dg::AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay});
+  dg::Trainer trainer(model, optim, rng, dg::cosine_schedule(config.diffusion.steps),
+                      dg::TrainerOptions{tc.p_style_mask, tc.p_seed_mask});
+  dg::WindowSampler sampler(data.size(), tc.batch_size, 3);
+
+  // The bare step's inputs, built once.
+  const dg::TrainBatch fixed = data.batch(sampler.next_batch());
+  const dg::NoiseSchedule schedule = dg::cosine_schedule(config.diffusion.steps);
+  dg::Generator g(4);
+  dg::DenoiserInput in;
+  in.t = dg::sample_timesteps(fixed.batch(), schedule.steps(), g);
+  dg::Tensor noise = dg::Tensor::empty(fixed.motion.shape());
+  g.normal(noise.data(), noise.numel());
+  in.x_t = dg::q_sample(schedule, fixed.motion, in.t, noise);
+  in.style = fixed.style;
+  in.seed = dg::seed_frames(fixed.motion, mc.n_seed);
+  in.audio = fixed.audio;
+  in.text = fixed.text;
+  const dg::ConditionMasks masks = dg::sample_condition_masks(fixed.batch(), 0.1, 0.1, g);
+  in.style_keep = masks.style_keep;
+  in.seed_keep = masks.seed_keep;
+  model.train();
+  const auto bare_step = [&] {
+    optim.zero_grad();
+    dg::Var loss = dg::x0_loss(model.forward(in, g), fixed.motion);
+    loss.backward();
+    optim.step();
+  };
+  double data_seconds = 0;
+  const auto trainer_step = [&] {
+    const auto t0 = Clock::now();
+    const dg::TrainBatch b = data.batch(sampler.next_batch());
+    data_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    trainer.step(b);
+  };
+  const int steps = args["steps"].as<int>(), rounds = args["rounds"].as<int>();
+  // Wall time is what a user sees; process CPU time (all threads) is robust to other load.
+  std::vector<double> bare_cpu, full_cpu;
+  const auto per_step = [&](const std::function<void()>& fn, std::vector<double>& cpu) {
+    const double c0 = cpu_seconds();
+    const auto t0 = Clock::now();
+    for (int i = 0; i < steps; ++i) fn();
+    cpu.push_back((cpu_seconds() - c0) / steps);
+    return std::chrono::duration<double>(Clock::now() - t0).count() / steps;
+  };
+  bare_step();  // warm-up: allocations, first-touch pages
+  trainer_step();
+  data_seconds = 0;
+  std::vector<double> bare, full;
+  for (int r = 0; r < rounds; ++r) {  // alternate, so load from other processes hits both alike
+    bare.push_back(per_step(bare_step, bare_cpu));
+    full.push_back(per_step(trainer_step, full_cpu));
+  }
+  const double B = static_cast<double>(tc.batch_size);
+  const double bare_sps = B / median(bare), full_sps = B / median(full);
+  const double data_share = data_seconds / (steps * rounds) / median(full);
+  std::printf("model %lld parameters, batch %lld, %d threads, %lld train windows (%s)\n",
+              static_cast<long long>(model.parameter_count()), static_cast<long long>(tc.batch_size), dg::num_threads(),
+              static_cast<long long>(data.size()), config.data.dataset.c_str());
+  std::printf("%-34s %10s %12s %14s\n", "", "ms/step", "samples/s", "CPU ms/step");
+  std::printf("%-34s %10.1f %12.1f %14.1f\n", "bare model step (fixed batch)", 1e3 * median(bare), bare_sps,
+              1e3 * median(bare_cpu));
+  std::printf("%-34s %10.1f %12.1f %14.1f\n", "trainer end to end", 1e3 * median(full), full_sps,
+              1e3 * median(full_cpu));
+  std::printf("trainer overhead %.1f%% (data loading %.1f%% of a step)\n", 100.0 * (bare_sps / full_sps - 1.0),
+              100.0 * data_share);
+  std::printf("cpu overhead %.1f%%\n", 100.0 * (median(full_cpu) / median(bare_cpu) - 1.0));
+  std::printf("train_samples_per_s=%.2f\nbare_samples_per_s=%.2f\noverhead_pct=%.2f\ncpu_overhead_pct=%.2f\n", full_sps,
+              bare_sps, 100.0 * (bare_sps / full_sps - 1.0), 100.0 * (median(full_cpu) / median(bare_cpu) - 1.0));
+  return 0;
+}
+
+const dg::cli::Register reg("train", "trainer end-to-end samples/s (data, masks) vs the bare model step", run);
+
+}  // namespace
