@@ -20,7 +20,7 @@ diffusion:
   schedule: cosine
 data:
   dataset: data/synthetic/dataset.h5
-  audio_feature: zeggs
+  audio_feature: zeggs-logmel81
   audio_dim: 81
   text: false
 train:

@@ -19,7 +19,7 @@ diffusion:
   schedule: cosine
 data:
   dataset: data/zeroeggs/zeroeggs_wavlm.h5
-  audio_feature: wavlm
+  audio_feature: precomputed  # WavLM-Large last layer
   audio_dim: 1024
   text: false
 train:

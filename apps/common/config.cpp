@@ -142,7 +142,7 @@ std::vector<Section> schema(Config& c) {
         int_field("max_timesteps", m.max_timesteps, 1), strings_field("styles", m.styles)}},
       {"diffusion", {int_field("steps", d.steps, 2, 100000), string_field("schedule", d.schedule, {"cosine"})}},
       {"data",
-       {string_field("dataset", a.dataset), string_field("audio_feature", a.audio_feature, {"wavlm", "zeggs", "npy"}),
+       {string_field("dataset", a.dataset), string_field("audio_feature", a.audio_feature, {"precomputed", "zeggs-logmel81"}),
         int_field("audio_dim", a.audio_dim, 1), bool_field("text", a.text), int_field("text_dim", a.text_dim, 1)}},
       {"train",
        {int_field("batch_size", t.batch_size, 1), real_field("lr", t.lr, 0.0, 1.0, true),

@@ -20,7 +20,9 @@ struct DiffusionConfig {
 
 struct DataConfig {
   std::string dataset;                   // HDF5 file written by dg-prepare (relative to the working directory)
-  std::string audio_feature = "wavlm";   // wavlm | zeggs (the built-in 81-d log-mel + energy) | npy
+  // What the dataset's speech features are (its audio_feature attribute): "precomputed" (e.g.
+  // WavLM-Large, 1024-d) or "zeggs-logmel81" (the built-in 81-d log-mel + energy).
+  std::string audio_feature = "precomputed";
   int64_t audio_dim = 1024;              // A: the model's audio input width
   bool text = false;                     // fastText word vectors (DeepGesture) or none (DSG)
   int64_t text_dim = 300;                // V when text is on

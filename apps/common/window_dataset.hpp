@@ -1,27 +1,15 @@
-// The training windows of one split of a dg-prepare dataset, gathered into TrainBatches.
-//
-// Dataset layout read here (HDF5, written by dg-prepare):
-//   /clips/<name>/motion   float (F, D)  20 fps motion features, not normalised
-//   /clips/<name>/audio    float (F, A)  speech features at the motion rate
-//   /clips/<name>/text     float (F, V)  word vectors (datasets built with text)
-//                           attrs: style (string), split ("train" | "valid")
-//   /windows/<split>       int64 (W, 2)  (clip number in sorted /clips order, first frame)
-//   /stats/mean, /stats/std  float64 (D,)  normalisation: (x − mean) / max(std, 0.01)
-//   /skeleton/...          copied verbatim into checkpoints
-//   root attrs: window (frames per window), audio_feature, styles (comma-separated, optional)
-// The clips of the split are loaded into memory once, normalised; a batch copies its windows.
+// The training windows of one split of a dg-prepare dataset (layout: data/dataset_file.hpp),
+// gathered into TrainBatches: motion normalised with the dataset's /stats/motion, speech and
+// text as stored, the style as a one-hot in the model's order. The clips the split uses are
+// loaded into memory once; a batch copies its windows.
 #pragma once
 #include <string>
 #include <vector>
 
+#include "data/dataset_file.hpp"
 #include "diffusion/trainer.hpp"
 
 namespace dg {
-
-struct DatasetInfo {
-  int64_t motion_dim = 0, audio_dim = 0, text_dim = 0, window = 0;
-  std::string audio_feature;
-};
 
 class WindowDataset {
  public:
@@ -31,11 +19,12 @@ class WindowDataset {
                 int64_t window, bool text);
 
   int64_t size() const { return static_cast<int64_t>(windows_.size()); }
-  const DatasetInfo& info() const { return info_; }
+  const DatasetHeader& header() const { return header_; }
   // The windows `ids` → a batch (B = ids.size()).
   TrainBatch batch(const std::vector<int64_t>& ids) const;
 
-  static DatasetInfo read_info(const std::string& path);
+  // The header, after checking that this is a dataset file.
+  static DatasetHeader read_header(const std::string& path);
 
  private:
   struct Clip {
@@ -48,7 +37,7 @@ class WindowDataset {
   struct Window {
     int64_t clip, start;
   };
-  DatasetInfo info_;
+  DatasetHeader header_;
   int64_t window_ = 0, n_styles_ = 0;
   bool text_ = false;
   std::vector<Clip> clips_;

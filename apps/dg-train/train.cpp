@@ -107,18 +107,17 @@ int run(int argc, char** argv) {
   // ---- data ----
   DG_CHECK(!config.data.dataset.empty(), config.source, ": data.dataset is not set");
   const DenoiserConfig mc = config.denoiser();
-  const DatasetInfo info = WindowDataset::read_info(config.data.dataset);
+  const DatasetHeader info = WindowDataset::read_header(config.data.dataset);
   DG_CHECK(info.motion_dim == mc.motion_dim, config.data.dataset, ": motion features are ", info.motion_dim,
            "-d but model.motion_dim is ", mc.motion_dim, " (", config.source, ")");
   DG_CHECK(info.audio_dim == mc.audio_dim, config.data.dataset, ": speech features are ", info.audio_dim,
            "-d but data.audio_dim is ", mc.audio_dim, " (", config.source, ")");
   DG_CHECK(!mc.has_text() || info.text_dim == mc.text_dim, config.data.dataset, ": text features are ", info.text_dim,
            "-d but data.text_dim is ", mc.text_dim, " (", config.source, ")");
-  DG_CHECK(info.window == 0 || info.window >= mc.n_poses, config.data.dataset, ": windows of ", info.window,
+  DG_CHECK(info.windows.window >= mc.n_poses, config.data.dataset, ": windows of ", info.windows.window,
            " frames are shorter than model.n_poses = ", mc.n_poses);
-  if (!info.audio_feature.empty())
-    DG_CHECK(info.audio_feature == config.data.audio_feature, config.data.dataset, ": speech feature '",
-             info.audio_feature, "' but data.audio_feature is '", config.data.audio_feature, "' (", config.source, ")");
+  DG_CHECK(info.audio_feature == config.data.audio_feature, config.data.dataset, ": speech feature '",
+           info.audio_feature, "' but data.audio_feature is '", config.data.audio_feature, "' (", config.source, ")");
   const auto t_load = Clock::now();
   const WindowDataset train_set(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text());
   std::unique_ptr<WindowDataset> valid_set;

@@ -23,7 +23,7 @@ TEST_CASE("config: an empty document gives the SPEC §3 defaults", "[config]") {
 TEST_CASE("config: values are read and the data section sets the model's input widths", "[config]") {
   const Config c = parse_config(
       "model:\n  latent_dim: 64\n  style_latent: 16\n  layers: 2\n  styles: [A, B]\n"
-      "data:\n  dataset: x.h5\n  audio_feature: zeggs\n  audio_dim: 81\n  text: true\n"
+      "data:\n  dataset: x.h5\n  audio_feature: zeggs-logmel81\n  audio_dim: 81\n  text: true\n"
       "train:\n  batch_size: 16\n  lr: 1e-3\n",
       "a.yaml");
   CHECK(c.model.latent_dim == 64);
@@ -47,7 +47,7 @@ TEST_CASE("config: errors name the key and the file (with the line)", "[config]"
   CHECK_THROWS_WITH(parse_config("train:\n  p_seed_mask: 1.5\n", "a.yaml"), Contains("train.p_seed_mask") && Contains("out of range"));
   CHECK_THROWS_WITH(parse_config("train:\n  lr: 0\n", "a.yaml"), Contains("train.lr") && Contains("out of range"));
   CHECK_THROWS_WITH(parse_config("data:\n  text: maybe\n", "a.yaml"), Contains("data.text") && Contains("true or false"));
-  CHECK_THROWS_WITH(parse_config("data:\n  audio_feature: mfcc\n", "a.yaml"), Contains("data.audio_feature") && Contains("wavlm"));
+  CHECK_THROWS_WITH(parse_config("data:\n  audio_feature: mfcc\n", "a.yaml"), Contains("data.audio_feature") && Contains("precomputed"));
   CHECK_THROWS_WITH(parse_config("model:\n  styles: Happy\n", "a.yaml"), Contains("model.styles") && Contains("list"));
   CHECK_THROWS_WITH(parse_config("model:\n  styles: [A, A]\n", "a.yaml"), Contains("model.styles") && Contains("twice"));
   CHECK_THROWS_WITH(parse_config("train:\n  steps:\n", "a.yaml"), Contains("train.steps") && Contains("no value"));

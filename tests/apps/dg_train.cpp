@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "run_program.hpp"
+#include "data/dataset_file.hpp"
 #include "tensor/h5.hpp"
 
 using namespace dg;
@@ -19,39 +20,42 @@ namespace fs = std::filesystem;
 
 namespace {
 
-// 6 clips of 60 frames, 12-d motion, 5-d speech, 3 styles; windows of 22 frames, stride 4.
+// 6 clips of 60 frames, 12-d motion, 5-d speech, 3 styles; windows of 22 frames, stride 4;
+// written with dg-prepare's DatasetWriter, so the layout is the real one.
 void write_tiny_dataset(const std::string& path) {
   H5File f(path, H5File::Mode::Create);
-  f.set_attr("/", "window", int64_t{22});
-  f.set_attr("/", "audio_feature", std::string("zeggs"));
+  DatasetHeader h;
+  h.windows = {22, 4};
+  h.motion_dim = 12;
+  h.audio_dim = 5;
+  h.audio_feature = "zeggs-logmel81";
+  h.styles = {"A", "B", "C"};
+  DatasetWriter w(f, h);
   const int64_t F = 60, D = 12, A = 5;
-  const char* styles[] = {"A", "B", "C"};
-  std::vector<int64_t> train, valid;
-  for (int64_t c = 0; c < 6; ++c) {
-    Tensor motion = Tensor::empty({F, D}), audio = Tensor::empty({F, A});
+  for (int c = 0; c < 6; ++c) {
+    PreparedClip clip;
+    clip.name = "clip" + std::to_string(c);
+    clip.style_index = c % 3;
+    clip.style = h.styles[static_cast<size_t>(c % 3)];
+    clip.split = c < 5 ? "train" : "valid";
+    clip.motion.resize(F, D);
+    clip.audio.resize(F, A);
     for (int64_t t = 0; t < F; ++t) {
-      for (int64_t a = 0; a < A; ++a) audio[t * A + a] = static_cast<real>(std::sin(0.3 * t * (a + 1) + c));
-      for (int64_t d = 0; d < D; ++d)
-        motion[t * D + d] = static_cast<real>(10 + (1 + c % 3) * std::sin(0.2 * t + d) + audio[t * A + d % A]);
+      for (int64_t a = 0; a < A; ++a) clip.audio(t, a) = std::sin(0.3 * t * (a + 1) + c);
+      for (int64_t d = 0; d < D; ++d) clip.motion(t, d) = 10 + (1 + c % 3) * std::sin(0.2 * t + d) + clip.audio(t, d % A);
     }
-    const std::string g = "/clips/clip" + std::to_string(c);
-    f.write(g + "/motion", motion);
-    f.write(g + "/audio", audio);
-    f.set_attr(g, "style", std::string(styles[c % 3]));
-    f.set_attr(g, "split", std::string(c < 5 ? "train" : "valid"));
-    for (int64_t s = 0; s + 22 <= F; s += 4) (c < 5 ? train : valid).insert((c < 5 ? train : valid).end(), {c, s});
+    clip.skeleton.names = {"Hips", "Spine"};
+    clip.skeleton.parents = {-1, 0};
+    clip.skeleton.offsets = {Vec3(0, 0, 0), Vec3(0, 10, 0)};
+    w.add(clip);
   }
-  f.write_i64("/windows/train", train, Shape{static_cast<int64_t>(train.size() / 2), 2});
-  f.write_i64("/windows/valid", valid, Shape{static_cast<int64_t>(valid.size() / 2), 2});
-  f.write_f64("/stats/mean", std::vector<double>(D, 10.0), Shape{D});
-  f.write_f64("/stats/std", std::vector<double>(D, 2.0), Shape{D});
-  f.write_strings("/skeleton/names", {"Hips", "Spine"});
+  w.finish();
 }
 
 std::string tiny_config(const std::string& dataset) {
   return "model:\n  motion_dim: 12\n  n_poses: 22\n  n_seed: 2\n  latent_dim: 32\n  style_latent: 8\n"
          "  audio_latent: 8\n  layers: 1\n  heads: 2\n  ff_size: 32\n  local_heads: 4\n  styles: [A, B, C]\n"
-         "data:\n  dataset: " + dataset + "\n  audio_feature: zeggs\n  audio_dim: 5\n"
+         "data:\n  dataset: " + dataset + "\n  audio_feature: zeggs-logmel81\n  audio_dim: 5\n"
          "train:\n  batch_size: 8\n  lr: 1e-3\n  steps: 20\n  log_every: 1\n  val_every: 5\n  val_batches: 1\n"
          "  checkpoint_every: 4\n  keep_last: 2\n  seed: 3\n";
 }
@@ -106,7 +110,7 @@ TEST_CASE("dg-train: 20 steps straight equal 10 + --resume + 10 (losses and weig
   CHECK(fs::exists(dir / "a/ckpt-00000016.h5"));
   CHECK_FALSE(fs::exists(dir / "a/ckpt-00000012.h5"));
   // The checkpoint carries what the sampler needs.
-  CHECK(fa.read_f64("/stats/mean").size() == 12);
+  CHECK(fa.read_f64("/stats/motion/mean").size() == 12);
   CHECK(fa.read_strings("/skeleton/names") == std::vector<std::string>{"Hips", "Spine"});
   CHECK_THAT(fa.attr_string("/", "run_config"), Catch::Contains("batch_size: 8"));
 }
