@@ -24,17 +24,17 @@ data:
   audio_dim: 81
   text: false
 train:
-  batch_size: 64
+  batch_size: 32
   lr: 1.0e-3
   weight_decay: 0.0
-  steps: 1500
+  steps: 800
   p_style_mask: 0.1
   p_seed_mask: 0.1
   seed: 0
   threads: 0
   log_every: 50
-  val_every: 250
+  val_every: 200
   val_batches: 2
-  checkpoint_every: 500
+  checkpoint_every: 400
   keep_last: 2
   output_dir: runs/quickstart

@@ -1,7 +1,39 @@
 #!/usr/bin/env bash
-# The main job on the embedded default: set up (packages, build), then run the engine demo.
-# (Replaced by synthetic-data training + sampling once the trainer and sampler land.)
+# The main job on the embedded default: set up (packages, build), make the synthetic dataset if
+# it is missing, train the small quick-start model on it and show its loss falling.
+# (The sampler, which writes a BVH from speech with the trained model, is appended later.)
+#
+# Extra arguments go to dg-train, e.g. `scripts/quickstart.sh --set train.steps=200`.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
-exec "${BUILD_DIR:-build}/dg-demo" "$@"
+BIN=${BUILD_DIR:-build}
+DATA=data/synthetic
+RUN=runs/quickstart
+
+if [ ! -f "$DATA/dataset.h5" ]; then
+  echo "== synthetic dataset (dg-prepare --synthetic) =="
+  "$BIN/dg-prepare" --synthetic "$DATA/takes" -o "$DATA/dataset.h5"
+fi
+
+echo "== training with configs/quickstart.yaml (dg-train) =="
+# A fresh run each time; delete nothing else.
+rm -f "$RUN"/ckpt-*.h5 "$RUN"/train_log.jsonl
+"$BIN/dg-train" --config configs/quickstart.yaml --set "data.dataset=$DATA/dataset.h5" --set "train.output_dir=$RUN" "$@"
+
+echo "== the loss, from $RUN/train_log.jsonl =="
+# Every logged step's training loss (and the validation loss where measured).
+awk -F'[:,}]' '
+  { step = ""; loss = ""; val = "";
+    for (i = 1; i < NF; i++) {
+      if ($i ~ /"step"/) step = $(i + 1);
+      if ($i ~ /"loss"/ && $i !~ /val/) loss = $(i + 1);
+      if ($i ~ /"val_loss"/) val = $(i + 1);
+    }
+    line = sprintf("step %6d", step);
+    if (loss != "") { line = line sprintf("  train loss %.4f", loss); if (first == "") first = loss; last = loss }
+    if (val != "") line = line sprintf("  validation loss %.4f", val);
+    print line
+  }
+  END { if (first > 0) printf("training loss %.4f -> %.4f (%.1fx lower)\n", first, last, first / last) }' "$RUN/train_log.jsonl"
+echo "checkpoint: $(ls "$RUN"/ckpt-*.h5 | tail -1)"

@@ -82,6 +82,7 @@ std::string fixed(double v, int digits) {
 }
 
 int run(int argc, char** argv) {
+  std::cout << std::unitbuf;  // progress goes to stderr: keep both streams in order in a log
   const std::vector<std::string> overrides = take_overrides(argc, argv);
   cxxopts::Options opts("dg-train", "train the gesture diffusion model (SPEC §2-§3)");
   opts.add_options()("c,config", "YAML run configuration (e.g. configs/quickstart.yaml)", cxxopts::value<std::string>())(

@@ -160,3 +160,28 @@ TEST_CASE("dg-train: configuration errors name the key and the file", "[dg-train
   CHECK(m.exit_code == 1);
   CHECK_THAT(m.output, Catch::Contains("--config"));
 }
+
+TEST_CASE("dg-train: the quick-start configuration learns on the synthetic dataset", "[dg-train]") {
+  // A shortened quick start: dg-prepare --synthetic (fewer, shorter takes) and configs/quickstart.yaml
+  // with fewer steps; the logged training loss must fall to at most half its start.
+  const Dir dir("dg_train_synthetic");
+  const auto prep = dgtest::run_program(
+      "dg-prepare", "--synthetic " + (dir / "takes") + " --train-takes=1 --valid-takes=1 --seconds=8 -o " + (dir / "data.h5"));
+  INFO(prep.output);
+  REQUIRE(prep.exit_code == 0);
+  const auto r = dgtest::run_program(
+      "dg-train", "--config " + std::string(DG_SOURCE_DIR) + "/configs/quickstart.yaml --set data.dataset=" +
+                      (dir / "data.h5") + " --set train.output_dir=" + (dir / "run") +
+                      " --set train.steps=30 --set train.batch_size=4 --set train.log_every=5 --set train.val_every=0");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  std::ifstream in(dir / "run/train_log.jsonl");
+  std::vector<double> losses;
+  for (std::string l; std::getline(in, l);) {
+    const auto at = l.find("\"loss\": ");
+    if (at != std::string::npos) losses.push_back(std::stod(l.substr(at + 8)));
+  }
+  REQUIRE(losses.size() == 6);
+  INFO("loss " << losses.front() << " -> " << losses.back());
+  CHECK(losses.back() <= 0.5 * losses.front());
+}
