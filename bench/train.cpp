@@ -2,7 +2,7 @@
 // dataset, noising, condition masks, model step, AdamW) against the bare model step on a fixed,
 // pre-built batch (forward, loss, backward, AdamW only). The difference is the trainer's cost.
 //
-//   dg-bench train [--config configs/quickstart.yaml] [--set k=v ...] [--steps 10] [--rounds 3]
+//   dg-bench train [--config configs/quickstart.yaml] [--set k=v ...] [--steps 20]
 #include <cxxopts.hpp>
 
 #include <algorithm>
@@ -47,8 +47,8 @@ int run(int argc, char** argv) {
   cxxopts::Options opts("dg-bench train", "trainer end-to-end samples/s vs the bare model step");
   opts.add_options()("config", "run configuration", cxxopts::value<std::string>()->default_value("configs/quickstart.yaml"))(
       "set", "override a configuration key (repeatable)")(
-      "steps", "timed steps per round and mode", cxxopts::value<int>()->default_value("10"))(
-      "rounds", "alternating rounds (the median is reported)", cxxopts::value<int>()->default_value("3"))(
+      "steps", "timed steps per mode (medians are reported)", cxxopts::value<int>()->default_value("20"))(
+      "rounds", "multiplies --steps", cxxopts::value<int>()->default_value("1"))(
       "threads", "threads (0 = all cores)", cxxopts::value<int>()->default_value("0"))("h,help", "help");
   auto args = opts.parse(argc, argv);
   if (args.count("help")) {
@@ -99,22 +99,23 @@ int run(int argc, char** argv) {
     trainer.step(b);
   };
   const int steps = args["steps"].as<int>(), rounds = args["rounds"].as<int>();
-  // Wall time is what a user sees; process CPU time (all threads) is robust to other load.
+  // Wall time is what a user sees; process CPU time (all threads) is less sensitive to other
+  // load. The two modes alternate step by step, so a change in load hits both alike.
   std::vector<double> bare_cpu, full_cpu;
-  const auto per_step = [&](const std::function<void()>& fn, std::vector<double>& cpu) {
+  const auto time_one = [&](const std::function<void()>& fn, std::vector<double>& wall, std::vector<double>& cpu) {
     const double c0 = cpu_seconds();
     const auto t0 = Clock::now();
-    for (int i = 0; i < steps; ++i) fn();
-    cpu.push_back((cpu_seconds() - c0) / steps);
-    return std::chrono::duration<double>(Clock::now() - t0).count() / steps;
+    fn();
+    wall.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
+    cpu.push_back(cpu_seconds() - c0);
   };
   bare_step();  // warm-up: allocations, first-touch pages
   trainer_step();
   data_seconds = 0;
   std::vector<double> bare, full;
-  for (int r = 0; r < rounds; ++r) {  // alternate, so load from other processes hits both alike
-    bare.push_back(per_step(bare_step, bare_cpu));
-    full.push_back(per_step(trainer_step, full_cpu));
+  for (int i = 0; i < steps * rounds; ++i) {
+    time_one(bare_step, bare, bare_cpu);
+    time_one(trainer_step, full, full_cpu);
   }
   const double B = static_cast<double>(tc.batch_size);
   const double bare_sps = B / median(bare), full_sps = B / median(full);
