@@ -59,6 +59,9 @@ void write_run_metadata(H5File& ck, const Config& config, const std::string& dat
   H5File data(dataset_path, H5File::Mode::Read);
   for (const char* group : {"/stats", "/skeleton"})
     if (data.exists(group)) ck.copy_from(data, group, group);
+  // How the dataset's features were made (speech gain, feature kind, fps), for the sampler.
+  if (data.has_attr("/", "config")) ck.set_attr("/", "dataset_config", data.attr_string("/", "config"));
+  if (data.has_attr("/", "fps")) ck.set_attr("/", "fps", data.attr_double("/", "fps"));
 }
 
 double validation_loss(Trainer& trainer, const WindowDataset& valid, const TrainConfig& t) {

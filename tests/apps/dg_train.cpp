@@ -113,6 +113,8 @@ TEST_CASE("dg-train: 20 steps straight equal 10 + --resume + 10 (losses and weig
   CHECK(fa.read_f64("/stats/motion/mean").size() == 12);
   CHECK(fa.read_strings("/skeleton/names") == std::vector<std::string>{"Hips", "Spine"});
   CHECK_THAT(fa.attr_string("/", "run_config"), Catch::Contains("batch_size: 8"));
+  CHECK(fa.attr_string("/", "audio_feature") == "zeggs-logmel81");
+  CHECK(fa.attr_double("/", "fps") == 20.0);
 }
 
 TEST_CASE("dg-train: SIGTERM stops with a checkpoint that resumes", "[dg-train]") {
