@@ -1,0 +1,189 @@
+// dg-train as a program: a tiny dataset in the dg-prepare layout, exact resume through the
+// checkpoint files, SIGTERM writes a checkpoint, configuration errors name key and file.
+#include <catch2/catch.hpp>
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "run_program.hpp"
+#include "data/dataset_file.hpp"
+#include "tensor/h5.hpp"
+
+using namespace dg;
+namespace fs = std::filesystem;
+
+namespace {
+
+// 6 clips of 60 frames, 12-d motion, 5-d speech, 3 styles; windows of 22 frames, stride 4;
+// written with dg-prepare's DatasetWriter, so the layout is the real one.
+void write_tiny_dataset(const std::string& path) {
+  H5File f(path, H5File::Mode::Create);
+  DatasetHeader h;
+  h.windows = {22, 4};
+  h.motion_dim = 12;
+  h.audio_dim = 5;
+  h.audio_feature = "zeggs-logmel81";
+  h.styles = {"A", "B", "C"};
+  DatasetWriter w(f, h);
+  const int64_t F = 60, D = 12, A = 5;
+  for (int c = 0; c < 6; ++c) {
+    PreparedClip clip;
+    clip.name = "clip" + std::to_string(c);
+    clip.style_index = c % 3;
+    clip.style = h.styles[static_cast<size_t>(c % 3)];
+    clip.split = c < 5 ? "train" : "valid";
+    clip.motion.resize(F, D);
+    clip.audio.resize(F, A);
+    for (int64_t t = 0; t < F; ++t) {
+      for (int64_t a = 0; a < A; ++a) clip.audio(t, a) = std::sin(0.3 * t * (a + 1) + c);
+      for (int64_t d = 0; d < D; ++d) clip.motion(t, d) = 10 + (1 + c % 3) * std::sin(0.2 * t + d) + clip.audio(t, d % A);
+    }
+    clip.skeleton.names = {"Hips", "Spine"};
+    clip.skeleton.parents = {-1, 0};
+    clip.skeleton.offsets = {Vec3(0, 0, 0), Vec3(0, 10, 0)};
+    w.add(clip);
+  }
+  w.finish();
+}
+
+std::string tiny_config(const std::string& dataset) {
+  return "model:\n  motion_dim: 12\n  n_poses: 22\n  n_seed: 2\n  latent_dim: 32\n  style_latent: 8\n"
+         "  audio_latent: 8\n  layers: 1\n  heads: 2\n  ff_size: 32\n  local_heads: 4\n  styles: [A, B, C]\n"
+         "data:\n  dataset: " + dataset + "\n  audio_feature: zeggs-logmel81\n  audio_dim: 5\n"
+         "train:\n  batch_size: 8\n  lr: 1e-3\n  steps: 20\n  log_every: 1\n  val_every: 5\n  val_batches: 1\n"
+         "  checkpoint_every: 4\n  keep_last: 2\n  seed: 3\n";
+}
+
+std::vector<std::string> losses_of(const std::string& log) {
+  std::ifstream in(log);
+  std::vector<std::string> out;
+  for (std::string l; std::getline(in, l);) out.push_back(l.substr(0, l.find(", \"samples_per_s\"")));
+  return out;
+}
+
+struct Dir {
+  fs::path path;
+  explicit Dir(const std::string& name) : path(fs::path(DG_BINARY_DIR) / "test_tmp" / name) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  std::string operator/(const std::string& f) const { return (path / f).string(); }
+};
+
+}  // namespace
+
+TEST_CASE("dg-train: 20 steps straight equal 10 + --resume + 10 (losses and weights)", "[dg-train]") {
+  const Dir dir("dg_train_resume");
+  write_tiny_dataset(dir / "data.h5");
+  std::ofstream(dir / "tiny.yaml") << tiny_config(dir / "data.h5");
+  const std::string cfg = "--config " + (dir / "tiny.yaml");
+  const auto a = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "a"));
+  INFO(a.output);
+  REQUIRE(a.exit_code == 0);
+  CHECK_THAT(a.output, Catch::Contains("batch_size: 8"));  // the effective configuration is printed
+  const auto b1 = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "b") + " --set train.steps=10");
+  INFO(b1.output);
+  REQUIRE(b1.exit_code == 0);
+  const auto b2 = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "b") + " --resume");
+  INFO(b2.output);
+  REQUIRE(b2.exit_code == 0);
+  CHECK_THAT(b2.output, Catch::Contains("resumed from") && Catch::Contains("at step 10"));
+
+  const auto la = losses_of(dir / "a/train_log.jsonl"), lb = losses_of(dir / "b/train_log.jsonl");
+  REQUIRE(la.size() >= 20);
+  CHECK(la == lb);  // every step's loss and every validation loss, exactly
+  // Final weights equal exactly; the last 2 checkpoints are kept.
+  H5File fa(dir / "a/ckpt-00000020.h5", H5File::Mode::Read), fb(dir / "b/ckpt-00000020.h5", H5File::Mode::Read);
+  const auto names = fa.datasets_below("/model");
+  REQUIRE(!names.empty());
+  CHECK(names == fb.datasets_below("/model"));
+  for (const auto& n : names) {
+    INFO(n);
+    CHECK(fa.read(n).to_vector() == fb.read(n).to_vector());
+  }
+  CHECK(fs::exists(dir / "a/ckpt-00000016.h5"));
+  CHECK_FALSE(fs::exists(dir / "a/ckpt-00000012.h5"));
+  // The checkpoint carries what the sampler needs.
+  CHECK(fa.read_f64("/stats/motion/mean").size() == 12);
+  CHECK(fa.read_strings("/skeleton/names") == std::vector<std::string>{"Hips", "Spine"});
+  CHECK_THAT(fa.attr_string("/", "run_config"), Catch::Contains("batch_size: 8"));
+  CHECK(fa.attr_string("/", "audio_feature") == "zeggs-logmel81");
+  CHECK(fa.attr_double("/", "fps") == 20.0);
+}
+
+TEST_CASE("dg-train: SIGTERM stops with a checkpoint that resumes", "[dg-train]") {
+  const Dir dir("dg_train_signal");
+  write_tiny_dataset(dir / "data.h5");
+  std::ofstream(dir / "tiny.yaml") << tiny_config(dir / "data.h5");
+  const std::string exe = std::string(DG_BINARY_DIR) + "/dg-train", cfg = dir / "tiny.yaml",
+                    out = "train.output_dir=" + (dir / "run");
+  const pid_t pid = fork();
+  REQUIRE(pid >= 0);
+  if (pid == 0) {
+    freopen("/dev/null", "w", stdout);
+    freopen("/dev/null", "w", stderr);
+    execl(exe.c_str(), exe.c_str(), "--config", cfg.c_str(), "--set", out.c_str(), "--set", "train.steps=100000",
+          "--set", "train.checkpoint_every=100000", static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait for a few logged steps, then ask it to stop.
+  const std::string log = dir / "run/train_log.jsonl";
+  for (int i = 0; i < 600 && losses_of(log).size() < 3; ++i) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  kill(pid, SIGTERM);
+  int status = 0;
+  waitpid(pid, &status, 0);
+  REQUIRE(WIFEXITED(status));
+  CHECK(WEXITSTATUS(status) == 130);
+  const auto files = fs::directory_iterator(dir.path / "run");
+  int checkpoints = 0;
+  for (const auto& e : files) checkpoints += e.path().extension() == ".h5";
+  CHECK(checkpoints == 1);
+  const auto r = dgtest::run_program("dg-train", "--config " + cfg + " --set " + out + " --set train.steps=" +
+                                                     std::to_string(losses_of(log).size() + 2) + " --resume");
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+}
+
+TEST_CASE("dg-train: configuration errors name the key and the file", "[dg-train]") {
+  const Dir dir("dg_train_errors");
+  std::ofstream(dir / "bad.yaml") << "train:\n  batch_size: 8\n  learning_rate: 1\n";
+  const auto r = dgtest::run_program("dg-train", "--config " + (dir / "bad.yaml"));
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Catch::Contains("bad.yaml:3") && Catch::Contains("train.learning_rate"));
+  const auto s = dgtest::run_program("dg-train", "--config " + (dir / "bad.yaml") + " --set train.batch_size=-1");
+  CHECK(s.exit_code == 1);
+  const auto m = dgtest::run_program("dg-train", "");
+  CHECK(m.exit_code == 1);
+  CHECK_THAT(m.output, Catch::Contains("--config"));
+}
+
+TEST_CASE("dg-train: the quick-start configuration learns on the synthetic dataset", "[dg-train]") {
+  // A shortened quick start: dg-prepare --synthetic (fewer, shorter takes) and configs/quickstart.yaml
+  // with fewer steps; the logged training loss must fall to at most half its start.
+  const Dir dir("dg_train_synthetic");
+  const auto prep = dgtest::run_program(
+      "dg-prepare", "--synthetic " + (dir / "takes") + " --train-takes=1 --valid-takes=1 --seconds=8 -o " + (dir / "data.h5"));
+  INFO(prep.output);
+  REQUIRE(prep.exit_code == 0);
+  const auto r = dgtest::run_program(
+      "dg-train", "--config " + std::string(DG_SOURCE_DIR) + "/configs/quickstart.yaml --set data.dataset=" +
+                      (dir / "data.h5") + " --set train.output_dir=" + (dir / "run") +
+                      " --set train.steps=30 --set train.batch_size=4 --set train.log_every=5 --set train.val_every=0");
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  std::ifstream in(dir / "run/train_log.jsonl");
+  std::vector<double> losses;
+  for (std::string l; std::getline(in, l);) {
+    const auto at = l.find("\"loss\": ");
+    if (at != std::string::npos) losses.push_back(std::stod(l.substr(at + 8)));
+  }
+  REQUIRE(losses.size() == 6);
+  INFO("loss " << losses.front() << " -> " << losses.back());
+  CHECK(losses.back() <= 0.5 * losses.front());
+}
