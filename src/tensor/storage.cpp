@@ -1,5 +1,7 @@
 #include "tensor/storage.hpp"
 
+#include <malloc.h>
+
 #include <cstdlib>
 #include <new>
 
@@ -9,6 +11,19 @@ namespace {
 constexpr size_t kAlign = 64;
 std::atomic<int64_t> g_live{0};
 std::atomic<int64_t> g_peak{0};
+}  // namespace
+
+namespace {
+// Activations of a few hundred KB to tens of MB are allocated and freed every step. glibc's
+// defaults hand such blocks back to the kernel (mmap/munmap, heap trimming), so every step
+// page-faults all of its activations in again, which costs more than the arithmetic at
+// batch 1. Keep freed memory in the process instead: serve blocks up to 32 MB from the heap
+// and never trim it. Peak RSS is unchanged (it is the high-water mark either way).
+const bool g_malloc_tuned = [] {
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+  return true;
+}();
 }  // namespace
 
 Storage::Storage(int64_t count) : count_(count) {
