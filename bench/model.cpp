@@ -1,0 +1,124 @@
+// dg-bench model: the full DSG denoiser (SPEC §1) on 2 threads, ours beside PyTorch 1.13.
+//
+// Training samples/s at batch 64 (forward, loss, backward, AdamW, dropout and condition
+// masking on), eval forward latency at batch 1 and 2, and peak RSS; the same measurements of
+// tests/reference/denoiser_ref.py in a separate process (bench/reference/model.py), and ratios.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cxxopts.hpp>
+#include <string>
+
+#include "autograd/ops.hpp"
+#include "bench_util.hpp"
+#include "cli.hpp"
+#include "nn/adamw.hpp"
+#include "nn/denoiser.hpp"
+#include "tensor/threads.hpp"
+
+namespace {
+using namespace dg;
+
+DenoiserInput make_input(const DenoiserConfig& c, int64_t B, uint64_t seed) {
+  Generator g(seed);
+  DenoiserInput in;
+  in.x_t = Tensor::empty(Shape{B, c.n_poses, c.motion_dim});  // (B, M, D)
+  g.normal(in.x_t.data(), in.x_t.numel());
+  for (int64_t b = 0; b < B; ++b) in.t.push_back(static_cast<int64_t>(g.next_below(1000)));
+  in.style = Tensor::zeros(Shape{B, c.style_dim()});  // (B, 6)
+  for (int64_t b = 0; b < B; ++b) in.style[b * c.style_dim() + b % c.style_dim()] = 1;
+  in.seed = Tensor::empty(Shape{B, c.n_seed, c.motion_dim});  // (B, N, D)
+  g.normal(in.seed.data(), in.seed.numel());
+  in.audio = Tensor::empty(Shape{B, c.n_poses, c.audio_dim});  // (B, M, A)
+  g.normal(in.audio.data(), in.audio.numel());
+  return in;
+}
+
+double median_seconds(const std::function<void()>& fn, int reps) {
+  using clock = std::chrono::steady_clock;
+  fn();
+  std::vector<double> t;
+  for (int r = 0; r < reps; ++r) {
+    const auto s = clock::now();
+    fn();
+    t.push_back(std::chrono::duration<double>(clock::now() - s).count());
+  }
+  std::sort(t.begin(), t.end());
+  return t[t.size() / 2];
+}
+
+int run(int argc, char** argv) {
+  cxxopts::Options opts("dg-bench model", "the full DSG denoiser: training and inference speed, memory, vs PyTorch");
+  opts.add_options()("batch", "training batch", cxxopts::value<int64_t>()->default_value("64"))(
+      "steps", "timed training steps (median)", cxxopts::value<int>()->default_value("3"))(
+      "threads", "threads", cxxopts::value<int>()->default_value("2"))("no-torch", "skip the PyTorch reference")(
+      "h,help", "show help");
+  auto args = opts.parse(argc, argv);
+  if (args.count("help")) {
+    std::puts(opts.help().c_str());
+    return 0;
+  }
+  const int threads = args["threads"].as<int>();
+  const int64_t B = args["batch"].as<int64_t>();
+  const int steps = args["steps"].as<int>();
+  set_num_threads(threads);
+
+  const DenoiserConfig config;  // SPEC §1: the published DSG model
+  Generator init(0), gen(1);
+  Denoiser model(config, init);
+  AdamWOptions o;
+  o.lr = 3e-5;
+  o.weight_decay = 0;
+  AdamW opt(model.named_parameters(), o);
+  const DenoiserInput train_in = make_input(config, B, 2);
+  Tensor target = Tensor::empty(Shape{B, config.n_poses, config.motion_dim});  // (B, M, D)
+  gen.normal(target.data(), target.numel());
+
+  model.train();
+  const double step = median_seconds(
+      [&] {
+        opt.zero_grad();
+        Var loss = denoiser_loss(model.forward(train_in, gen), target);
+        loss.backward();
+        opt.step();
+      },
+      steps);
+  const double train_sps = B / step;
+
+  model.eval();
+  double fwd_ms[3] = {0, 0, 0};
+  for (int64_t b : {1, 2}) {
+    const DenoiserInput in = make_input(config, b, 3);
+    NoGradGuard ng;
+    fwd_ms[b] = 1e3 * median_seconds([&] { model.forward(in, gen); }, 30);
+  }
+  const double rss = bench::peak_rss_mib();
+
+  std::string ref;
+  if (!args.count("no-torch") && bench::torch_available())
+    ref = bench::run_reference("model.py", "--batch " + std::to_string(B) + " --steps " + std::to_string(steps) +
+                                               " --threads " + std::to_string(threads));
+  const bool have = !ref.empty();
+  const double t_sps = have ? bench::parse_value(ref, "train_samples_per_s") : NAN;
+  const double t_b1 = have ? bench::parse_value(ref, "forward_ms_b1") : NAN;
+  const double t_b2 = have ? bench::parse_value(ref, "forward_ms_b2") : NAN;
+  const double t_rss = have ? bench::parse_value(ref, "peak_rss_mb") : NAN;
+
+  std::printf("DSG denoiser (%lld parameters), %d threads\n", static_cast<long long>(model.parameter_count()), threads);
+  std::printf("%-36s %12s %12s %10s  %s\n", "measure", "ours", "torch", "ratio", "target");
+  std::printf("%-36s %12.2f %12.2f %9.2fx  >= 1.5x\n", ("training samples/s (batch " + std::to_string(B) + ")").c_str(),
+              train_sps, t_sps, train_sps / t_sps);
+  std::printf("%-36s %12.2f %12.2f %9.2fx  <= 0.6x\n", "eval forward, batch 1 (ms)", fwd_ms[1], t_b1, fwd_ms[1] / t_b1);
+  std::printf("%-36s %12.2f %12.2f %9.2fx\n", "eval forward, batch 2 (ms)", fwd_ms[2], t_b2, fwd_ms[2] / t_b2);
+  std::printf("%-36s %12.1f %12.1f %9.2fx  <= 0.5x\n", "peak RSS (MiB)", rss, t_rss, rss / t_rss);
+  if (!have) std::printf("(PyTorch reference not run: %s)\n", args.count("no-torch") ? "--no-torch" : "python3-torch not importable");
+  std::printf("train_samples_per_s=%.3f\nforward_ms_b1=%.3f\nforward_ms_b2=%.3f\npeak_rss_mb=%.1f\n", train_sps, fwd_ms[1],
+              fwd_ms[2], rss);
+  if (have)
+    std::printf("torch_train_samples_per_s=%.3f\ntorch_forward_ms_b1=%.3f\ntorch_forward_ms_b2=%.3f\ntorch_peak_rss_mb=%.1f\n",
+                t_sps, t_b1, t_b2, t_rss);
+  return 0;
+}
+
+const dg::cli::Register reg("model", "the full DSG denoiser: training samples/s, forward latency, RSS vs PyTorch", run);
+}  // namespace
