@@ -28,21 +28,14 @@ namespace {
 Var attention_op(const Var& in, const AttentionLayout& s, double p, bool training, Generator& gen, const char* op) {
   DG_CHECK(p >= 0 && p < 1, op, ": dropout probability must be in [0, 1), got ", p);
   const int64_t C = s.heads * s.head_dim;
-  Tensor probs = Tensor::empty(Shape{s.batch, s.heads, s.len, s.len}, "attention.probs");
-  Tensor keep;  // (B, H, L, L) 0/1, or undefined
-  const real keep_scale = static_cast<real>(1.0 / (1.0 - p));
-  if (training && p > 0) {
-    keep = Tensor::empty(probs.shape(), "attention.keep");
-    gen.bernoulli(keep.data(), keep.numel(), 1.0 - p);
-  }
+  Tensor probs = Tensor::empty(Shape{s.batch, s.heads, s.len, s.len}, "attention.probs");  // (B, H, L, L)
+  const DropoutMask mask = DropoutMask::draw(gen, p, training);
   Tensor out = Tensor::empty(Shape{s.batch, s.len, C}, op);  // (B, L, C)
-  attention_forward(s, in.value().data(), keep.defined() ? keep.data() : nullptr, keep_scale, probs.data(),
-                    out.data());
+  attention_forward(s, in.value().data(), mask, probs.data(), out.data());
   Tensor vin = in.value();
   return record(out, op, {&in}, [=](const BackwardContext& c) {
     Tensor din = Tensor::zeros(vin.shape());
-    attention_backward(s, vin.data(), keep.defined() ? keep.data() : nullptr, keep_scale, probs.data(),
-                       c.grad_output().data(), din.data());
+    attention_backward(s, vin.data(), mask, probs.data(), c.grad_output().data(), din.data());
     c.add(0, din);
   });
 }

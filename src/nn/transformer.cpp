@@ -2,6 +2,7 @@
 
 #include "autograd/ops.hpp"
 #include "autograd/ops_attention.hpp"
+#include "autograd/ops_fused.hpp"
 #include "nn/init.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -44,6 +45,16 @@ TransformerEncoderLayer::TransformerEncoderLayer(int64_t width, int64_t heads, i
 }
 
 Var TransformerEncoderLayer::forward(const Var& x, Generator& gen) const {
+  // The fused form of forward_composed(): same arithmetic, dropout masks regenerated in the
+  // backward pass instead of stored.
+  const bool t = training();
+  Var a = self_attn.forward(x, gen);                                                                // (B, L, C)
+  Var s = add_dropout_layer_norm(x, a, norm1.weight, norm1.bias, dropout1.p(), t, gen);              // (B, L, C)
+  Var h = gelu_dropout(linear1.forward(s), dropout.p(), t, gen);                                     // (B, L, F)
+  return add_dropout_layer_norm(s, linear2.forward(h), norm2.weight, norm2.bias, dropout2.p(), t, gen);  // (B, L, C)
+}
+
+Var TransformerEncoderLayer::forward_composed(const Var& x, Generator& gen) const {
   Var a = self_attn.forward(x, gen);                                      // (B, L, C)
   Var s = norm1.forward(x + dropout1.forward(a, gen));                     // (B, L, C)
   Var h = dropout.forward(gelu(linear1.forward(s)), gen);                  // (B, L, F)

@@ -23,7 +23,10 @@ class MultiheadAttention : public Module {
 class TransformerEncoderLayer : public Module {
  public:
   TransformerEncoderLayer(int64_t width, int64_t heads, int64_t ff_size, double dropout, Generator& init);
-  Var forward(const Var& x, Generator& gen) const;  // (B, L, C) -> (B, L, C)
+  Var forward(const Var& x, Generator& gen) const;  // (B, L, C) -> (B, L, C), fused kernels
+  // The same layer from the primitive ops (the reference the fused form is tested against;
+  // its dropout masks are drawn differently, so the two agree in eval mode).
+  Var forward_composed(const Var& x, Generator& gen) const;
   MultiheadAttention self_attn;
   Linear linear1, linear2;
   LayerNorm norm1, norm2;

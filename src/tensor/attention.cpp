@@ -20,11 +20,11 @@ using MBlock = Eigen::Map<Mat>;
 int64_t pair_cost(const AttentionLayout& s) { return 6 * s.len * s.len * s.head_dim; }
 }  // namespace
 
-void attention_forward(const AttentionLayout& s, const real* in, const real* keep, real keep_scale, real* probs,
+void attention_forward(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,
                        real* out) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   parallel_for(s.batch * H, pair_cost(s), [&](int64_t p0, int64_t p1) {
-    Mat dropped(L, L);  // (L, L) probabilities after dropout
+    Mat dropped(L, L), keep(L, L);  // (L, L) probabilities after dropout, mask values
     for (int64_t p = p0; p < p1; ++p) {
       const int64_t b = p / H, h = p % H;
       const real* base = in + b * L * s.in_stride + h * hd;
@@ -52,9 +52,9 @@ void attention_forward(const AttentionLayout& s, const real* in, const real* kee
         for (int64_t j = last + 1; j < L; ++j) row[j] = 0;
       }
       MView o(out + b * L * s.out_stride + h * hd, L, hd, Strided(s.out_stride));  // (L, hd)
-      if (keep) {
-        CBlock K(keep + p * L * L, L, L);
-        dropped = P.cwiseProduct(K) * keep_scale;
+      if (mask.active) {
+        mask.fill(p * L * L, L * L, keep.data());
+        dropped = P.cwiseProduct(keep);
         o.noalias() = dropped * v;
       } else {
         o.noalias() = P * v;
@@ -63,12 +63,12 @@ void attention_forward(const AttentionLayout& s, const real* in, const real* kee
   });
 }
 
-void attention_backward(const AttentionLayout& s, const real* in, const real* keep, real keep_scale,
+void attention_backward(const AttentionLayout& s, const real* in, const DropoutMask& mask,
                         const real* probs, const real* dout, real* din) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   const real scale = static_cast<real>(s.scale);
   parallel_for(s.batch * H, 2 * pair_cost(s), [&](int64_t p0, int64_t p1) {
-    Mat dP(L, L), dropped(L, L), dS(L, L);  // (L, L) each
+    Mat dP(L, L), dropped(L, L), dS(L, L), keep(L, L);  // (L, L) each
     for (int64_t p = p0; p < p1; ++p) {
       const int64_t b = p / H, h = p % H;
       const int64_t off = b * L * s.in_stride + h * hd;
@@ -82,11 +82,11 @@ void attention_backward(const AttentionLayout& s, const real* in, const real* ke
       CBlock P(probs + p * L * L, L, L);
       // dP_drop = dO · Vᵀ;  dV += P_dropᵀ · dO
       dP.noalias() = dO * v.transpose();
-      if (keep) {
-        CBlock K(keep + p * L * L, L, L);
-        dropped = P.cwiseProduct(K) * keep_scale;
+      if (mask.active) {
+        mask.fill(p * L * L, L * L, keep.data());
+        dropped = P.cwiseProduct(keep);
         dv.noalias() += dropped.transpose() * dO;
-        dP = dP.cwiseProduct(K) * keep_scale;
+        dP = dP.cwiseProduct(keep);
       } else {
         dv.noalias() += P.transpose() * dO;
       }
@@ -106,7 +106,7 @@ void attention_backward(const AttentionLayout& s, const real* in, const real* ke
   });
 }
 
-void attention_forward_ref(const AttentionLayout& s, const real* in, const real* keep, real keep_scale, real* probs,
+void attention_forward_ref(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,
                            real* out) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   std::vector<double> row(L);
@@ -129,7 +129,7 @@ void attention_forward_ref(const AttentionLayout& s, const real* in, const real*
         for (int64_t c = 0; c < hd; ++c) {
           double acc = 0;
           for (int64_t j = 0; j < L; ++j) {
-            const double pd = row[j] / sum * (keep ? keep[(p * L + i) * L + j] * keep_scale : 1.0);
+            const double pd = row[j] / sum * (mask.keep((p * L + i) * L + j) ? mask.scale : 0.0);
             acc += pd * at(j, s.v_off, c);
           }
           out[(b * L + i) * s.out_stride + h * hd + c] = static_cast<real>(acc);
@@ -138,7 +138,7 @@ void attention_forward_ref(const AttentionLayout& s, const real* in, const real*
     }
 }
 
-void attention_backward_ref(const AttentionLayout& s, const real* in, const real* keep, real keep_scale,
+void attention_backward_ref(const AttentionLayout& s, const real* in, const DropoutMask& mask,
                             const real* probs, const real* dout, real* din) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   std::vector<double> dp(L), ds(L);
@@ -151,7 +151,7 @@ void attention_backward_ref(const AttentionLayout& s, const real* in, const real
         const real* P = probs + (p * L + i) * L;
         double dot = 0;
         for (int64_t j = 0; j < L; ++j) {
-          const double kj = keep ? keep[(p * L + i) * L + j] * keep_scale : 1.0;
+          const double kj = mask.keep((p * L + i) * L + j) ? double(mask.scale) : 0.0;
           double acc = 0;
           for (int64_t c = 0; c < hd; ++c) {
             acc += g(i, c) * in[idx(j, s.v_off, c)];

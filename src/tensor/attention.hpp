@@ -14,12 +14,12 @@
 // additive −FLT_MAX: their probability is exactly 0 (the optimised kernel skips them; the
 // reference adds −FLT_MAX). A query always allows itself, so no row is empty.
 //
-// Dropout. keep (B, H, L, L) holds 0/1 draws (1 = keep) or is nullptr (no dropout);
-// the kept probabilities are scaled by keep_scale = 1/(1−p).
+// Dropout on the probabilities: `mask` over element indices of (B, H, L, L), regenerated in
+// the backward pass (never stored); an inactive mask means no dropout.
 #pragma once
 #include <cstdint>
 
-#include "tensor/real.hpp"
+#include "tensor/dropout_mask.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -31,19 +31,19 @@ struct AttentionLayout {
   double scale = 1;    // applied to ⟨q, k⟩
 };
 
-//   in: (B·L, in_stride);  keep: (B, H, L, L) or nullptr;  probs: (B, H, L, L) softmax before
+//   in: (B·L, in_stride);  probs: (B, H, L, L) softmax before
 //   dropout, saved for the backward pass;  out: (B·L, out_stride), head columns overwritten.
-void attention_forward(const AttentionLayout& s, const real* in, const real* keep, real keep_scale, real* probs,
+void attention_forward(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,
                        real* out);
 // dout: (B·L, out_stride);  din: (B·L, in_stride), ACCUMULATED (+=) so q, k and v that share
 // columns add up; the caller zeroes it.
-void attention_backward(const AttentionLayout& s, const real* in, const real* keep, real keep_scale,
+void attention_backward(const AttentionLayout& s, const real* in, const DropoutMask& mask,
                         const real* probs, const real* dout, real* din);
 
 // The naive reference: explicit loops, the −FLT_MAX additive mask and a full softmax.
-void attention_forward_ref(const AttentionLayout& s, const real* in, const real* keep, real keep_scale, real* probs,
+void attention_forward_ref(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,
                            real* out);
-void attention_backward_ref(const AttentionLayout& s, const real* in, const real* keep, real keep_scale,
+void attention_backward_ref(const AttentionLayout& s, const real* in, const DropoutMask& mask,
                             const real* probs, const real* dout, real* din);
 
 // The allowed key range [first, i] of query i (window > 0), [0, L) otherwise.

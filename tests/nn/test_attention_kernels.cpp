@@ -36,24 +36,18 @@ AttentionLayout local_layout(int64_t B, int64_t L, int64_t H, int64_t hd, int64_
 void compare_with_reference(const AttentionLayout& s, bool with_dropout) {
   const int64_t B = s.batch, L = s.len, H = s.heads, C = H * s.head_dim;
   Tensor in = random_tensor(Shape{B * L, s.in_stride}, 1, -2, 2);
-  Tensor keep;
-  if (with_dropout) {
-    keep = Tensor::empty(Shape{B, H, L, L});
-    Generator g(7);
-    g.bernoulli(keep.data(), keep.numel(), 0.8);
-  }
-  const real ks = real(1 / 0.8);
-  const real* kp = with_dropout ? keep.data() : nullptr;
+  Generator g(7);
+  const DropoutMask kp = DropoutMask::draw(g, 0.2, with_dropout);
   Tensor p1 = Tensor::empty(Shape{B, H, L, L}), p2 = p1.clone();
   Tensor o1 = Tensor::empty(Shape{B * L, C}), o2 = o1.clone();
-  attention_forward(s, in.data(), kp, ks, p1.data(), o1.data());
-  attention_forward_ref(s, in.data(), kp, ks, p2.data(), o2.data());
+  attention_forward(s, in.data(), kp, p1.data(), o1.data());
+  attention_forward_ref(s, in.data(), kp, p2.data(), o2.data());
   CHECK(max_abs_diff(p1, p2) < 1e-12);
   CHECK(max_abs_diff(o1, o2) < 1e-12);
   Tensor dout = random_tensor(Shape{B * L, C}, 3);
   Tensor d1 = Tensor::zeros(in.shape()), d2 = Tensor::zeros(in.shape());
-  attention_backward(s, in.data(), kp, ks, p1.data(), dout.data(), d1.data());
-  attention_backward_ref(s, in.data(), kp, ks, p2.data(), dout.data(), d2.data());
+  attention_backward(s, in.data(), kp, p1.data(), dout.data(), d1.data());
+  attention_backward_ref(s, in.data(), kp, p2.data(), dout.data(), d2.data());
   CHECK(max_abs_diff(d1, d2) < 1e-12);
   // Disallowed keys get exactly zero probability.
   if (s.window > 0)
@@ -123,4 +117,24 @@ TEST_CASE("cross-local attention rejects a length that is not a multiple of the 
   Generator gen(0);
   Var u(random_tensor(Shape{1, 20, 4}, 1));
   CHECK_THROWS_WITH(local_self_attention(u, 2, 11, 0.0, false, gen), Catch::Contains("multiple of the attention window"));
+}
+
+TEST_CASE("regenerated dropout masks: block fill equals element-wise draws, rate and scale") {
+  Generator g(5);
+  const DropoutMask m = DropoutMask::draw(g, 0.25, true);
+  std::vector<real> a(1000);
+  m.fill(37, 1000, a.data());  // an unaligned start
+  int64_t kept = 0;
+  for (int64_t k = 0; k < 1000; ++k) {
+    REQUIRE(a[k] == (m.keep(37 + k) ? real(1 / 0.75) : real(0)));
+    kept += a[k] != 0;
+  }
+  CHECK(kept > 700);
+  CHECK(kept < 800);
+  std::vector<real> b(5);
+  m.fill(1000 + 37 - 5, 5, b.data());
+  for (int k = 0; k < 5; ++k) CHECK(b[k] == a[1000 - 5 + k]);
+  const DropoutMask off = DropoutMask::draw(g, 0.25, false);
+  off.fill(0, 5, b.data());
+  for (int k = 0; k < 5; ++k) CHECK(b[k] == 1);
 }
