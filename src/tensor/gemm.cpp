@@ -1,6 +1,9 @@
 #include "tensor/gemm.hpp"
 
+#include <omp.h>
+
 #include <Eigen/Core>
+#include <vector>
 
 #include "tensor/threads.hpp"
 
@@ -36,9 +39,69 @@ void gemm_one(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, 
 }
 }  // namespace
 
+// Threads split a large product into independent single-threaded ones instead of using
+// Eigen's cooperative GEMM, whose threads meet at a spin-waiting barrier for every k-block:
+// when the machine is busy a descheduled partner makes the other thread spin, doubling the
+// CPU time of the backward pass. Tall products split their rows (each thread packs the
+// shared operand itself); short-and-deep ones (weight gradients, K = B·M rows) split K into
+// per-thread partial sums that are added afterwards.
 void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta, real* C) {
   if (M == 0 || N == 0) return;
-  num_threads();  // make sure Eigen's thread count is initialised
+  const int nt = num_threads();
+  const double work = static_cast<double>(M) * N * K;
+  if (nt <= 1 || omp_in_parallel() || work < 4e6) {
+    gemm_one(ta, tb, M, N, K, A, B, beta, C);
+    return;
+  }
+  if (M >= 64 * nt && M >= K / 4) {
+    // Rows of C: row i of op(A) is A[i, :] (lda = K) or column i of A (lda = M).
+#pragma omp parallel num_threads(nt)
+    {
+      const int64_t id = omp_get_thread_num(), k = omp_get_num_threads();
+      const int64_t r0 = M * id / k, r1 = M * (id + 1) / k;
+      if (r1 > r0) {
+        MMap c(C + r0 * N, r1 - r0, N);
+        const int64_t m = r1 - r0;
+        if (K == 0) {
+          if (beta == real(0)) c.setZero(); else c *= beta;
+        } else if (!ta) {
+          CMap a(A + r0 * K, m, K);
+          if (!tb) assign(c, a, CMap(B, K, N), beta);
+          else assign(c, a, CMap(B, N, K).transpose(), beta);
+        } else {
+          // op(A) rows r0…r1 are columns of the stored (K, M) A: a strided block.
+          Eigen::Map<const RowMat, 0, Eigen::OuterStride<>> a(A + r0, K, m, Eigen::OuterStride<>(M));
+          if (!tb) assign(c, a.transpose(), CMap(B, K, N), beta);
+          else assign(c, a.transpose(), CMap(B, N, K).transpose(), beta);
+        }
+      }
+    }
+    return;
+  }
+  if (K >= 64 * nt) {
+    // Partial products over slices of K, summed into C.
+    std::vector<RowMat> partial(nt);
+#pragma omp parallel num_threads(nt)
+    {
+      const int64_t id = omp_get_thread_num(), k = omp_get_num_threads();
+      const int64_t k0 = K * id / k, k1 = K * (id + 1) / k, kk = k1 - k0;
+      RowMat& p = partial[id];
+      p.resize(M, N);
+      MMap c(p.data(), M, N);
+      using Strided = Eigen::Map<const RowMat, 0, Eigen::OuterStride<>>;
+      // op(A) (M, kk) and op(B) (kk, N) slices
+      if (!ta && !tb) assign(c, Strided(A + k0, M, kk, Eigen::OuterStride<>(K)), CMap(B + k0 * N, kk, N), 0);
+      else if (!ta && tb) assign(c, Strided(A + k0, M, kk, Eigen::OuterStride<>(K)), Strided(B + k0, N, kk, Eigen::OuterStride<>(K)).transpose(), 0);
+      else if (ta && !tb) assign(c, CMap(A + k0 * M, kk, M).transpose(), CMap(B + k0 * N, kk, N), 0);
+      else assign(c, CMap(A + k0 * M, kk, M).transpose(), Strided(B + k0, N, kk, Eigen::OuterStride<>(K)).transpose(), 0);
+    }
+    MMap c(C, M, N);
+    if (beta == real(0)) c = partial[0];
+    else c = beta * c + partial[0];
+    for (int t = 1; t < nt; ++t)
+      if (partial[t].size()) c += partial[t];
+    return;
+  }
   gemm_one(ta, tb, M, N, K, A, B, beta, C);
 }
 
