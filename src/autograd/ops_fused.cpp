@@ -1,6 +1,8 @@
 #include "autograd/ops_fused.hpp"
 
+#include "tensor/broadcast.hpp"
 #include "tensor/fused.hpp"
+#include "tensor/gemm.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -13,6 +15,44 @@ Var gelu_dropout(const Var& h, double p, bool training, Generator& gen) {
     Tensor dh = Tensor::empty(vh.shape());
     gelu_dropout_backward(vh.data(), mask, c.grad_output().data(), dh.data(), vh.numel());
     c.add(0, dh);
+  });
+}
+
+Var gelu_dropout_linear(const Var& h, const Var& weight, const Var& bias, double p, bool training, Generator& gen) {
+  const Tensor& H = h.value();
+  const Tensor& W = weight.value();
+  const int64_t F = H.dim(-1), rows = H.numel() / F, C = W.dim(0);
+  DG_CHECK(W.ndim() == 2 && W.dim(1) == F && bias.shape() == Shape{C}, "gelu_dropout_linear: weight ",
+           W.describe(), " and bias ", bias.value().describe(), " do not fit input ", H.describe());
+  const DropoutMask mask = DropoutMask::draw(gen, p, training);
+  std::vector<int64_t> od = H.shape().dims();
+  od.back() = C;
+  Tensor out = Tensor::empty(Shape(od), "gelu_dropout_linear");  // (rows, C)
+  {
+    Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F), freed before the backward pass
+    gelu_dropout_forward(H.data(), mask, act.data(), rows * F);
+    const real* pb = bias.value().data();
+    for (int64_t r = 0; r < rows; ++r) std::copy(pb, pb + C, out.data() + r * C);
+    gemm(false, true, rows, C, F, act.data(), W.data(), 1, out.data());
+  }
+  Tensor vh = H, vw = W;
+  return record(out, "gelu_dropout_linear", {&h, &weight, &bias}, [=](const BackwardContext& c) {
+    const Tensor& g = c.grad_output();  // (rows, C)
+    if (c.wants(1)) {
+      Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) recomputed
+      gelu_dropout_forward(vh.data(), mask, act.data(), rows * F);
+      Tensor dw = Tensor::empty(vw.shape());  // (C, F) = gᵀ · act
+      gemm(true, false, C, F, rows, g.data(), act.data(), 0, dw.data());
+      c.add(1, dw);
+    }
+    if (c.wants(2)) c.add(2, sum_to_shape(g.reshape(Shape{rows, C}), Shape{C}));
+    if (c.wants(0)) {
+      Tensor dact = Tensor::empty(Shape{rows, F});  // (rows, F) = g · W
+      gemm(false, false, rows, F, C, g.data(), vw.data(), 0, dact.data());
+      Tensor dh = Tensor::empty(vh.shape());
+      gelu_dropout_backward(vh.data(), mask, dact.data(), dh.data(), rows * F);
+      c.add(0, dh);
+    }
   });
 }
 

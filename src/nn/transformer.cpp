@@ -50,8 +50,8 @@ Var TransformerEncoderLayer::forward(const Var& x, Generator& gen) const {
   const bool t = training();
   Var a = self_attn.forward(x, gen);                                                                // (B, L, C)
   Var s = add_dropout_layer_norm(x, a, norm1.weight, norm1.bias, dropout1.p(), t, gen);              // (B, L, C)
-  Var h = gelu_dropout(linear1.forward(s), dropout.p(), t, gen);                                     // (B, L, F)
-  return add_dropout_layer_norm(s, linear2.forward(h), norm2.weight, norm2.bias, dropout2.p(), t, gen);  // (B, L, C)
+  Var f = gelu_dropout_linear(linear1.forward(s), linear2.weight, linear2.bias, dropout.p(), t, gen);  // (B, L, C)
+  return add_dropout_layer_norm(s, f, norm2.weight, norm2.bias, dropout2.p(), t, gen);                 // (B, L, C)
 }
 
 Var TransformerEncoderLayer::forward_composed(const Var& x, Generator& gen) const {

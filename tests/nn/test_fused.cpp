@@ -46,6 +46,16 @@ TEST_CASE("gradients of gelu_dropout and add_dropout_layer_norm, dropout on") {
   CHECK_GRADIENTS(f, inputs, 1e-6);
 }
 
+TEST_CASE("gradients of gelu_dropout_linear, dropout on") {
+  const std::vector<Tensor> inputs{random_tensor(Shape{2, 3, 10}, 1, -3, 3), random_tensor(Shape{4, 10}, 2),
+                                   random_tensor(Shape{4}, 3)};
+  auto f = [](const std::vector<Var>& v) {
+    Generator g(10);
+    return gelu_dropout_linear(v[0], v[1], v[2], 0.3, true, g);
+  };
+  CHECK_GRADIENTS(f, inputs, 1e-6);
+}
+
 TEST_CASE("the fused TransformerEncoderLayer equals the composed one (eval) and both backward passes agree") {
   Generator init(4);
   TransformerEncoderLayer layer(8, 2, 16, 0.1, init);
