@@ -14,8 +14,8 @@ using RowMat = Eigen::Matrix<real, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMaj
 using CMap = Eigen::Map<const RowMat>;
 using MMap = Eigen::Map<RowMat>;
 
-template <class AExpr, class BExpr>
-void assign(MMap& c, const AExpr& a, const BExpr& b, real beta) {
+template <class CExpr, class AExpr, class BExpr>
+void assign(CExpr& c, const AExpr& a, const BExpr& b, real beta) {
   if (beta == real(0)) {
     c.noalias() = a * b;
   } else {
@@ -51,6 +51,31 @@ void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, cons
   const double work = static_cast<double>(M) * N * K;
   if (nt <= 1 || omp_in_parallel() || work < 4e6) {
     gemm_one(ta, tb, M, N, K, A, B, beta, C);
+    return;
+  }
+  if (M < 512 && N >= 64 * nt) {
+    // Few rows (inference at small batch): split the columns of C, so each thread packs only
+    // its share of op(B) (a weight matrix, usually) instead of all of it.
+#pragma omp parallel num_threads(nt)
+    {
+      const int64_t id = omp_get_thread_num(), k = omp_get_num_threads();
+      const int64_t n0 = N * id / k, n1 = N * (id + 1) / k, nn = n1 - n0;
+      if (nn > 0) {
+        using Strided = Eigen::Map<const RowMat, 0, Eigen::OuterStride<>>;
+        Eigen::Map<RowMat, 0, Eigen::OuterStride<>> c(C + n0, M, nn, Eigen::OuterStride<>(N));
+        auto apply = [&](const auto& a) {
+          if (!tb) assign(c, a, Strided(B + n0, K, nn, Eigen::OuterStride<>(N)), beta);
+          else assign(c, a, CMap(B + n0 * K, nn, K).transpose(), beta);
+        };
+        if (K == 0) {
+          if (beta == real(0)) c.setZero(); else c *= beta;
+        } else if (!ta) {
+          apply(CMap(A, M, K));
+        } else {
+          apply(CMap(A, K, M).transpose());
+        }
+      }
+    }
     return;
   }
   if (M >= 64 * nt && M >= K / 4) {

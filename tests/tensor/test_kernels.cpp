@@ -28,7 +28,7 @@ double max_abs_diff(const Tensor& a, const Tensor& b) {
 }  // namespace
 
 TEST_CASE("kernels: gemm matches the naive product for every transpose, small and large") {
-  for (auto [M, N, K] : {std::tuple<int, int, int>{3, 5, 7}, {89, 256, 64}, {176, 1024, 256}, {64, 48, 1030}, {131, 20, 600}})
+  for (auto [M, N, K] : {std::tuple<int, int, int>{3, 5, 7}, {89, 256, 64}, {176, 1024, 256}, {64, 48, 1030}, {131, 20, 600}, {5, 300, 40}})
     for (int ta = 0; ta < 2; ++ta)
       for (int tb = 0; tb < 2; ++tb)
         for (float beta : {0.0f, 1.0f}) {
