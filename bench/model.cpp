@@ -3,7 +3,9 @@
 // Training samples/s at batch 64 (forward, loss, backward, AdamW, dropout and condition
 // masking on), eval forward latency at batch 1 and 2, and peak RSS; the same measurements of
 // tests/reference/denoiser_ref.py in a separate process (bench/reference/model.py), and ratios.
+#include <algorithm>
 #include <chrono>
+#include <ctime>
 #include <cmath>
 #include <cstdio>
 #include <cxxopts.hpp>
@@ -34,15 +36,25 @@ DenoiserInput make_input(const DenoiserConfig& c, int64_t B, uint64_t seed) {
   return in;
 }
 
-double median_seconds(const std::function<void()>& fn, int reps) {
+double process_cpu_seconds() {
+  timespec t;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
+  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
+}
+
+// Median wall seconds per call after a warm-up; *cpu receives the mean process CPU seconds
+// per call (all threads), which a busy machine distorts far less than wall time.
+double median_seconds(const std::function<void()>& fn, int reps, double* cpu = nullptr) {
   using clock = std::chrono::steady_clock;
   fn();
   std::vector<double> t;
+  const double c0 = process_cpu_seconds();
   for (int r = 0; r < reps; ++r) {
     const auto s = clock::now();
     fn();
     t.push_back(std::chrono::duration<double>(clock::now() - s).count());
   }
+  if (cpu) *cpu = (process_cpu_seconds() - c0) / reps;
   std::sort(t.begin(), t.end());
   return t[t.size() / 2];
 }
@@ -75,6 +87,7 @@ int run(int argc, char** argv) {
   gen.normal(target.data(), target.numel());
 
   model.train();
+  double step_cpu = 0;
   const double step = median_seconds(
       [&] {
         opt.zero_grad();
@@ -82,15 +95,17 @@ int run(int argc, char** argv) {
         loss.backward();
         opt.step();
       },
-      steps);
+      steps, &step_cpu);
   const double train_sps = B / step;
 
   model.eval();
-  double fwd_ms[3] = {0, 0, 0};
+  double fwd_ms[3] = {0, 0, 0}, fwd_cpu_ms[3] = {0, 0, 0};
   for (int64_t b : {1, 2}) {
     const DenoiserInput in = make_input(config, b, 3);
     NoGradGuard ng;
-    fwd_ms[b] = 1e3 * median_seconds([&] { model.forward(in, gen); }, 30);
+    double cpu = 0;
+    fwd_ms[b] = 1e3 * median_seconds([&] { model.forward(in, gen); }, 30, &cpu);
+    fwd_cpu_ms[b] = 1e3 * cpu;
   }
   const double rss = bench::peak_rss_mib();
 
@@ -103,6 +118,8 @@ int run(int argc, char** argv) {
   const double t_b1 = have ? bench::parse_value(ref, "forward_ms_b1") : NAN;
   const double t_b2 = have ? bench::parse_value(ref, "forward_ms_b2") : NAN;
   const double t_rss = have ? bench::parse_value(ref, "peak_rss_mb") : NAN;
+  const double t_step_cpu = have ? bench::parse_value(ref, "train_cpu_s_per_step") : NAN;
+  const double t_b1_cpu = have ? bench::parse_value(ref, "forward_cpu_ms_b1") : NAN;
 
   std::printf("DSG denoiser (%lld parameters), %d threads\n", static_cast<long long>(model.parameter_count()), threads);
   std::printf("%-36s %12s %12s %10s  %s\n", "measure", "ours", "torch", "ratio", "target");
@@ -111,12 +128,19 @@ int run(int argc, char** argv) {
   std::printf("%-36s %12.2f %12.2f %9.2fx  <= 0.6x\n", "eval forward, batch 1 (ms)", fwd_ms[1], t_b1, fwd_ms[1] / t_b1);
   std::printf("%-36s %12.2f %12.2f %9.2fx\n", "eval forward, batch 2 (ms)", fwd_ms[2], t_b2, fwd_ms[2] / t_b2);
   std::printf("%-36s %12.1f %12.1f %9.2fx  <= 0.5x\n", "peak RSS (MiB)", rss, t_rss, rss / t_rss);
+  std::printf("%-36s %12.3f %12.3f %9.2fx\n", "training CPU s per step (all threads)", step_cpu, t_step_cpu,
+              step_cpu / t_step_cpu);
+  std::printf("%-36s %12.2f %12.2f %9.2fx\n", "forward batch 1 CPU ms (all threads)", fwd_cpu_ms[1], t_b1_cpu,
+              fwd_cpu_ms[1] / t_b1_cpu);
+  std::printf("(CPU time is the load-robust measure when other processes share the cores)\n");
   if (!have) std::printf("(PyTorch reference not run: %s)\n", args.count("no-torch") ? "--no-torch" : "python3-torch not importable");
   std::printf("train_samples_per_s=%.3f\nforward_ms_b1=%.3f\nforward_ms_b2=%.3f\npeak_rss_mb=%.1f\n", train_sps, fwd_ms[1],
               fwd_ms[2], rss);
+  std::printf("train_cpu_s_per_step=%.3f\nforward_cpu_ms_b1=%.3f\n", step_cpu, fwd_cpu_ms[1]);
   if (have)
-    std::printf("torch_train_samples_per_s=%.3f\ntorch_forward_ms_b1=%.3f\ntorch_forward_ms_b2=%.3f\ntorch_peak_rss_mb=%.1f\n",
-                t_sps, t_b1, t_b2, t_rss);
+    std::printf("torch_train_samples_per_s=%.3f\ntorch_forward_ms_b1=%.3f\ntorch_forward_ms_b2=%.3f\ntorch_peak_rss_mb=%.1f\n"
+                "torch_train_cpu_s_per_step=%.3f\ntorch_forward_cpu_ms_b1=%.3f\n",
+                t_sps, t_b1, t_b2, t_rss, t_step_cpu, t_b1_cpu);
   return 0;
 }
 

@@ -30,14 +30,17 @@ def inputs(B, c):
 
 
 def median_time(fn, reps):
+    """Median wall seconds per call after a warm-up, and mean process CPU seconds per call."""
     fn()
     times = []
+    c0 = time.process_time()
     for _ in range(reps):
         t0 = time.perf_counter()
         fn()
         times.append(time.perf_counter() - t0)
+    cpu = (time.process_time() - c0) / reps
     times.sort()
-    return times[len(times) // 2]
+    return times[len(times) // 2], cpu
 
 
 def main():
@@ -63,15 +66,17 @@ def main():
         loss.backward()
         opt.step()
 
-    step = median_time(train_step, a.steps)
+    step, step_cpu = median_time(train_step, a.steps)
     print(f"train_samples_per_s={B / step:.3f}", flush=True)
+    print(f"train_cpu_s_per_step={step_cpu:.3f}", flush=True)
     model.eval()
     with torch.no_grad():
         for b in (1, 2):
             x, tt, s, sd, au, tx = inputs(b, CONFIG)
             ones = torch.ones(b)
-            ms = 1e3 * median_time(lambda: model(x, tt, s, sd, au, tx, ones, ones), 30)
-            print(f"forward_ms_b{b}={ms:.3f}", flush=True)
+            sec, cpu = median_time(lambda: model(x, tt, s, sd, au, tx, ones, ones), 30)
+            print(f"forward_ms_b{b}={1e3 * sec:.3f}", flush=True)
+            print(f"forward_cpu_ms_b{b}={1e3 * cpu:.3f}", flush=True)
     print(f"peak_rss_mb={resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.1f}", flush=True)
 
 

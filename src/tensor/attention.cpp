@@ -36,19 +36,12 @@ void attention_forward(const AttentionLayout& s, const real* in, const DropoutMa
       for (int64_t i = 0; i < L; ++i) {
         const int64_t first = attention_first_key(i, s.window), last = attention_last_key(i, L, s.window);
         real* row = P.data() + i * L;
-        real mx = -FLT_MAX;
-        for (int64_t j = first; j <= last; ++j) {
-          row[j] *= static_cast<real>(s.scale);
-          mx = std::max(mx, row[j]);
-        }
-        real sum = 0;
-        for (int64_t j = first; j <= last; ++j) {
-          row[j] = std::exp(row[j] - mx);
-          sum += row[j];
-        }
-        const real inv = real(1) / sum;
+        // The allowed keys as one vectorised segment (Eigen's exp is SIMD).
+        Eigen::Map<Eigen::Array<real, Eigen::Dynamic, 1>> seg(row + first, last - first + 1);
+        seg *= static_cast<real>(s.scale);
+        seg = (seg - seg.maxCoeff()).exp();
+        seg *= real(1) / seg.sum();
         for (int64_t j = 0; j < first; ++j) row[j] = 0;
-        for (int64_t j = first; j <= last; ++j) row[j] *= inv;
         for (int64_t j = last + 1; j < L; ++j) row[j] = 0;
       }
       MView o(out + b * L * s.out_stride + h * hd, L, hd, Strided(s.out_stride));  // (L, hd)

@@ -77,7 +77,12 @@ void DropoutMask::fill(int64_t begin, int64_t n, real* out) const {
   for (int64_t base = (begin / kBlockElems) * kBlockElems; base < end; base += kBlockElems) {
     philox_block(static_cast<uint64_t>(base / 4), key, words);
     const int64_t lo = std::max(begin, base), hi = std::min(end, base + kBlockElems);
-    for (int64_t i = lo; i < hi; ++i) out[i - begin] = words[i - base] < threshold ? scale : real(0);
+    const uint32_t* w = words + (lo - base);
+    real* o = out + (lo - begin);
+    const int64_t len = hi - lo;
+    const uint32_t t = threshold;
+    const real sc = scale;
+    for (int64_t k = 0; k < len; ++k) o[k] = w[k] < t ? sc : real(0);
   }
 }
 
