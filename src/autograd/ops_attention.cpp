@@ -28,14 +28,14 @@ namespace {
 Var attention_op(const Var& in, const AttentionLayout& s, double p, bool training, Generator& gen, const char* op) {
   DG_CHECK(p >= 0 && p < 1, op, ": dropout probability must be in [0, 1), got ", p);
   const int64_t C = s.heads * s.head_dim;
-  Tensor probs = Tensor::empty(Shape{s.batch, s.heads, s.len, s.len}, "attention.probs");  // (B, H, L, L)
+  // The probabilities are not kept: the backward pass recomputes them (B·H·L² values saved).
   const DropoutMask mask = DropoutMask::draw(gen, p, training);
   Tensor out = Tensor::empty(Shape{s.batch, s.len, C}, op);  // (B, L, C)
-  attention_forward(s, in.value().data(), mask, probs.data(), out.data());
+  attention_forward(s, in.value().data(), mask, nullptr, out.data());
   Tensor vin = in.value();
   return record(out, op, {&in}, [=](const BackwardContext& c) {
     Tensor din = Tensor::zeros(vin.shape());
-    attention_backward(s, vin.data(), mask, probs.data(), c.grad_output().data(), din.data());
+    attention_backward(s, vin.data(), mask, nullptr, c.grad_output().data(), din.data());
     c.add(0, din);
   });
 }

@@ -18,32 +18,38 @@ using CBlock = Eigen::Map<const Mat>;  // a contiguous (L, L) block
 using MBlock = Eigen::Map<Mat>;
 
 int64_t pair_cost(const AttentionLayout& s) { return 6 * s.len * s.len * s.head_dim; }
+
+// P (L, L) = masked softmax(scale · q kᵀ) of one (batch, head).
+void probabilities(const AttentionLayout& s, const CView& q, const CView& k, MBlock& P) {
+  const int64_t L = s.len;
+  P.noalias() = q * k.transpose();
+  for (int64_t i = 0; i < L; ++i) {
+    const int64_t first = attention_first_key(i, s.window), last = attention_last_key(i, L, s.window);
+    real* row = P.data() + i * L;
+    // The allowed keys as one vectorised segment (Eigen's exp is SIMD).
+    Eigen::Map<Eigen::Array<real, Eigen::Dynamic, 1>> seg(row + first, last - first + 1);
+    seg *= static_cast<real>(s.scale);
+    seg = (seg - seg.maxCoeff()).exp();
+    seg *= real(1) / seg.sum();
+    for (int64_t j = 0; j < first; ++j) row[j] = 0;
+    for (int64_t j = last + 1; j < L; ++j) row[j] = 0;
+  }
+}
 }  // namespace
 
 void attention_forward(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,
                        real* out) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   parallel_for(s.batch * H, pair_cost(s), [&](int64_t p0, int64_t p1) {
-    Mat dropped(L, L), keep(L, L);  // (L, L) probabilities after dropout, mask values
+    Mat dropped(L, L), keep(L, L), scratch(probs ? 0 : L, probs ? 0 : L);  // (L, L) each
     for (int64_t p = p0; p < p1; ++p) {
       const int64_t b = p / H, h = p % H;
       const real* base = in + b * L * s.in_stride + h * hd;
       CView q(base + s.q_off, L, hd, Strided(s.in_stride));  // (L, hd)
       CView k(base + s.k_off, L, hd, Strided(s.in_stride));
       CView v(base + s.v_off, L, hd, Strided(s.in_stride));
-      MBlock P(probs + p * L * L, L, L);  // (L, L)
-      P.noalias() = q * k.transpose();
-      for (int64_t i = 0; i < L; ++i) {
-        const int64_t first = attention_first_key(i, s.window), last = attention_last_key(i, L, s.window);
-        real* row = P.data() + i * L;
-        // The allowed keys as one vectorised segment (Eigen's exp is SIMD).
-        Eigen::Map<Eigen::Array<real, Eigen::Dynamic, 1>> seg(row + first, last - first + 1);
-        seg *= static_cast<real>(s.scale);
-        seg = (seg - seg.maxCoeff()).exp();
-        seg *= real(1) / seg.sum();
-        for (int64_t j = 0; j < first; ++j) row[j] = 0;
-        for (int64_t j = last + 1; j < L; ++j) row[j] = 0;
-      }
+      MBlock P(probs ? probs + p * L * L : scratch.data(), L, L);  // (L, L)
+      probabilities(s, q, k, P);
       MView o(out + b * L * s.out_stride + h * hd, L, hd, Strided(s.out_stride));  // (L, hd)
       if (mask.active) {
         mask.fill(p * L * L, L * L, keep.data());
@@ -61,7 +67,7 @@ void attention_backward(const AttentionLayout& s, const real* in, const DropoutM
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   const real scale = static_cast<real>(s.scale);
   parallel_for(s.batch * H, 2 * pair_cost(s), [&](int64_t p0, int64_t p1) {
-    Mat dP(L, L), dropped(L, L), dS(L, L), keep(L, L);  // (L, L) each
+    Mat dP(L, L), dropped(L, L), dS(L, L), keep(L, L), scratch(probs ? 0 : L, probs ? 0 : L);  // (L, L) each
     for (int64_t p = p0; p < p1; ++p) {
       const int64_t b = p / H, h = p % H;
       const int64_t off = b * L * s.in_stride + h * hd;
@@ -72,7 +78,11 @@ void attention_backward(const AttentionLayout& s, const real* in, const DropoutM
       MView dk(din + off + s.k_off, L, hd, Strided(s.in_stride));
       MView dv(din + off + s.v_off, L, hd, Strided(s.in_stride));
       CView dO(dout + b * L * s.out_stride + h * hd, L, hd, Strided(s.out_stride));
-      CBlock P(probs + p * L * L, L, L);
+      if (!probs) {
+        MBlock recomputed(scratch.data(), L, L);
+        probabilities(s, q, k, recomputed);
+      }
+      CBlock P(probs ? probs + p * L * L : scratch.data(), L, L);
       // dP_drop = dO · Vᵀ;  dV += P_dropᵀ · dO
       dP.noalias() = dO * v.transpose();
       if (mask.active) {

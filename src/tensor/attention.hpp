@@ -31,10 +31,12 @@ struct AttentionLayout {
   double scale = 1;    // applied to ⟨q, k⟩
 };
 
-//   in: (B·L, in_stride);  probs: (B, H, L, L) softmax before
-//   dropout, saved for the backward pass;  out: (B·L, out_stride), head columns overwritten.
+//   in: (B·L, in_stride);  probs: (B, H, L, L) softmax before dropout, or nullptr (not kept:
+//   the backward pass then recomputes it from q and k, which costs one small product per
+//   head and saves B·H·L² values per layer);  out: (B·L, out_stride), head columns overwritten.
 void attention_forward(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,
                        real* out);
+// probs: what the forward pass stored, or nullptr to recompute.
 // dout: (B·L, out_stride);  din: (B·L, in_stride), ACCUMULATED (+=) so q, k and v that share
 // columns add up; the caller zeroes it.
 void attention_backward(const AttentionLayout& s, const real* in, const DropoutMask& mask,

@@ -49,6 +49,12 @@ void compare_with_reference(const AttentionLayout& s, bool with_dropout) {
   attention_backward(s, in.data(), kp, p1.data(), dout.data(), d1.data());
   attention_backward_ref(s, in.data(), kp, p2.data(), dout.data(), d2.data());
   CHECK(max_abs_diff(d1, d2) < 1e-12);
+  // Without stored probabilities: the forward pass keeps none, the backward pass recomputes.
+  Tensor o3 = Tensor::empty(o1.shape()), d3 = Tensor::zeros(in.shape());
+  attention_forward(s, in.data(), kp, nullptr, o3.data());
+  attention_backward(s, in.data(), kp, nullptr, dout.data(), d3.data());
+  CHECK(max_abs_diff(o3, o1) < 1e-14);
+  CHECK(max_abs_diff(d3, d1) < 1e-14);
   // Disallowed keys get exactly zero probability.
   if (s.window > 0)
     for (int64_t i = 0; i < L; ++i)
