@@ -26,7 +26,7 @@ TEST_CASE("AdamW: bias correction and decoupled weight decay, two steps by hand"
   CHECK(opt.slots()[0].exp_avg_sq[1] == Approx(0.001999).epsilon(1e-6));
 }
 
-TEST_CASE("AdamW: eps is added to the bias-corrected √v; parameters without gradients are skipped") {
+TEST_CASE("AdamW: eps is added to the bias-corrected √v, and parameters without gradients are skipped") {
   Var p = Var::parameter(Tensor::from(Shape{1}, {1.0f}));
   Var q = Var::parameter(Tensor::from(Shape{1}, {3.0f}));
   AdamWOptions o;

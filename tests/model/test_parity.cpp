@@ -92,8 +92,8 @@ TEST_CASE("parity with PyTorch: explicit per-sample masks and force_mask at a sm
 
 TEST_CASE("parity with PyTorch: losses of 5 AdamW steps") {
   SKIP_WITHOUT_REFERENCE();
-  DenoiserConfig c;
-  c.layers = 2;
+  DenoiserConfig c;  // full widths with text, one layer (the optimiser, not the depth, is tested)
+  c.layers = 1;
   c.text_dim = 300;
   const std::string dir = scratch_dir("parity_adamw");
   Generator init(77);
