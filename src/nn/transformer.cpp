@@ -18,11 +18,12 @@ MultiheadAttention::MultiheadAttention(int64_t width, int64_t heads, double drop
   register_module("out_proj", out_proj);
 }
 
-Var MultiheadAttention::forward(const Var& x, Generator& gen) const {
-  Var qkv = linear(x, in_proj_weight, in_proj_bias);  // (B, L, 3C)
-  Var a = packed_self_attention(qkv, heads_, dropout_, training(), gen);  // (B, L, C)
-  return out_proj.forward(a);
+Var MultiheadAttention::attend(const Var& x, Generator& gen) const {
+  Var qkv = linear(x, in_proj_weight, in_proj_bias);                    // (B, L, 3C)
+  return packed_self_attention(qkv, heads_, dropout_, training(), gen);  // (B, L, C)
 }
+
+Var MultiheadAttention::forward(const Var& x, Generator& gen) const { return out_proj.forward(attend(x, gen)); }
 
 TransformerEncoderLayer::TransformerEncoderLayer(int64_t width, int64_t heads, int64_t ff_size, double p,
                                                  Generator& init)
@@ -48,10 +49,12 @@ Var TransformerEncoderLayer::forward(const Var& x, Generator& gen) const {
   // The fused form of forward_composed(): same arithmetic, dropout masks regenerated in the
   // backward pass instead of stored.
   const bool t = training();
-  Var a = self_attn.forward(x, gen);                                                                // (B, L, C)
-  Var s = add_dropout_layer_norm(x, a, norm1.weight, norm1.bias, dropout1.p(), t, gen);              // (B, L, C)
-  Var f = gelu_dropout_linear(linear1.forward(s), linear2.weight, linear2.bias, dropout.p(), t, gen);  // (B, L, C)
-  return add_dropout_layer_norm(s, f, norm2.weight, norm2.bias, dropout2.p(), t, gen);                 // (B, L, C)
+  Var heads = self_attn.attend(x, gen);  // (B, L, C) before out_proj
+  Var s = linear_dropout_add_layer_norm(x, heads, self_attn.out_proj.weight, self_attn.out_proj.bias, norm1.weight,
+                                        norm1.bias, dropout1.p(), t, gen);  // (B, L, C)
+  Var h = linear1.forward(s);  // (B, L, F)
+  return feed_forward_residual(s, h, linear2.weight, linear2.bias, norm2.weight, norm2.bias, dropout.p(),
+                               dropout2.p(), t, gen);  // (B, L, C)
 }
 
 Var TransformerEncoderLayer::forward_composed(const Var& x, Generator& gen) const {

@@ -11,6 +11,8 @@ class MultiheadAttention : public Module {
  public:
   MultiheadAttention(int64_t width, int64_t heads, double dropout, Generator& init);
   Var forward(const Var& x, Generator& gen) const;
+  // The heads' output before out_proj, (B, L, C) (the fused layer applies out_proj itself).
+  Var attend(const Var& x, Generator& gen) const;
   Var in_proj_weight, in_proj_bias;
   Linear out_proj;
 

@@ -56,6 +56,28 @@ TEST_CASE("gradients of gelu_dropout_linear, dropout on") {
   CHECK_GRADIENTS(f, inputs, 1e-6);
 }
 
+TEST_CASE("gradients of linear_dropout_add_layer_norm, dropout on") {
+  const std::vector<Tensor> inputs{random_tensor(Shape{2, 3, 6}, 1), random_tensor(Shape{2, 3, 5}, 2),
+                                   random_tensor(Shape{6, 5}, 3),    random_tensor(Shape{6}, 4),
+                                   random_tensor(Shape{6}, 5),       random_tensor(Shape{6}, 6)};
+  auto f = [](const std::vector<Var>& v) {
+    Generator g(11);
+    return linear_dropout_add_layer_norm(v[0], v[1], v[2], v[3], v[4], v[5], 0.3, true, g);
+  };
+  CHECK_GRADIENTS(f, inputs, 1e-6);
+}
+
+TEST_CASE("gradients of feed_forward_residual, both dropouts on") {
+  const std::vector<Tensor> inputs{random_tensor(Shape{2, 3, 6}, 1), random_tensor(Shape{2, 3, 10}, 2, -3, 3),
+                                   random_tensor(Shape{6, 10}, 3),   random_tensor(Shape{6}, 4),
+                                   random_tensor(Shape{6}, 5),       random_tensor(Shape{6}, 6)};
+  auto f = [](const std::vector<Var>& v) {
+    Generator g(12);
+    return feed_forward_residual(v[0], v[1], v[2], v[3], v[4], v[5], 0.3, 0.2, true, g);
+  };
+  CHECK_GRADIENTS(f, inputs, 1e-6);
+}
+
 TEST_CASE("the fused TransformerEncoderLayer equals the composed one (eval) and both backward passes agree") {
   Generator init(4);
   TransformerEncoderLayer layer(8, 2, 16, 0.1, init);
