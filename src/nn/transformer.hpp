@@ -11,6 +11,8 @@ class MultiheadAttention : public Module {
  public:
   MultiheadAttention(int64_t width, int64_t heads, double dropout, Generator& init);
   Var forward(const Var& x, Generator& gen) const;
+  // The heads' output before out_proj, (B, L, C) (the fused layer applies out_proj itself).
+  Var attend(const Var& x, Generator& gen) const;
   Var in_proj_weight, in_proj_bias;
   Linear out_proj;
 
@@ -23,7 +25,10 @@ class MultiheadAttention : public Module {
 class TransformerEncoderLayer : public Module {
  public:
   TransformerEncoderLayer(int64_t width, int64_t heads, int64_t ff_size, double dropout, Generator& init);
-  Var forward(const Var& x, Generator& gen) const;  // (B, L, C) -> (B, L, C)
+  Var forward(const Var& x, Generator& gen) const;  // (B, L, C) -> (B, L, C), fused kernels
+  // The same layer from the primitive ops (the reference the fused form is tested against;
+  // its dropout masks are drawn differently, so the two agree in eval mode).
+  Var forward_composed(const Var& x, Generator& gen) const;
   MultiheadAttention self_attn;
   Linear linear1, linear2;
   LayerNorm norm1, norm2;

@@ -18,43 +18,42 @@ using CBlock = Eigen::Map<const Mat>;  // a contiguous (L, L) block
 using MBlock = Eigen::Map<Mat>;
 
 int64_t pair_cost(const AttentionLayout& s) { return 6 * s.len * s.len * s.head_dim; }
+
+// P (L, L) = masked softmax(scale · q kᵀ) of one (batch, head).
+void probabilities(const AttentionLayout& s, const CView& q, const CView& k, MBlock& P) {
+  const int64_t L = s.len;
+  P.noalias() = q * k.transpose();
+  for (int64_t i = 0; i < L; ++i) {
+    const int64_t first = attention_first_key(i, s.window), last = attention_last_key(i, L, s.window);
+    real* row = P.data() + i * L;
+    // The allowed keys as one vectorised segment (Eigen's exp is SIMD).
+    Eigen::Map<Eigen::Array<real, Eigen::Dynamic, 1>> seg(row + first, last - first + 1);
+    seg *= static_cast<real>(s.scale);
+    seg = (seg - seg.maxCoeff()).exp();
+    seg *= real(1) / seg.sum();
+    for (int64_t j = 0; j < first; ++j) row[j] = 0;
+    for (int64_t j = last + 1; j < L; ++j) row[j] = 0;
+  }
+}
 }  // namespace
 
-void attention_forward(const AttentionLayout& s, const real* in, const real* keep, real keep_scale, real* probs,
+void attention_forward(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,
                        real* out) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   parallel_for(s.batch * H, pair_cost(s), [&](int64_t p0, int64_t p1) {
-    Mat dropped(L, L);  // (L, L) probabilities after dropout
+    Mat dropped(L, L), keep(L, L), scratch(probs ? 0 : L, probs ? 0 : L);  // (L, L) each
     for (int64_t p = p0; p < p1; ++p) {
       const int64_t b = p / H, h = p % H;
       const real* base = in + b * L * s.in_stride + h * hd;
       CView q(base + s.q_off, L, hd, Strided(s.in_stride));  // (L, hd)
       CView k(base + s.k_off, L, hd, Strided(s.in_stride));
       CView v(base + s.v_off, L, hd, Strided(s.in_stride));
-      MBlock P(probs + p * L * L, L, L);  // (L, L)
-      P.noalias() = q * k.transpose();
-      for (int64_t i = 0; i < L; ++i) {
-        const int64_t first = attention_first_key(i, s.window), last = attention_last_key(i, L, s.window);
-        real* row = P.data() + i * L;
-        real mx = -FLT_MAX;
-        for (int64_t j = first; j <= last; ++j) {
-          row[j] *= static_cast<real>(s.scale);
-          mx = std::max(mx, row[j]);
-        }
-        real sum = 0;
-        for (int64_t j = first; j <= last; ++j) {
-          row[j] = std::exp(row[j] - mx);
-          sum += row[j];
-        }
-        const real inv = real(1) / sum;
-        for (int64_t j = 0; j < first; ++j) row[j] = 0;
-        for (int64_t j = first; j <= last; ++j) row[j] *= inv;
-        for (int64_t j = last + 1; j < L; ++j) row[j] = 0;
-      }
+      MBlock P(probs ? probs + p * L * L : scratch.data(), L, L);  // (L, L)
+      probabilities(s, q, k, P);
       MView o(out + b * L * s.out_stride + h * hd, L, hd, Strided(s.out_stride));  // (L, hd)
-      if (keep) {
-        CBlock K(keep + p * L * L, L, L);
-        dropped = P.cwiseProduct(K) * keep_scale;
+      if (mask.active) {
+        mask.fill(p * L * L, L * L, keep.data());
+        dropped = P.cwiseProduct(keep);
         o.noalias() = dropped * v;
       } else {
         o.noalias() = P * v;
@@ -63,12 +62,12 @@ void attention_forward(const AttentionLayout& s, const real* in, const real* kee
   });
 }
 
-void attention_backward(const AttentionLayout& s, const real* in, const real* keep, real keep_scale,
+void attention_backward(const AttentionLayout& s, const real* in, const DropoutMask& mask,
                         const real* probs, const real* dout, real* din) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   const real scale = static_cast<real>(s.scale);
   parallel_for(s.batch * H, 2 * pair_cost(s), [&](int64_t p0, int64_t p1) {
-    Mat dP(L, L), dropped(L, L), dS(L, L);  // (L, L) each
+    Mat dP(L, L), dropped(L, L), dS(L, L), keep(L, L), scratch(probs ? 0 : L, probs ? 0 : L);  // (L, L) each
     for (int64_t p = p0; p < p1; ++p) {
       const int64_t b = p / H, h = p % H;
       const int64_t off = b * L * s.in_stride + h * hd;
@@ -79,14 +78,18 @@ void attention_backward(const AttentionLayout& s, const real* in, const real* ke
       MView dk(din + off + s.k_off, L, hd, Strided(s.in_stride));
       MView dv(din + off + s.v_off, L, hd, Strided(s.in_stride));
       CView dO(dout + b * L * s.out_stride + h * hd, L, hd, Strided(s.out_stride));
-      CBlock P(probs + p * L * L, L, L);
+      if (!probs) {
+        MBlock recomputed(scratch.data(), L, L);
+        probabilities(s, q, k, recomputed);
+      }
+      CBlock P(probs ? probs + p * L * L : scratch.data(), L, L);
       // dP_drop = dO · Vᵀ;  dV += P_dropᵀ · dO
       dP.noalias() = dO * v.transpose();
-      if (keep) {
-        CBlock K(keep + p * L * L, L, L);
-        dropped = P.cwiseProduct(K) * keep_scale;
+      if (mask.active) {
+        mask.fill(p * L * L, L * L, keep.data());
+        dropped = P.cwiseProduct(keep);
         dv.noalias() += dropped.transpose() * dO;
-        dP = dP.cwiseProduct(K) * keep_scale;
+        dP = dP.cwiseProduct(keep);
       } else {
         dv.noalias() += P.transpose() * dO;
       }
@@ -106,7 +109,7 @@ void attention_backward(const AttentionLayout& s, const real* in, const real* ke
   });
 }
 
-void attention_forward_ref(const AttentionLayout& s, const real* in, const real* keep, real keep_scale, real* probs,
+void attention_forward_ref(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,
                            real* out) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   std::vector<double> row(L);
@@ -129,7 +132,7 @@ void attention_forward_ref(const AttentionLayout& s, const real* in, const real*
         for (int64_t c = 0; c < hd; ++c) {
           double acc = 0;
           for (int64_t j = 0; j < L; ++j) {
-            const double pd = row[j] / sum * (keep ? keep[(p * L + i) * L + j] * keep_scale : 1.0);
+            const double pd = row[j] / sum * (mask.keep((p * L + i) * L + j) ? mask.scale : 0.0);
             acc += pd * at(j, s.v_off, c);
           }
           out[(b * L + i) * s.out_stride + h * hd + c] = static_cast<real>(acc);
@@ -138,7 +141,7 @@ void attention_forward_ref(const AttentionLayout& s, const real* in, const real*
     }
 }
 
-void attention_backward_ref(const AttentionLayout& s, const real* in, const real* keep, real keep_scale,
+void attention_backward_ref(const AttentionLayout& s, const real* in, const DropoutMask& mask,
                             const real* probs, const real* dout, real* din) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   std::vector<double> dp(L), ds(L);
@@ -151,7 +154,7 @@ void attention_backward_ref(const AttentionLayout& s, const real* in, const real
         const real* P = probs + (p * L + i) * L;
         double dot = 0;
         for (int64_t j = 0; j < L; ++j) {
-          const double kj = keep ? keep[(p * L + i) * L + j] * keep_scale : 1.0;
+          const double kj = mask.keep((p * L + i) * L + j) ? double(mask.scale) : 0.0;
           double acc = 0;
           for (int64_t c = 0; c < hd; ++c) {
             acc += g(i, c) * in[idx(j, s.v_off, c)];
