@@ -1,0 +1,203 @@
+#include "job.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+
+#include "data/motion_inverse.hpp"
+#include "data/precomputed_features.hpp"
+#include "data/speech_feature.hpp"
+#include "data/speech_input.hpp"
+#include "data/word_timings.hpp"
+#include "data/word_vectors.hpp"
+#include "tensor/error.hpp"
+#include "tensor/npy.hpp"
+
+namespace dg {
+
+namespace {
+
+constexpr double kMotionFps = 20;   // the model's frame rate (SPEC §4)
+constexpr int kUpsample = 3;        // 20 -> 60 fps (SPEC §6)
+constexpr double kWordSlackS = 0.05;  // aligners round the last word's end to their frame grid
+
+struct Speech {
+  FeatureMatrix features;  // (n, A) at 20 fps
+  double seconds = 0;
+};
+
+std::string extension(const std::string& path) {
+  std::string e = std::filesystem::path(path).extension().string();
+  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return e;
+}
+
+bool is_feature_file(const std::string& path) {
+  const std::string e = extension(path);
+  return e == ".npy" || e == ".h5" || e == ".hdf5";
+}
+
+Speech read_speech(const SamplingModel& m, const std::string& path, const SampleSettings& s) {
+  const int64_t A = m.config().audio_dim;
+  DG_CHECK(std::filesystem::exists(path), path, ": no such speech file");
+  Speech sp;
+  if (is_feature_file(path)) {
+    // Built-in-feature models take (frames, 81) at 20 fps, as `dg-prepare audio` writes them;
+    // precomputed features (WavLM) come at their own rate (50 fps by default).
+    const double fps = s.audio_fps > 0 ? s.audio_fps : (m.speech == SpeechSource::BuiltIn ? kMotionFps : 50.0);
+    const FeatureMatrix src = read_precomputed_features(path);
+    DG_CHECK(src.cols() == A, path, ": speech features are ", src.cols(), "-d, but ", m.path, " takes ", A, "-d input");
+    DG_CHECK(src.rows() >= 1, path, ": no speech feature frames");
+    sp.seconds = src.rows() / fps;
+    const int64_t n = std::max<int64_t>(1, static_cast<int64_t>(std::floor(sp.seconds * kMotionFps + 1e-9)));
+    sp.features = fps == kMotionFps ? src : precomputed_to_motion_rate(src, fps, kMotionFps, n, path);
+    return sp;
+  }
+  DG_CHECK(m.speech == SpeechSource::BuiltIn, m.path, " was trained on precomputed '", m.audio_feature,
+           "' speech features (", A, "-d); pass them as .npy/.h5 with --audio instead of the sound file ", path);
+  const Audio a = prepare_speech(path);  // mono, 16 kHz, static -23 LUFS gain: as in training
+  sp.seconds = a.seconds();
+  const int64_t n = frames_covered(static_cast<int64_t>(a.samples.size()), a.rate, kMotionFps);
+  DG_CHECK(n >= 1, path, ": the speech is ", sp.seconds, " s long, shorter than one motion frame (50 ms)");
+  sp.features = zeggs_speech_feature(a.samples, kMotionFps, n);
+  return sp;
+}
+
+Tensor to_tensor(const FeatureMatrix& m, const std::string& name) {
+  Tensor t = Tensor::empty(Shape{m.rows(), m.cols()}, name);  // (rows, cols)
+  for (int64_t i = 0; i < m.size(); ++i) t[i] = static_cast<real>(m.data()[i]);
+  return t;
+}
+
+// Word vectors on the frame grid, or undefined for models without text.
+Tensor read_text(const SamplingModel& m, const SampleJob& job, const SampleSettings& s, double seconds,
+                 int64_t frames) {
+  std::vector<TimedWord> words;
+  if (!job.words.empty()) {
+    words = normalize_words(read_word_timings(job.words));
+    for (const TimedWord& w : words)
+      DG_CHECK(w.end <= seconds + kWordSlackS, job.words, ": the word '", w.text, "' ends at ", w.end,
+               " s, beyond the ", seconds, " s of speech in ", job.audio, " (a transcript of another recording?)");
+  }
+  const DenoiserConfig& cfg = m.config();
+  if (!cfg.has_text()) {
+    if (!job.words.empty())
+      std::fprintf(stderr, "dg-sample: note: %s has no text input; the words of %s are not used\n", m.path.c_str(),
+                   job.words.c_str());
+    return {};
+  }
+  if (job.words.empty()) {
+    std::fprintf(stderr, "dg-sample: note: no --words for a text model; the speech is treated as wordless\n");
+    return Tensor::zeros(Shape{frames, cfg.text_dim}, "text");
+  }
+  DG_CHECK(!s.word_vectors.empty(), m.path, " takes word vectors: give --word-vectors (fastText .bin or .vec)");
+  const auto vectors = open_word_vectors(s.word_vectors, vocabulary_of({words}));
+  DG_CHECK(vectors->dim() == cfg.text_dim, s.word_vectors, ": ", vectors->dim(), "-d vectors, but the model takes ",
+           cfg.text_dim);
+  return to_tensor(align_word_vectors(words, *vectors, frames, kMotionFps), "text");
+}
+
+Tensor style_vector(const SamplingModel& m, const std::string& emotion, double intensity) {
+  Tensor e = Tensor::zeros(Shape{m.config().style_dim()}, "style");  // (S)
+  e[m.emotion_index(emotion)] = static_cast<real>(intensity);
+  return e;
+}
+
+double seconds_since(std::chrono::steady_clock::time_point t0) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+}
+
+}  // namespace
+
+JobResult run_sample_job(const SamplingModel& m, const SampleJob& job, const SampleSettings& s) {
+  DG_CHECK(!job.audio.empty(), "no speech given (--audio)");
+  DG_CHECK(!job.emotion.empty(), "no emotion given (--emotion): it is never taken from the file name");
+  DG_CHECK(!job.out.empty(), "no output given (--out)");
+  DG_CHECK(std::isfinite(job.intensity) && job.intensity > 0, "--intensity must be > 0, got ", job.intensity);
+  const auto t0 = std::chrono::steady_clock::now();
+  const DenoiserConfig& cfg = m.config();
+
+  // Conditions first: unknown emotions fail before any work.
+  SequenceCondition cond;
+  cond.style = style_vector(m, job.emotion, job.intensity);
+  SequenceOptions opts;
+  opts.sampler = s.sampler;
+  opts.crossfade = s.crossfade;
+  if (!job.emotion2.empty()) {
+    DG_CHECK(s.guidance == 1.0, "--emotion2 (interpolation) and --guidance are two different second passes; use one");
+    opts.guidance.mode = TwoPass::Interpolation;
+    opts.guidance.gamma = job.mix;
+    opts.guidance.style2 = style_vector(m, job.emotion2, job.intensity);
+  } else if (s.guidance != 1.0) {
+    opts.guidance.mode = TwoPass::Guidance;
+    opts.guidance.gamma = s.guidance;
+  }
+
+  const Speech speech = read_speech(m, job.audio, s);
+  JobResult r;
+  r.speech_seconds = speech.seconds;
+  // S seconds give round(60·S) output frames; sample enough 20 fps frames to cover them (the
+  // last clip is padded with silence) and trim after upsampling.
+  r.frames_60 = std::max<int64_t>(1, std::llround(60.0 * speech.seconds));
+  r.frames_20 = std::max<int64_t>(speech.features.rows(), (r.frames_60 + kUpsample - 1) / kUpsample);
+  cond.audio = to_tensor(speech.features, "audio");  // (n, A)
+  cond.text = read_text(m, job, s, speech.seconds, r.frames_20);
+
+  const ClipLayout layout{cfg.n_poses, cfg.n_seed};
+  r.clips = layout.clips_for(r.frames_20);
+  const int64_t steps = s.sampler.steps;
+  std::unique_ptr<Progress> bar;
+  if (s.progress)
+    bar = std::make_unique<Progress>(std::filesystem::path(job.out).filename().string(), r.clips * steps, 0,
+                                     steps);
+  Generator gen(job.seed);
+  const Tensor normalised = sample_sequence(
+      *m.model, cosine_schedule(1000), cond, r.frames_20, opts, gen,
+      [&](int64_t clip, int64_t step, int64_t, int64_t clips) {
+        if (bar) bar->update(clip * steps + step, "clip " + std::to_string(clip + 1) + "/" + std::to_string(clips));
+      });  // (frames_20, D)
+  if (bar) bar->finish();
+
+  if (!job.features_out.empty()) write_npy(job.features_out, normalised);
+
+  MotionFeatures f;
+  f.frames = r.frames_20;
+  f.dim = static_cast<int>(cfg.motion_dim);
+  f.fps = kMotionFps;
+  f.dt = 1.0 / kMotionFps;
+  f.values.assign(normalised.data(), normalised.data() + normalised.numel());
+  m.stats.denormalize(f.values);
+  InverseOptions inv;
+  inv.smooth = s.smooth;
+  inv.upsample = parse_upsample(s.upsample);
+  inv.upsample_factor = kUpsample;
+  if (inv.smooth && f.frames < inv.savgol_window) {
+    std::fprintf(stderr, "dg-sample: note: %lld frames are too few for the %d-frame smoothing window; not smoothed\n",
+                 static_cast<long long>(f.frames), inv.savgol_window);
+    inv.smooth = false;
+  }
+  Bvh bvh = features_to_bvh(f, m.skeleton, inv);
+  DG_CHECK(bvh.frames >= r.frames_60, "internal: decoded ", bvh.frames, " frames for ", r.frames_60);
+  bvh.frames = r.frames_60;
+  bvh.motion.resize(static_cast<size_t>(bvh.frames) * bvh.channels);
+  write_bvh(job.out, bvh);
+  r.compute_seconds = seconds_since(t0);
+  return r;
+}
+
+std::string job_summary(const SampleJob& job, const JobResult& r, const SampleSettings& s) {
+  const double motion_s = r.frames_60 / 60.0;
+  const double per_s = r.compute_seconds / std::max(motion_s, 1e-9);
+  char buf[512];
+  std::snprintf(buf, sizeof buf,
+                "wrote %s: %lld frames (%.2f s at 60 fps), %lld clip%s x %lld %s steps in %.2f s = %.3f s per second of "
+                "motion (%.1fx %s than real time)",
+                job.out.c_str(), static_cast<long long>(r.frames_60), motion_s, static_cast<long long>(r.clips),
+                r.clips == 1 ? "" : "s", static_cast<long long>(s.sampler.steps), sampler_kind_name(s.sampler.kind),
+                r.compute_seconds, per_s, per_s <= 1 ? 1 / per_s : per_s, per_s <= 1 ? "faster" : "slower");
+  return buf;
+}
+
+}  // namespace dg

@@ -1,0 +1,52 @@
+// One dg-sample job: a speech file (+ transcript) and an emotion -> a BVH (and optionally the
+// normalised 20 fps features). Jobs share one loaded SamplingModel and the sampler settings.
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "diffusion/sequence_sampler.hpp"
+#include "progress.hpp"
+#include "sampling_model.hpp"
+
+namespace dg {
+
+struct SampleJob {
+  std::string audio;        // .wav/.flac/... (built-in feature) or .npy/.h5 (precomputed features)
+  std::string words;        // TextGrid or "start end word" lines; "" = none
+  std::string emotion;      // required: never taken from the file name
+  std::string emotion2;     // "" = no interpolation
+  double mix = 1.0;         // γ of the interpolation: 1 = emotion, 0 = emotion2
+  double intensity = 1.0;   // the one-hot is scaled by this
+  uint64_t seed = 0;
+  std::string out;          // .bvh
+  std::string features_out; // "" = none; else (frames, D) normalised 20 fps features, .npy
+};
+
+struct SampleSettings {
+  SamplerOptions sampler;      // ddpm/ddim, steps, η
+  double guidance = 1.0;       // γ against the masked condition; 1 = one conditional pass
+  Crossfade crossfade = Crossfade::Linear;
+  bool smooth = true;          // Savitzky–Golay (15, 2) before decoding
+  std::string upsample = "repeat";  // 20 -> 60 fps: repeat | linear | slerp
+  double audio_fps = 50;       // frame rate of precomputed speech features
+  std::string word_vectors;    // fastText .bin / .vec for text models
+  bool progress = true;
+};
+
+struct JobResult {
+  int64_t frames_60 = 0;       // BVH frames written
+  int64_t frames_20 = 0;       // feature frames sampled
+  int64_t clips = 0;
+  double speech_seconds = 0;
+  double compute_seconds = 0;  // sampling and decoding
+};
+
+// Reads the inputs, samples, decodes and writes the outputs atomically. Bad inputs are
+// dg::Errors naming the file.
+JobResult run_sample_job(const SamplingModel& model, const SampleJob& job, const SampleSettings& settings);
+
+// "wrote speech.bvh: 600 frames (10.00 s at 60 fps), 3 clips x 50 steps in 1.2 s = 0.12 s per
+// second of motion (8.3x faster than real time)"
+std::string job_summary(const SampleJob& job, const JobResult& r, const SampleSettings& settings);
+
+}  // namespace dg

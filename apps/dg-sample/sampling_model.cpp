@@ -1,0 +1,72 @@
+#include "sampling_model.hpp"
+
+#include <algorithm>
+#include <cctype>
+
+#include "data/motion_features.hpp"
+#include "nn/checkpoint.hpp"
+#include "tensor/error.hpp"
+#include "tensor/h5.hpp"
+
+namespace dg {
+
+namespace {
+std::string lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+NormStats read_motion_stats(const H5File& f) {
+  for (const char* group : {"/stats/motion", "/stats"})
+    if (f.is_dataset(std::string(group) + "/mean") && f.is_dataset(std::string(group) + "/std"))
+      return read_norm_stats(f, group);
+  DG_FAIL(f.filename(), ": no motion normalisation statistics (/stats/motion/mean and /std); this checkpoint "
+          "cannot be turned into motion. Train it with dg-train on a dg-prepare dataset, which stores them.");
+}
+}  // namespace
+
+int64_t SamplingModel::emotion_index(const std::string& name) const {
+  const auto& styles = config().styles;
+  for (size_t i = 0; i < styles.size(); ++i)
+    if (lower(styles[i]) == lower(name)) return static_cast<int64_t>(i);
+  std::string known;
+  for (const auto& s : styles) known += (known.empty() ? "" : ", ") + s;
+  DG_FAIL("unknown emotion '", name, "'; ", path, " knows: ", known);
+}
+
+SamplingModel load_sampling_model(const std::string& checkpoint) {
+  SamplingModel m;
+  m.path = checkpoint;
+  m.model = load_denoiser(checkpoint);
+  m.model->eval();
+  const DenoiserConfig& cfg = m.model->config();
+  H5File f(checkpoint, H5File::Mode::Read);
+
+  m.stats = read_motion_stats(f);
+  DG_CHECK(m.stats.dim() == cfg.motion_dim, checkpoint, ": the motion statistics have ", m.stats.dim(),
+           " dimensions but the model ", cfg.motion_dim);
+  DG_CHECK(f.exists("/skeleton"), checkpoint, ": no /skeleton group; the skeleton the data was built from is "
+           "needed to write BVH files (dg-train copies it from the dataset)");
+  m.skeleton = read_skeleton(f, "/skeleton");
+  m.skeleton.validate();
+  const MotionLayout layout = MotionLayout::for_dim(cfg.motion_dim);
+  DG_CHECK(layout.joints == m.skeleton.joints(), checkpoint, ": the skeleton has ", m.skeleton.joints(),
+           " joints but the motion features are for ", layout.joints);
+
+  if (f.has_attr("/", "audio_feature")) m.audio_feature = f.attr_string("/", "audio_feature");
+  const std::string kind = lower(m.audio_feature);
+  if (kind == "zeggs" || kind == "zeggs-logmel81" || kind == "builtin")
+    m.speech = SpeechSource::BuiltIn;
+  else if (kind == "wavlm" || kind == "precomputed" || kind == "npy")
+    m.speech = SpeechSource::Precomputed;
+  else if (kind.empty())
+    m.speech = cfg.audio_dim == 81 ? SpeechSource::BuiltIn : SpeechSource::Precomputed;
+  else
+    DG_FAIL(checkpoint, ": unknown audio_feature '", m.audio_feature, "'");
+  if (m.speech == SpeechSource::BuiltIn)
+    DG_CHECK(cfg.audio_dim == 81, checkpoint, ": audio_feature '", m.audio_feature, "' is the built-in 81-d feature, "
+             "but the model takes ", cfg.audio_dim, "-d speech input");
+  return m;
+}
+
+}  // namespace dg

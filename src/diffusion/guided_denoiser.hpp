@@ -1,0 +1,50 @@
+// The denoiser as an X0Predictor for one clip (SPEC §2 guidance and emotion interpolation).
+//
+// One pass:  x̂0 = G(x_t, t, c).
+// Two passes, evaluated as ONE batch of 2 (row 0 = c, row 1 = c'):  x̂0 = γ·G(c) + (1 − γ)·G(c'),
+//   Guidance:       c' = c with style and seed dropped (the masked condition c∅); γ = 1 is the
+//                   plain conditional pass, γ > 1 extrapolates away from c∅.
+//   Interpolation:  c' = c with the second emotion; γ = 1 gives the first, γ = 0 the second.
+// The condition tensors are assembled once per clip and reused at every step; the forward runs
+// in eval mode without building a graph.
+#pragma once
+#include <cstdint>
+#include <string>
+
+#include "nn/denoiser.hpp"
+
+DG_NAMESPACE_BEGIN
+
+enum class TwoPass { None, Guidance, Interpolation };
+
+// One clip's condition (batch 1 in the caller's view).
+struct ClipCondition {
+  Tensor style;  // (S) one-hot, scaled one-hot or any mix
+  Tensor seed;   // (N, D) normalised seed frames
+  Tensor audio;  // (M, A) speech features
+  Tensor text;   // (M, V) word vectors; undefined for models without text
+};
+
+struct GuidanceOptions {
+  TwoPass mode = TwoPass::None;
+  double gamma = 1.0;
+  Tensor style2;  // (S) the second emotion, Interpolation only
+};
+
+class GuidedDenoiser {
+ public:
+  // The model must be in eval mode (no dropout, no random masks).
+  GuidedDenoiser(const Denoiser& model, const ClipCondition& condition, const GuidanceOptions& guidance);
+  // x_t (1, M, D) at timestep t of the original process -> x̂0 (1, M, D)
+  Tensor operator()(const Tensor& x_t, int64_t t);
+  int64_t batch() const { return batch_; }  // 1 or 2 rows per forward
+
+ private:
+  const Denoiser& model_;
+  double gamma_;
+  int64_t batch_;
+  DenoiserInput input_;  // x_t (B, M, D) rewritten per step; the condition rows fixed
+  Generator unused_;     // the eval forward draws nothing
+};
+
+DG_NAMESPACE_END

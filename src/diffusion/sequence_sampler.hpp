@@ -1,0 +1,39 @@
+// A whole file of motion from per-frame conditions (SPEC §4): K = ⌈frames/80⌉ clips of M = 88
+// frames, each sampled with the seed chained from the previous clip's raw output, joined by
+// ClipStitcher (root snapping, crossfade), the zero-speech prefix dropped and the length cut.
+//
+// Clips depend on each other through the seed, so they run one after another; the work inside
+// a clip (the 1 or 2 rows of every forward) is batched by GuidedDenoiser.
+#pragma once
+#include <cstdint>
+#include <functional>
+
+#include "diffusion/guided_denoiser.hpp"
+#include "diffusion/sampler.hpp"
+#include "diffusion/stitch.hpp"
+
+DG_NAMESPACE_BEGIN
+
+struct SequenceCondition {
+  Tensor audio;  // (F, A) speech features at the motion rate; frames beyond F count as silence
+  Tensor text;   // (F, V) word vectors; undefined for models without text
+  Tensor style;  // (S)
+};
+
+struct SequenceOptions {
+  SamplerOptions sampler;
+  GuidanceOptions guidance;
+  Crossfade crossfade = Crossfade::Linear;
+};
+
+// Called after every step with (clip, step done in that clip, steps per clip, clips).
+using SequenceProgress = std::function<void(int64_t clip, int64_t step, int64_t steps, int64_t clips)>;
+
+// The normalised motion of `frames` frames.  -> (frames, D)
+// `base` is the model's T-step schedule; `gen` supplies x_T and the step noise of each clip in
+// order, so equal generator states give equal outputs.
+Tensor sample_sequence(const Denoiser& model, const NoiseSchedule& base, const SequenceCondition& condition,
+                       int64_t frames, const SequenceOptions& options, Generator& gen,
+                       const SequenceProgress& progress = {});
+
+DG_NAMESPACE_END
