@@ -61,7 +61,10 @@ Speech read_speech(const SamplingModel& m, const std::string& path, const Sample
   sp.seconds = a.seconds();
   const int64_t n = frames_covered(static_cast<int64_t>(a.samples.size()), a.rate, kMotionFps);
   DG_CHECK(n >= 1, path, ": the speech is ", sp.seconds, " s long, shorter than one motion frame (50 ms)");
-  sp.features = zeggs_speech_feature(a.samples, kMotionFps, n);
+  SpeechFeatureConfig feature;  // the training feature, ZeroEGGS' -20 LUFS step included
+  // Loudness needs 400 ms to measure; shorter speech keeps its level, as prepare_speech does.
+  if (a.samples.size() < static_cast<size_t>(0.4 * a.rate)) feature.loudness_normalise = false;
+  sp.features = zeggs_speech_feature(a.samples, kMotionFps, n, feature);
   return sp;
 }
 

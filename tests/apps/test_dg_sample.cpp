@@ -1,0 +1,193 @@
+// dg-sample end to end on a tiny random checkpoint: output length for any duration, the BVH
+// layout, determinism, two-pass modes, the summary, batch jobs and the error cases.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <fstream>
+#include <regex>
+#include <sstream>
+
+#include "data/bvh.hpp"
+#include "run_program.hpp"
+#include "sample_fixture.hpp"
+#include "tensor/npy.hpp"
+
+namespace fs = std::filesystem;
+
+namespace {
+
+struct Setup {
+  std::string dir, ck;
+  explicit Setup(const std::string& name) : dir(dgtest::scratch_dir(name)), ck(dir + "/ck.h5") {
+    dgtest::write_sampling_checkpoint(ck);
+  }
+  std::string path(const std::string& f) const { return dir + "/" + f; }
+};
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+// Fast settings: 2 DDIM steps per clip.
+const std::string kFast = " --sampler ddim --steps 2 --threads 2 --no-progress";
+
+}  // namespace
+
+TEST_CASE("dg-sample: S seconds of speech give round(60·S) frames, also below one clip", "[dg-sample]") {
+  const Setup s("sample_lengths");
+  for (double seconds : {0.35, 2.0, 4.4, 4.43, 9.71}) {
+    INFO("seconds = " << seconds);
+    const std::string wav = s.path("speech.wav"), out = s.path("out.bvh"), feats = s.path("f.npy");
+    dgtest::write_speech(wav, seconds);
+    const auto r = dgtest::run_program("dg-sample", "--checkpoint " + s.ck + " --audio " + wav +
+                                                        " --emotion Happy --out " + out + " --features-out " + feats + kFast);
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    const dg::Bvh bvh = dg::read_bvh(out);
+    const int64_t want = std::llround(60 * seconds);
+    CHECK(std::llabs(bvh.frames - want) <= 1);
+    CHECK(bvh.frame_time == Approx(1.0 / 60).epsilon(1e-4));
+    // The normalised 20 fps features cover the output: ⌈frames/3⌉ rows of 1141.
+    const dg::NpyArray f = dg::read_npy(feats);
+    REQUIRE(f.shape.ndim() == 2);
+    CHECK(f.shape[0] == (want + 2) / 3);
+    CHECK(f.shape[1] == dg::kZeggsMotionDim);
+    // One clip per 80 frames (4 s), at least one.
+    const int64_t clips = std::max<int64_t>(1, (f.shape[0] + 79) / 80);
+    CHECK(r.output.find(std::to_string(clips) + (clips == 1 ? " clip x" : " clips x")) != std::string::npos);
+  }
+}
+
+TEST_CASE("dg-sample: the BVH has the ZeroEGGS hierarchy with ZYX Euler channels", "[dg-sample]") {
+  const Setup s("sample_layout");
+  dgtest::write_speech(s.path("speech.wav"), 1.5);
+  const auto r = dgtest::run_program("dg-sample", "--checkpoint " + s.ck + " --audio " + s.path("speech.wav") +
+                                                      " --emotion Sad --out " + s.path("o.bvh") + kFast);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  const dg::Bvh bvh = dg::read_bvh(s.path("o.bvh"));
+  const dg::Skeleton want = dgtest::make_sampling_fixture().skeleton;
+  REQUIRE(bvh.joints.size() == want.names.size());
+  for (size_t j = 0; j < bvh.joints.size(); ++j) {
+    CHECK(bvh.joints[j].name == want.names[j]);
+    CHECK(bvh.joints[j].parent == want.parents[j]);
+    CHECK((bvh.joints[j].offset - want.offsets[j]).norm() < 1e-5);
+  }
+  using C = dg::BvhChannel;
+  CHECK(bvh.joints[0].channels == std::vector<C>{C::Xposition, C::Yposition, C::Zposition, C::Zrotation, C::Yrotation,
+                                                 C::Xrotation});
+  CHECK(bvh.joints[1].channels == std::vector<C>{C::Zrotation, C::Yrotation, C::Xrotation});
+  for (double v : bvh.motion) REQUIRE(std::isfinite(v));
+  // A summary with the real-time factor.
+  CHECK(std::regex_search(r.output, std::regex("s per second of motion \\([0-9.]+x (faster|slower) than real time\\)")));
+}
+
+TEST_CASE("dg-sample: same seed and threads give a byte-identical BVH", "[dg-sample]") {
+  const Setup s("sample_determinism");
+  dgtest::write_speech(s.path("speech.wav"), 5.0);  // two clips: the seed chaining is exercised
+  auto run = [&](const std::string& out, int seed, const std::string& extra) {
+    const auto r = dgtest::run_program("dg-sample", "--checkpoint " + s.ck + " --audio " + s.path("speech.wav") +
+                                                        " --emotion Angry --seed " + std::to_string(seed) + " --out " +
+                                                        s.path(out) + " --sampler ddpm --steps 3 --threads 2 --no-progress" + extra);
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    return read_all(s.path(out));
+  };
+  const std::string a = run("a.bvh", 7, ""), b = run("b.bvh", 7, ""), c = run("c.bvh", 8, "");
+  CHECK(a == b);
+  CHECK(a != c);
+  // The two-pass modes (one batch of 2) are deterministic too, and differ from the plain pass.
+  const std::string g1 = run("g1.bvh", 7, " --guidance 2.0"), g2 = run("g2.bvh", 7, " --guidance 2.0");
+  CHECK(g1 == g2);
+  CHECK(g1 != a);
+  const std::string m1 = run("m1.bvh", 7, " --emotion2 Relaxed --mix 0.3 --intensity 1.5");
+  CHECK(m1 == run("m2.bvh", 7, " --emotion2 Relaxed --mix 0.3 --intensity 1.5"));
+  CHECK(m1 != a);
+}
+
+TEST_CASE("dg-sample: bad inputs give clear errors and leave no output", "[dg-sample]") {
+  const Setup s("sample_errors");
+  dgtest::write_speech(s.path("speech.wav"), 2.0);
+  { std::ofstream(s.path("broken.wav")) << "this is not a sound file\n"; }
+  { std::ofstream(s.path("words.tsv")) << "0.1 0.5 hello\n1.2 3.4 world\n"; }  // 3.4 s > 2 s of speech
+  dgtest::write_sampling_checkpoint(s.path("nostats.h5"), false);
+  const std::string out = s.path("out.bvh");
+  auto run = [&](const std::string& args) {
+    return dgtest::run_program("dg-sample", kFast + " " + args + " --out " + out);
+  };
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {"--checkpoint " + s.ck + " --audio " + s.path("broken.wav") + " --emotion Happy", "broken.wav"},
+      {"--checkpoint " + s.ck + " --audio " + s.path("missing.wav") + " --emotion Happy", "missing.wav: no such speech file"},
+      {"--checkpoint " + s.ck + " --audio " + s.path("speech.wav") + " --emotion Joyful",
+       "unknown emotion 'Joyful'; " + s.ck + " knows: Happy, Sad, Neutral, Old, Angry, Relaxed"},
+      {"--checkpoint " + s.path("nostats.h5") + " --audio " + s.path("speech.wav") + " --emotion Happy",
+       "no motion normalisation statistics"},
+      {"--checkpoint " + s.ck + " --audio " + s.path("speech.wav") + " --words " + s.path("words.tsv") + " --emotion Happy",
+       "the word 'world' ends at 3.4 s, beyond the 2 s of speech"},
+      {"--checkpoint " + s.ck + " --audio " + s.path("speech.wav"), "--emotion is required"},
+      {"--checkpoint " + s.ck + " --audio " + s.path("speech.wav") + " --emotion Happy --sampler plms", "unknown sampler"},
+      {"--checkpoint " + s.ck + " --audio " + s.path("speech.wav") + " --emotion Happy --emotion2 Sad --guidance 2",
+       "two different second passes"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.args);
+    const auto r = run(c.args);
+    INFO(r.output);
+    CHECK(r.exit_code != 0);
+    CHECK(r.output.find(c.message) != std::string::npos);
+    CHECK_FALSE(fs::exists(out));
+  }
+  // A failing run leaves an existing output untouched (outputs are written atomically).
+  { std::ofstream(out) << "previous"; }
+  CHECK(run(cases[2].args).exit_code != 0);
+  CHECK(read_all(out) == "previous");
+  for (const auto& e : fs::directory_iterator(s.dir)) CHECK(e.path().filename().string().find(".tmp") == std::string::npos);
+}
+
+TEST_CASE("dg-sample: words within the speech are accepted by a model without text", "[dg-sample]") {
+  const Setup s("sample_words");
+  dgtest::write_speech(s.path("speech.wav"), 2.0);
+  { std::ofstream(s.path("words.tsv")) << "0.1 0.5 hello\n0.6 1.9 world\n"; }
+  const auto r = dgtest::run_program("dg-sample", "--checkpoint " + s.ck + " --audio " + s.path("speech.wav") +
+                                                      " --words " + s.path("words.tsv") + " --emotion Old --out " +
+                                                      s.path("o.bvh") + kFast);
+  INFO(r.output);
+  CHECK(r.exit_code == 0);
+  CHECK(r.output.find("has no text input") != std::string::npos);
+}
+
+TEST_CASE("dg-sample batch: a CSV of jobs with one model load", "[dg-sample]") {
+  const Setup s("sample_batch");
+  dgtest::write_speech(s.path("a.wav"), 1.0);
+  dgtest::write_speech(s.path("b.wav"), 4.6);
+  {
+    std::ofstream csv(s.path("jobs.csv"));
+    csv << "# jobs for the test\n"
+        << "audio,emotion,out,seed,emotion2,mix\n"
+        << "a.wav,Happy,a.bvh,1,,\n"
+        << "\"b.wav\",Neutral,b.bvh,,Sad,0.7\n"
+        << "missing.wav,Happy,c.bvh,2,,\n";
+  }
+  const auto r = dgtest::run_program("dg-sample", "batch " + s.path("jobs.csv") + " --checkpoint " + s.ck + kFast);
+  INFO(r.output);
+  CHECK(r.exit_code == 1);  // the third job fails, the others are written
+  CHECK(dg::read_bvh(s.path("a.bvh")).frames == 60);
+  CHECK(dg::read_bvh(s.path("b.bvh")).frames == 276);
+  CHECK_FALSE(fs::exists(s.path("c.bvh")));
+  CHECK(r.output.find("job 3 (" + s.path("missing.wav") + ") failed") != std::string::npos);
+  CHECK(r.output.find("2 of 3 jobs done") != std::string::npos);
+
+  // Malformed lists are rejected before any work, naming the line.
+  { std::ofstream(s.path("bad.csv")) << "audio,emotion,out,colour\n"; }
+  auto bad = dgtest::run_program("dg-sample", "batch " + s.path("bad.csv") + " --checkpoint " + s.ck);
+  CHECK(bad.exit_code != 0);
+  CHECK(bad.output.find("bad.csv:1: unknown column 'colour'") != std::string::npos);
+  { std::ofstream(s.path("bad2.csv")) << "audio,emotion,out,mix\na.wav,Happy,x.bvh,lots\n"; }
+  bad = dgtest::run_program("dg-sample", "batch " + s.path("bad2.csv") + " --checkpoint " + s.ck);
+  CHECK(bad.output.find("bad2.csv:2: column 'mix' must be a number, got 'lots'") != std::string::npos);
+}
