@@ -8,6 +8,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cxxopts.hpp>
+#include <malloc.h>
 
 #include "bench_util.hpp"
 #include "cli.hpp"
@@ -51,6 +52,9 @@ int run(int argc, char** argv) {
     std::puts(opts.help().c_str());
     return 0;
   }
+  // As dg-sample does (apps/dg-sample.cpp): keep freed activations in the heap for the next step.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   const int threads = args["threads"].as<int>();
   set_num_threads(threads);
   Generator init(1);
