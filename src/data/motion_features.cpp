@@ -14,6 +14,27 @@ MotionLayout MotionLayout::for_dim(int64_t dim) {
   return MotionLayout{static_cast<int>((dim - 16) / 15)};
 }
 
+Tensor features_to_tensor(const MotionFeatures& f, std::string name) {
+  DG_CHECK(f.values.size() == static_cast<size_t>(f.frames) * f.dim, "features_to_tensor: ", f.values.size(),
+           " values for (", f.frames, ", ", f.dim, ")");
+  Tensor t = Tensor::empty(Shape({f.frames, f.dim}), std::move(name));  // (frames, dim)
+  for (size_t i = 0; i < f.values.size(); ++i) t[static_cast<int64_t>(i)] = static_cast<real>(f.values[i]);
+  return t;
+}
+
+MotionFeatures features_from_tensor(const Tensor& t, double fps) {
+  DG_CHECK(t.ndim() == 2, "features_from_tensor: expected (frames, features), got ", t.describe());
+  DG_CHECK(fps > 0, "features_from_tensor: the frame rate must be positive, not ", fps);
+  MotionFeatures f;
+  f.frames = t.dim(0);
+  f.dim = static_cast<int>(t.dim(1));
+  f.fps = fps;
+  f.dt = 1.0 / fps;
+  f.values.resize(static_cast<size_t>(t.numel()));
+  for (int64_t i = 0; i < t.numel(); ++i) f.values[i] = t[i];
+  return f;
+}
+
 RatePlan plan_frame_rate(double source_frame_time, const MotionFeatureOptions& options, const std::string& source) {
   DG_CHECK(source_frame_time > 0 && std::isfinite(source_frame_time), source, ": the frame time must be positive, not ",
            source_frame_time);
@@ -197,23 +218,38 @@ MotionFeatures motion_features_at_rate(const Motion& m, double dt, const MotionF
   return f;
 }
 
-MotionFeatures extract_motion_features(const Motion& motion, const MotionFeatureOptions& options,
-                                       const std::string& source) {
-  const RatePlan plan = plan_frame_rate(motion.frame_time, options, source);
+namespace {
+// motion_features_at_rate with the source named in its errors.
+MotionFeatures features_of(const Motion& motion, const RatePlan& plan, const MotionFeatureOptions& options,
+                           const std::string& source) {
   MotionFeatures f;
-  switch (plan.kind) {
-    case RatePlan::Native: f = motion_features_at_rate(motion, plan.dt, options); break;
-    case RatePlan::Decimate:
-      f = motion_features_at_rate(decimate_motion(motion, plan.stride, plan.dt), plan.dt, options);
-      break;
-    case RatePlan::Resample: f = motion_features_at_rate(resample_motion(motion, plan.fps), plan.dt, options); break;
+  try {
+    f = motion_features_at_rate(motion, plan.dt, options);
+  } catch (const Error& e) {
+    DG_FAIL(source, ": ", e.what());
   }
   f.fps = plan.fps;
   return f;
 }
+}  // namespace
+
+MotionFeatures extract_motion_features(const Motion& motion, const MotionFeatureOptions& options,
+                                       const std::string& source) {
+  const RatePlan plan = plan_frame_rate(motion.frame_time, options, source);
+  switch (plan.kind) {
+    case RatePlan::Native: return features_of(motion, plan, options, source);
+    case RatePlan::Decimate: return features_of(decimate_motion(motion, plan.stride, plan.dt), plan, options, source);
+    case RatePlan::Resample: return features_of(resample_motion(motion, plan.fps), plan, options, source);
+  }
+  return {};
+}
 
 MotionFeatures extract_motion_features(const Bvh& bvh, const MotionFeatureOptions& options) {
-  return extract_motion_features(motion_from_bvh(bvh), options, bvh.source.empty() ? "BVH" : bvh.source);
+  const std::string source = bvh.source.empty() ? "BVH" : bvh.source;
+  const RatePlan plan = plan_frame_rate(bvh.frame_time, options, source);
+  if (plan.kind != RatePlan::Decimate) return extract_motion_features(motion_from_bvh(bvh), options, source);
+  // Convert only the frames that are kept.
+  return features_of(motion_from_bvh(bvh, plan.stride), plan, options, source);
 }
 
 MotionFeatures extract_motion_features(const Bvh& bvh, double out_fps) {
