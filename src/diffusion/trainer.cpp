@@ -4,8 +4,14 @@
 
 #include "diffusion/condition_masks.hpp"
 #include "diffusion/gaussian.hpp"
+#include "diffusion/noise.hpp"
 
 DG_NAMESPACE_BEGIN
+
+uint64_t derive_seed(uint64_t seed, SeedStream stream) {
+  const auto r = philox4x32(static_cast<uint64_t>(stream), seed);
+  return (static_cast<uint64_t>(r[0]) << 32) | r[1];
+}
 
 Tensor seed_frames(const Tensor& motion, int64_t n) {
   DG_CHECK(motion.ndim() == 3 && n <= motion.dim(1), "seed_frames: need motion (B, M, D) with M >= ", n, ", got ",
@@ -29,7 +35,7 @@ DenoiserInput Trainer::make_input(const TrainBatch& batch, Generator& gen, Tenso
   DenoiserInput in;
   const std::vector<int64_t> t = sample_timesteps(B, schedule_.steps(), gen);
   Tensor noise = Tensor::empty(x0.shape(), "noise");  // (B, M, D)
-  gen.normal(noise.data(), noise.numel());
+  fill_normal_pairs(gen, noise.data(), noise.numel());
   in.x_t = q_sample(schedule_, x0, t, noise);
   in.t.resize(t.size());
   for (size_t b = 0; b < t.size(); ++b) in.t[b] = schedule_.timestep_map[static_cast<size_t>(t[b])];

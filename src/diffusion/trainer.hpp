@@ -3,7 +3,7 @@
 // the batch tensors, so tests and benchmarks drive it with in-memory batches.
 //
 // A training step draws, from the one training Generator and in this order: the timesteps
-// (B), the noise (B·M·D), the style and seed keep-masks (B each), then the model's dropout.
+// (B), the noise (B·M·D, noise.hpp), the style and seed keep-masks (B each), then the model's dropout.
 // Saving that Generator's (seed, offset) with the weights and AdamW moments therefore makes a
 // resumed run continue bit for bit.
 #pragma once
@@ -27,6 +27,11 @@ struct TrainerOptions {
   double p_drop_style = 0.1;  // independent Bernoulli rates of condition dropout
   double p_drop_seed = 0.1;
 };
+
+// One configured seed gives independent generators for each purpose, so that, e.g., changing
+// the validation schedule never changes the initialisation or the training draws.
+enum class SeedStream : uint64_t { Init = 1, Train = 2, DataOrder = 3, Validation = 4 };
+uint64_t derive_seed(uint64_t seed, SeedStream stream);
 
 // The first n frames of each window.  motion (B, M, D) -> (B, n, D)
 Tensor seed_frames(const Tensor& motion, int64_t n);
