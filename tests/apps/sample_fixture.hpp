@@ -61,9 +61,13 @@ inline SamplingFixture make_sampling_fixture() {
 }
 
 // with_stats = false writes a checkpoint that lacks them (an error case).
-inline void write_sampling_checkpoint(const std::string& path, bool with_stats = true, uint64_t seed = 5) {
+// text_dim > 0 gives a model with the DeepGesture text path.
+inline void write_sampling_checkpoint(const std::string& path, bool with_stats = true, uint64_t seed = 5,
+                                      int64_t text_dim = 0) {
   dg::Generator init(seed);
-  dg::Denoiser model(tiny_sampling_config(), init);
+  dg::DenoiserConfig cfg = tiny_sampling_config();
+  cfg.text_dim = text_dim;
+  dg::Denoiser model(cfg, init);
   const SamplingFixture fx = make_sampling_fixture();
   dg::save_checkpoint(path, model, nullptr, nullptr, [&](dg::H5File& f) {
     f.set_attr("/", "audio_feature", std::string("zeggs-logmel81"));

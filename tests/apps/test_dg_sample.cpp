@@ -161,6 +161,28 @@ TEST_CASE("dg-sample: words within the speech are accepted by a model without te
   CHECK(r.output.find("has no text input") != std::string::npos);
 }
 
+TEST_CASE("dg-sample: a text model takes the words through word vectors", "[dg-sample]") {
+  const Setup s("sample_text");
+  dgtest::write_sampling_checkpoint(s.path("text.h5"), true, 5, 4);
+  dgtest::write_speech(s.path("speech.wav"), 3.0);
+  { std::ofstream(s.path("words.tsv")) << "0.1 0.5 hello\n0.6 2.9 world\n"; }
+  { std::ofstream(s.path("vectors.vec")) << "2 4\nhello 1 0 0.5 0\nworld 0 -1 0 2\n"; }
+  const std::string base = "--checkpoint " + s.path("text.h5") + " --audio " + s.path("speech.wav") +
+                           " --emotion Happy --seed 3" + kFast;
+  auto run = [&](const std::string& extra, const std::string& out) {
+    const auto r = dgtest::run_program("dg-sample", base + extra + " --out " + s.path(out));
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    return read_all(s.path(out));
+  };
+  const std::string with = run(" --words " + s.path("words.tsv") + " --word-vectors " + s.path("vectors.vec"), "w.bvh");
+  const std::string without = run("", "n.bvh");  // wordless speech: zero vectors
+  CHECK(with != without);  // the words reach the model
+  const auto r = dgtest::run_program("dg-sample", base + " --words " + s.path("words.tsv") + " --out " + s.path("x.bvh"));
+  CHECK(r.exit_code != 0);
+  CHECK(r.output.find("give --word-vectors") != std::string::npos);
+}
+
 TEST_CASE("dg-sample batch: a CSV of jobs with one model load", "[dg-sample]") {
   const Setup s("sample_batch");
   dgtest::write_speech(s.path("a.wav"), 1.0);
