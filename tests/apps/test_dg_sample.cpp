@@ -183,6 +183,30 @@ TEST_CASE("dg-sample: a text model takes the words through word vectors", "[dg-s
   CHECK(r.output.find("give --word-vectors") != std::string::npos);
 }
 
+TEST_CASE("dg-sample: precomputed speech features (.npy) in place of a sound file", "[dg-sample]") {
+  const Setup s("sample_npy");
+  const int64_t rows = 130;  // 6.5 s at 20 fps, the rate `dg-prepare audio` writes
+  std::vector<double> v(rows * 81);
+  for (size_t i = 0; i < v.size(); ++i) v[i] = 0.1 * std::sin(0.01 * double(i));
+  dg::write_npy(s.path("speech.npy"), dg::Shape{rows, 81}, v);
+  auto r = dgtest::run_program("dg-sample", "--checkpoint " + s.ck + " --audio " + s.path("speech.npy") +
+                                                " --emotion Neutral --out " + s.path("o.bvh") + kFast);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(dg::read_bvh(s.path("o.bvh")).frames == 3 * rows);
+  // Given at 50 fps (--audio-fps), the same rows are 2.6 s.
+  r = dgtest::run_program("dg-sample", "--checkpoint " + s.ck + " --audio " + s.path("speech.npy") + " --audio-fps 50" +
+                                           " --emotion Neutral --out " + s.path("p.bvh") + kFast);
+  REQUIRE(r.exit_code == 0);
+  CHECK(dg::read_bvh(s.path("p.bvh")).frames == 156);
+  // Features of the wrong width are rejected, naming the file.
+  dg::write_npy(s.path("wide.npy"), dg::Shape{10, 1024}, std::vector<double>(10 * 1024, 0.0));
+  r = dgtest::run_program("dg-sample", "--checkpoint " + s.ck + " --audio " + s.path("wide.npy") +
+                                           " --emotion Neutral --out " + s.path("q.bvh") + kFast);
+  CHECK(r.exit_code != 0);
+  CHECK(r.output.find("wide.npy: speech features are 1024-d, but " + s.ck + " takes 81-d input") != std::string::npos);
+}
+
 TEST_CASE("dg-sample batch: a CSV of jobs with one model load", "[dg-sample]") {
   const Setup s("sample_batch");
   dgtest::write_speech(s.path("a.wav"), 1.0);
