@@ -8,7 +8,6 @@
 #include <cmath>
 #include <cstdio>
 #include <cxxopts.hpp>
-#include <malloc.h>
 
 #include "bench_util.hpp"
 #include "cli.hpp"
@@ -52,9 +51,6 @@ int run(int argc, char** argv) {
     std::puts(opts.help().c_str());
     return 0;
   }
-  // As dg-sample does (apps/dg-sample.cpp): keep freed activations in the heap for the next step.
-  mallopt(M_MMAP_THRESHOLD, 32 << 20);
-  mallopt(M_TRIM_THRESHOLD, 1 << 30);
   const int threads = args["threads"].as<int>();
   set_num_threads(threads);
   Generator init(1);
@@ -93,6 +89,7 @@ int run(int argc, char** argv) {
     else std::printf("  PyTorch eval forward: batch 1 %.2f ms, batch 2 %.2f ms (same run)\n", torch_ms, torch_ms2);
   }
   if (args.count("forward-only")) return 0;
+  std::fflush(stdout);
   const double per_clip_motion = (cfg.n_poses - cfg.n_seed) / 20.0;  // 4 s of new motion per clip
 
   struct Case {
@@ -121,6 +118,7 @@ int run(int argc, char** argv) {
     const double torch_rtf = ref_ms * 1e-3 * k.steps / per_clip_motion;  // forwards only
     std::printf("  %-27s %9.1f %9.2f %12.3f %14s\n", k.name, t.motion_s, t.compute_s, t.rtf(),
                 std::isnan(torch_rtf) ? "-" : (std::to_string(torch_rtf).substr(0, 6)).c_str());
+    std::fflush(stdout);
   }
   std::printf("  targets: 50-step DDIM <= 0.100 s per s (10x faster than real time); 1000-step DDPM <= 2.000\n");
   return 0;
