@@ -146,7 +146,9 @@ TEST_CASE("sequence sampler: no jump at clip borders beyond the motion's own fra
 }
 
 TEST_CASE("sequence sampler: any length, also shorter than one clip, and deterministic", "[sampler][stitch]") {
-  const Denoiser& model = trained().model;
+  Generator init(8);
+  Denoiser model(small_config(), init);  // lengths and determinism need no training
+  model.eval();
   for (int64_t frames : {1, 7, 60, 80, 81, 170}) {
     INFO("frames = " << frames);
     const Tensor a = sample_frames(model, frames, Crossfade::Dsg, 3);
