@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The main job on the embedded default: set up (packages, build), make the synthetic dataset if
 # it is missing, train the small quick-start model on it and show its loss falling.
-# (The sampler, which writes a BVH from speech with the trained model, is appended later.)
+# Then the trained model turns a held-out speech clip into a 60 fps BVH with dg-sample.
 #
 # Extra arguments go to dg-train, e.g. `scripts/quickstart.sh --set train.steps=200`.
 set -euo pipefail
@@ -37,3 +37,10 @@ awk -F'[:,}]' '
   }
   END { if (first > 0) printf("training loss %.4f -> %.4f (%.1fx lower)\n", first, last, first / last) }' "$RUN/train_log.jsonl"
 echo "checkpoint: $(ls "$RUN"/ckpt-*.h5 | tail -1)"
+
+CKPT=$(ls "$RUN"/ckpt-*.h5 | tail -1)
+SPEECH=$(ls "$DATA"/takes/valid/*_Happy_*.wav | head -1)
+echo "== sampling: $SPEECH as Happy, 50-step DDIM (dg-sample) =="
+"$BIN/dg-sample" --checkpoint "$CKPT" --audio "$SPEECH" --emotion Happy --sampler ddim --steps 50 \
+  --out "$RUN/happy.bvh" --no-progress
+echo "wrote $RUN/happy.bvh (open it in Blender: File > Import > Motion Capture (.bvh))"
