@@ -36,6 +36,14 @@ int dispatch(const std::string& program, const std::string& about, int argc, cha
   for (const Subcommand& s : registry())
     std::fprintf(out, "  %-12s %s\n", s.name.empty() ? "(default)" : s.name.c_str(), s.summary.c_str());
   std::fprintf(out, "\nRun '%s <command> --help' for a command's options.\n", program.c_str());
+  if (asked_help && fallback) {
+    // The default command's own options, so `program --help` documents what `program ...` takes.
+    std::fprintf(out, "\nThe default command:\n");
+    std::fflush(out);
+    std::string help = "--help";
+    std::vector<char*> args{argv[0], help.data(), nullptr};
+    return guarded(program, [&] { return fallback->run(2, args.data()); });
+  }
   if (!asked_help && argc >= 2) std::fprintf(stderr, "%s: unknown command '%s'\n", program.c_str(), argv[1]);
   return asked_help ? 0 : 2;
 }

@@ -201,6 +201,6 @@ int run(int argc, char** argv) {
   return 0;
 }
 
-dg::cli::Register reg("", "build the HDF5 training dataset: DIR -o data.h5 (options: dg-prepare -o x --help)", run);
+dg::cli::Register reg("", "build the HDF5 training dataset: DIR -o data.h5", run);
 
 }  // namespace
