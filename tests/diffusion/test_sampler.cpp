@@ -5,6 +5,7 @@
 
 #include "diffusion/guided_denoiser.hpp"
 #include "diffusion/sampler.hpp"
+#include "common/test_configs.hpp"
 
 using namespace dg;
 
@@ -46,22 +47,6 @@ Tensor run(const GaussianData& d, SamplerKind kind, int64_t steps, double eta, u
   return sample_loop(sampling_schedule(d.base, o), o, d.predictor(), Shape{4, n / 4}, g);
 }
 
-DenoiserConfig tiny_config() {
-  DenoiserConfig c;
-  c.motion_dim = 12;
-  c.audio_dim = 5;
-  c.n_poses = 22;
-  c.n_seed = 2;
-  c.latent_dim = 32;
-  c.style_latent = 8;
-  c.audio_latent = 8;
-  c.layers = 2;
-  c.heads = 2;
-  c.ff_size = 64;
-  c.local_heads = 4;
-  c.styles = {"A", "B", "C"};
-  return c;
-}
 
 Tensor randn(const Shape& s, Generator& g) {
   Tensor t = Tensor::empty(s);
@@ -199,7 +184,7 @@ TEST_CASE("sampler: respaced DDPM with 50 steps reaches the data distribution", 
 
 TEST_CASE("sampler: guidance with gamma 1 equals the plain conditional pass", "[sampler][guidance]") {
   Generator init(11), g(12);
-  Denoiser model(tiny_config(), init);
+  Denoiser model(dgtest::trainable_config(), init);
   model.eval();
   const DenoiserConfig& c = model.config();
   const ClipCondition cond = random_condition(c, g);
@@ -230,7 +215,7 @@ TEST_CASE("sampler: guidance with gamma 1 equals the plain conditional pass", "[
 
 TEST_CASE("sampler: emotion interpolation is gamma·G(e1) + (1 − gamma)·G(e2)", "[sampler][guidance]") {
   Generator init(21), g(22);
-  Denoiser model(tiny_config(), init);
+  Denoiser model(dgtest::trainable_config(), init);
   model.eval();
   const DenoiserConfig& c = model.config();
   ClipCondition e1 = random_condition(c, g);
@@ -259,7 +244,7 @@ TEST_CASE("sampler: emotion interpolation is gamma·G(e1) + (1 − gamma)·G(e2)
 
 TEST_CASE("sampler: the denoiser must be in eval mode", "[sampler]") {
   Generator init(1), g(2);
-  Denoiser model(tiny_config(), init);
+  Denoiser model(dgtest::trainable_config(), init);
   const ClipCondition cond = random_condition(model.config(), g);
   CHECK_THROWS_WITH(GuidedDenoiser(model, cond, {}), Catch::Contains("eval mode"));
 }

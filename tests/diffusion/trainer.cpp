@@ -6,29 +6,13 @@
 #include "diffusion/train_checkpoint.hpp"
 #include "diffusion/trainer.hpp"
 #include "diffusion/window_sampler.hpp"
+#include "common/test_configs.hpp"
 
 using namespace dg;
 namespace fs = std::filesystem;
 
 namespace {
 
-DenoiserConfig tiny_config() {
-  DenoiserConfig c;
-  c.motion_dim = 12;
-  c.audio_dim = 5;
-  c.n_poses = 22;
-  c.n_seed = 2;
-  c.latent_dim = 32;
-  c.style_latent = 8;
-  c.audio_latent = 8;
-  c.layers = 2;
-  c.heads = 2;
-  c.ff_size = 64;
-  c.local_heads = 4;
-  c.dropout = 0.1;
-  c.styles = {"A", "B", "C"};
-  return c;
-}
 
 // W windows with a learnable structure: each style sets an amplitude and a posture offset,
 // and the speech feature drives a part of the motion.
@@ -91,7 +75,7 @@ struct Run {
 }  // namespace
 
 TEST_CASE("trainer: 20 steps straight equal 10 + checkpoint + resume + 10, bit for bit", "[diffusion]") {
-  const DenoiserConfig c = tiny_config();
+  const DenoiserConfig c = dgtest::trainable_config();
   const ToyData data(c, 40);  // 5 batches of 8 per epoch: the run crosses epoch boundaries
   std::vector<double> straight;
   Run a(c, 40, 8, 1e-3, 7);
@@ -135,7 +119,7 @@ TEST_CASE("trainer: 20 steps straight equal 10 + checkpoint + resume + 10, bit f
 }
 
 TEST_CASE("trainer: a small model halves its training loss", "[diffusion]") {
-  const DenoiserConfig c = tiny_config();
+  const DenoiserConfig c = dgtest::trainable_config();
   const ToyData data(c, 64);
   Run run(c, 64, 16, 3e-3, 1);
   const int steps = 80;

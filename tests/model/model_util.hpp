@@ -6,6 +6,7 @@
 #include <string>
 
 #include "nn/denoiser.hpp"
+#include "common/test_configs.hpp"
 
 namespace mtest {
 using namespace dg;
@@ -18,22 +19,6 @@ inline Tensor random_tensor(const Shape& shape, uint64_t seed, double scale = 1)
   return t;
 }
 
-inline DenoiserConfig small_config(int64_t text_dim) {
-  DenoiserConfig c;
-  c.motion_dim = 13;
-  c.latent_dim = 16;
-  c.style_latent = 4;
-  c.audio_dim = 7;
-  c.audio_latent = 4;
-  c.text_dim = text_dim;
-  c.layers = 2;
-  c.n_poses = 22;
-  c.n_seed = 2;
-  c.heads = 2;
-  c.local_heads = 2;
-  c.ff_size = 32;
-  return c;
-}
 
 inline DenoiserInput random_input(const DenoiserConfig& c, int64_t B, uint64_t seed) {
   DenoiserInput in;

@@ -11,7 +11,7 @@ using namespace mtest;
 
 TEST_CASE("checkpoint round trip: weights, config, AdamW state, RNG state and extra groups") {
   const std::string dir = scratch_dir("checkpoint_roundtrip");
-  const DenoiserConfig c = small_config(5);
+  const DenoiserConfig c = dgtest::gradcheck_config(5);
   Generator init(3);
   Denoiser model(c, init);
   AdamW opt(model.named_parameters(), AdamWOptions{2e-4, 0.8, 0.99, 1e-7, 0.05});
@@ -57,7 +57,7 @@ TEST_CASE("checkpoint round trip: weights, config, AdamW state, RNG state and ex
 TEST_CASE("a truncated checkpoint is an error, and saving never leaves a torn file") {
   const std::string dir = scratch_dir("checkpoint_truncated");
   Generator init(3);
-  Denoiser model(small_config(0), init);
+  Denoiser model(dgtest::gradcheck_config(0), init);
   save_checkpoint(dir + "/ck.h5", model);
   const auto size = std::filesystem::file_size(dir + "/ck.h5");
   std::filesystem::copy_file(dir + "/ck.h5", dir + "/cut.h5");
@@ -76,7 +76,7 @@ TEST_CASE("a truncated checkpoint is an error, and saving never leaves a torn fi
 
 TEST_CASE("a mismatched checkpoint reports every missing, unexpected and mis-shaped name at once") {
   const std::string dir = scratch_dir("checkpoint_mismatch");
-  const DenoiserConfig c = small_config(0);
+  const DenoiserConfig c = dgtest::gradcheck_config(0);
   Generator init(3);
   Denoiser model(c, init);
   // Write a file by hand: one parameter missing, one mis-shaped, one extra.

@@ -9,7 +9,7 @@ using namespace mtest;
 
 TEST_CASE("dg-forward: missing datasets and wrong shapes are errors naming them") {
   const std::string dir = scratch_dir("forward_file_errors");
-  const DenoiserConfig c = small_config(5);
+  const DenoiserConfig c = dgtest::gradcheck_config(5);
   Generator init(1);
   Denoiser model(c, init);
   save_checkpoint(dir + "/ck.h5", model);
@@ -45,7 +45,7 @@ TEST_CASE("dg-forward: missing datasets and wrong shapes are errors naming them"
 
 TEST_CASE("dg-forward: eval-mode prediction, loss and gradients equal the in-process model") {
   const std::string dir = scratch_dir("forward_file_values");
-  const DenoiserConfig c = small_config(0);
+  const DenoiserConfig c = dgtest::gradcheck_config(0);
   Generator init(2);
   Denoiser model(c, init);
   save_checkpoint(dir + "/ck.h5", model);

@@ -85,7 +85,7 @@ TEST_CASE("parity with PyTorch: force_mask (the unconditional pass), full widths
 
 TEST_CASE("parity with PyTorch: explicit per-sample masks and force_mask at a small size with text") {
   SKIP_WITHOUT_REFERENCE();
-  DenoiserConfig t = small_config(5);
+  DenoiserConfig t = dgtest::gradcheck_config(5);
   check_parity(t, "masks", 3, false, true);
   check_parity(t, "small_force_mask", 3, true, false);
 }

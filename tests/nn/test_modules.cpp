@@ -6,27 +6,12 @@
 #include "module_gradcheck.hpp"
 #include "nn/denoiser.hpp"
 #include "nn/transformer.hpp"
+#include "common/test_configs.hpp"
 
 using namespace dg;
 using dgtest::random_tensor;
 
 namespace {
-DenoiserConfig tiny_config(int64_t text_dim) {
-  DenoiserConfig c;
-  c.motion_dim = 13;
-  c.latent_dim = 16;
-  c.style_latent = 4;
-  c.audio_dim = 7;
-  c.audio_latent = 4;
-  c.text_dim = text_dim;
-  c.layers = 2;
-  c.n_poses = 22;
-  c.n_seed = 2;
-  c.heads = 2;
-  c.local_heads = 2;
-  c.ff_size = 32;
-  return c;
-}
 
 DenoiserInput tiny_input(const DenoiserConfig& c, int64_t B) {
   DenoiserInput in;
@@ -122,7 +107,7 @@ TEST_CASE("TimestepEmbedder: interleaved sin/cos table and gradients") {
 }
 
 TEST_CASE("Denoiser at a tiny configuration: every parameter gradient, training mode, with text") {
-  const DenoiserConfig c = tiny_config(5);
+  const DenoiserConfig c = dgtest::gradcheck_config(5);
   Generator init(5);
   Denoiser model(c, init);
   model.train();
@@ -132,7 +117,7 @@ TEST_CASE("Denoiser at a tiny configuration: every parameter gradient, training 
 }
 
 TEST_CASE("Denoiser at a tiny configuration: eval, explicit masks and force_mask, without text") {
-  const DenoiserConfig c = tiny_config(0);
+  const DenoiserConfig c = dgtest::gradcheck_config(0);
   Generator init(6);
   Denoiser model(c, init);
   model.eval();
@@ -153,7 +138,7 @@ TEST_CASE("Denoiser at a tiny configuration: eval, explicit masks and force_mask
 }
 
 TEST_CASE("Denoiser: a dropped seed equals a zero seed, a dropped style equals zero emotion output") {
-  const DenoiserConfig c = tiny_config(0);
+  const DenoiserConfig c = dgtest::gradcheck_config(0);
   Generator init(8);
   Denoiser model(c, init);
   model.eval();
@@ -176,7 +161,7 @@ TEST_CASE("Denoiser: a dropped seed equals a zero seed, a dropped style equals z
 }
 
 TEST_CASE("Denoiser rejects inputs that do not fit, naming each") {
-  const DenoiserConfig c = tiny_config(5);
+  const DenoiserConfig c = dgtest::gradcheck_config(5);
   Generator init(9);
   Denoiser model(c, init);
   DenoiserInput in = tiny_input(c, 2);
