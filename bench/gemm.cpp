@@ -12,6 +12,7 @@
 #include "bench_util.hpp"
 #include "cli.hpp"
 #include "tensor/gemm.hpp"
+#include "tensor/packed_gemm.hpp"
 #include "tensor/rng.hpp"
 #include "tensor/tensor.hpp"
 #include "tensor/threads.hpp"
@@ -47,14 +48,46 @@ double gflops_of(const GemmShape& s) {
   return 2.0 * s.M * s.N * s.K / sec / 1e9;
 }
 
+// The inference products x · Wᵀ of one eval forward (rows = B·89 tokens), through the general
+// GEMM (which packs W on every call) and through gemm_packed (W packed once, as the sampler has it).
+struct LinearShape {
+  const char* name;
+  int64_t N, K;
+};
+constexpr LinearShape kLinearShapes[] = {{"in_proj   ·(256→768)", 768, 256},  {"out_proj  ·(256→256)", 256, 256},
+                                         {"linear1   ·(256→1024)", 1024, 256}, {"linear2   ·(1024→256)", 256, 1024},
+                                         {"pose      ·(1141→256)", 256, 1141}, {"poseFinal ·(256→1141)", 1141, 256}};
+
+void packed_table() {
+  std::printf("\ninference x·Wᵀ (GFLOP/s, 2 threads)        %10s %10s %8s\n", "gemm", "packed", "ratio");
+  for (int64_t B : {1, 2})
+    for (const LinearShape& s : kLinearShapes) {
+      const int64_t M = B * 89;
+      Generator g(2);
+      Tensor A = Tensor::empty({M, s.K}), W = Tensor::empty({s.N, s.K}), C = Tensor::empty({M, s.N});
+      g.normal(A.data(), A.numel());
+      g.normal(W.data(), W.numel());
+      const PackedMatrix P(W.data(), s.N, s.K);
+      const double flop = 2.0 * M * s.N * s.K;
+      const double t_gemm = bench::time_per_call([&] { gemm(false, true, M, s.N, s.K, A.data(), W.data(), 0, C.data()); }, 0.3);
+      const double t_pack = bench::time_per_call([&] { gemm_packed(M, A.data(), s.K, P, nullptr, C.data(), s.N); }, 0.3);
+      std::printf("B=%lld %-37s %10.1f %10.1f %7.2fx\n", static_cast<long long>(B), s.name, flop / t_gemm / 1e9,
+                  flop / t_pack / 1e9, t_gemm / t_pack);
+    }
+}
+
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-bench gemm", "GFLOP/s of the denoiser's GEMM shapes, ours beside PyTorch");
-  opts.add_options()("no-torch", "skip the PyTorch reference")("h,help", "show help");
+  opts.add_options()("no-torch", "skip the PyTorch reference")("packed-only", "only the inference (packed) table")(
+      "h,help", "show help");
   auto args = opts.parse(argc, argv);
   if (args.count("help")) {
     std::puts(opts.help().c_str());
     return 0;
   }
+  set_num_threads(2);
+  packed_table();
+  if (args.count("packed-only")) return 0;
   std::vector<GemmShape> shapes = {{"square 2048³ (peak reference)", false, false, 2048, 2048, 2048}};
   for (int64_t B : {1, 64})
     for (auto& s : model_shapes(B)) shapes.push_back(s);

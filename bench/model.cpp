@@ -98,7 +98,9 @@ int run(int argc, char** argv) {
       steps, &step_cpu);
   const double train_sps = B / step;
 
+  // The eval forward as the sampler runs it: weights packed once for the inference GEMM.
   model.eval();
+  model.pack_weights();
   double fwd_ms[3] = {0, 0, 0}, fwd_cpu_ms[3] = {0, 0, 0};
   for (int64_t b : {1, 2}) {
     const DenoiserInput in = make_input(config, b, 3);

@@ -3,6 +3,7 @@
 #include "tensor/broadcast.hpp"
 #include "tensor/fused.hpp"
 #include "tensor/gemm.hpp"
+#include "tensor/linear_forward.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -31,9 +32,7 @@ Var gelu_dropout_linear(const Var& h, const Var& weight, const Var& bias, double
   {
     Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F), freed before the backward pass
     gelu_dropout_forward(H.data(), mask, act.data(), rows * F);
-    const real* pb = bias.value().data();
-    for (int64_t r = 0; r < rows; ++r) std::copy(pb, pb + C, out.data() + r * C);
-    gemm(false, true, rows, C, F, act.data(), W.data(), 1, out.data());
+    linear_forward(rows, act.data(), W, bias.value().data(), out.data());
   }
   Tensor vh = H, vw = W;
   return record(out, "gelu_dropout_linear", {&h, &weight, &bias}, [=](const BackwardContext& c) {
@@ -104,9 +103,7 @@ Var linear_dropout_add_layer_norm(const Var& x, const Var& in, const Var& weight
   Tensor mean = Tensor::empty(Shape{rows}), rstd = Tensor::empty(Shape{rows});  // (rows,)
   {
     Tensor a = Tensor::empty(Shape{rows, C});  // (rows, C) the projection, freed here
-    const real* pb = bias.value().data();
-    for (int64_t r = 0; r < rows; ++r) std::copy(pb, pb + C, a.data() + r * C);
-    gemm(false, true, rows, C, K, I.data(), W.data(), 1, a.data());
+    linear_forward(rows, I.data(), W, bias.value().data(), a.data());
     add_dropout_layernorm_forward(X.data(), a.data(), mask, ln_weight.value().data(), ln_bias.value().data(),
                                   sum.data(), y.data(), mean.data(), rstd.data(), rows, C, eps);
   }
@@ -156,9 +153,7 @@ Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const V
     Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) temporary
     gelu_dropout_forward(H.data(), mask_in, act.data(), rows * F);
     Tensor f = Tensor::empty(Shape{rows, C});  // (rows, C) temporary
-    const real* pb = bias.value().data();
-    for (int64_t r = 0; r < rows; ++r) std::copy(pb, pb + C, f.data() + r * C);
-    gemm(false, true, rows, C, F, act.data(), W.data(), 1, f.data());
+    linear_forward(rows, act.data(), W, bias.value().data(), f.data());
     add_dropout_layernorm_forward(X.data(), f.data(), mask_out, ln_weight.value().data(), ln_bias.value().data(),
                                   sum.data(), y.data(), mean.data(), rstd.data(), rows, C, eps);
   }

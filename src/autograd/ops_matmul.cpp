@@ -1,6 +1,7 @@
 #include "autograd/ops.hpp"
 #include "tensor/broadcast.hpp"
 #include "tensor/gemm.hpp"
+#include "tensor/linear_forward.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -88,11 +89,7 @@ Var linear(const Var& x, const Var& weight, const Var& bias) {
   od.back() = outf;
   Tensor out = Tensor::empty(Shape(od), W.name().empty() ? "linear" : W.name() + ".out");
   //   out (rows, out) = X (rows, in) · Wᵀ (in, out) + bias
-  if (has_bias) {
-    const real* pb = bias.value().data();
-    for (int64_t r = 0; r < rows; ++r) std::copy(pb, pb + outf, out.data() + r * outf);
-  }
-  gemm(false, true, rows, outf, in, X.data(), W.data(), has_bias ? 1 : 0, out.data());
+  linear_forward(rows, X.data(), W, has_bias ? bias.value().data() : nullptr, out.data());
   Tensor vx = X, vw = W;
   std::vector<Var> inputs{x, weight};
   if (has_bias) inputs.push_back(bias);

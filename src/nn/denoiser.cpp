@@ -106,7 +106,7 @@ Var Denoiser::forward(const DenoiserInput& in, Generator& gen) const {
 
   // 10-11: prepend the token, rotary over 0…M, transformer
   Var s = rotary(concat({reshape(z, Shape{B, 1, C}), h}, 1), c.local_heads, 0);  // (B, M+1, C)
-  for (const auto& layer : layers) s = layer->forward(s, gen);
+  s = encoder_forward(layers, s, gen);
 
   // 12: drop the token, project to motion
   return pose_final.forward(narrow(s, 1, 1, M));                                 // (B, M, D)

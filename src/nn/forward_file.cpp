@@ -85,6 +85,9 @@ void run_forward_file(const std::string& checkpoint, const std::string& input, c
     loss = denoiser_loss(x0, target);
     loss.backward();
   } else {
+    // The sampler's path: packed weights and the fused encoder, so the parity tests that
+    // compare this output with PyTorch check the inference kernels too.
+    model->pack_weights();
     NoGradGuard no_grad;
     x0 = model->forward(in, unused);
   }

@@ -19,7 +19,8 @@ DG_NAMESPACE_BEGIN
 DenoiserInput read_denoiser_input(const H5File& file, const DenoiserConfig& config, Tensor* target);
 void write_denoiser_input(H5File& file, const DenoiserInput& in, const Tensor& target);
 
-// Eval mode, no dropout, no random masking. with_grad needs a target in the input.
+// Eval mode, no dropout, no random masking. with_grad needs a target in the input. Without
+// gradients the forward runs as the sampler runs it (packed weights, fused encoder).
 void run_forward_file(const std::string& checkpoint, const std::string& input, const std::string& output,
                       bool with_grad);
 

@@ -23,6 +23,7 @@ class LayerNorm : public Module {
  public:
   explicit LayerNorm(int64_t width, double eps = 1e-5);
   Var forward(const Var& x) const;
+  double eps() const { return eps_; }
   Var weight, bias;
 
  private:

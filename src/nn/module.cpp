@@ -1,5 +1,9 @@
 #include "nn/module.hpp"
 
+#include <utility>
+
+#include "tensor/packed_gemm.hpp"
+
 DG_NAMESPACE_BEGIN
 
 Var Module::register_parameter(const std::string& name, Tensor value) {
@@ -52,6 +56,23 @@ void Module::train(bool on) {
 
 void Module::zero_grad() const {
   for (auto& [n, v] : named_parameters()) v.zero_grad();
+}
+
+int64_t Module::pack_weights() const {
+  int64_t bytes = 0;
+  for (const auto& [n, v] : named_parameters()) {
+    const Tensor& w = std::as_const(v).value();
+    if (w.ndim() != 2 || w.numel() == 0) continue;
+    w.pack_for_gemm();
+    bytes += w.packed()->bytes();
+  }
+  return bytes;
+}
+
+int64_t Module::packed_weights() const {
+  int64_t n = 0;
+  for (const auto& [name, v] : named_parameters()) n += std::as_const(v).value().packed() != nullptr;
+  return n;
 }
 
 DG_NAMESPACE_END

@@ -31,7 +31,15 @@ class Module {
   void eval() { train(false); }
   bool training() const { return training_; }
 
-  void zero_grad() const;  // parameters are handles: their gradients are not the tree's structure
+  void zero_grad() const;
+
+  // Packs every 2-D parameter (the Linear weights) for the inference GEMM, so repeated
+  // forwards with fixed weights — the sampler's thousand steps — skip re-packing them in every
+  // product. Idempotent and logically const: any write to a parameter drops its pack
+  // (Tensor::pack_for_gemm). Returns the bytes the packs hold.
+  int64_t pack_weights() const;
+  // How many parameters hold a current pack.
+  int64_t packed_weights() const;  // parameters are handles: their gradients are not the tree's structure
 
  protected:
   // Registers a trainable parameter (a leaf that wants gradients) and returns it.

@@ -57,6 +57,37 @@ Var TransformerEncoderLayer::forward(const Var& x, Generator& gen) const {
                                dropout2.p(), t, gen);  // (B, L, C)
 }
 
+bool TransformerEncoderLayer::inference_weights(EncoderLayerWeights& w) const {
+  auto v = [](const Var& p) { return p.value().data(); };
+  w = {v(self_attn.in_proj_weight), v(self_attn.in_proj_bias), v(self_attn.out_proj.weight), v(self_attn.out_proj.bias),
+       v(linear1.weight),           v(linear1.bias),           v(linear2.weight),            v(linear2.bias),
+       v(norm1.weight),             v(norm1.bias),             v(norm2.weight),              v(norm2.bias)};
+  w.in_proj = self_attn.in_proj_weight.value().packed();
+  w.out_proj = self_attn.out_proj.weight.value().packed();
+  w.linear1 = linear1.weight.value().packed();
+  w.linear2 = linear2.weight.value().packed();
+  return w.in_proj && w.out_proj && w.linear1 && w.linear2;
+}
+
+Var encoder_forward(const std::vector<std::unique_ptr<TransformerEncoderLayer>>& layers, const Var& x,
+                    Generator& gen) {
+  std::vector<EncoderLayerWeights> weights(layers.size());
+  bool fused = !grad_enabled() && x.ndim() == 3 && !layers.empty();
+  for (size_t l = 0; fused && l < layers.size(); ++l)
+    fused = !layers[l]->training() && layers[l]->inference_weights(weights[l]);
+  if (!fused) {
+    Var s = x;
+    for (const auto& layer : layers) s = layer->forward(s, gen);
+    return s;
+  }
+  const TransformerEncoderLayer& first = *layers.front();
+  const EncoderShape shape{x.dim(0), x.dim(1), x.dim(2), first.self_attn.heads(), first.linear1.out_features(),
+                           first.norm1.eps()};
+  Tensor out = x.value().clone("encoder");  // (B, L, C), overwritten in place
+  encoder_inference(shape, weights, out.data());
+  return Var(out);
+}
+
 Var TransformerEncoderLayer::forward_composed(const Var& x, Generator& gen) const {
   Var a = self_attn.forward(x, gen);                                      // (B, L, C)
   Var s = norm1.forward(x + dropout1.forward(a, gen));                     // (B, L, C)

@@ -1,7 +1,11 @@
 // torch.nn.MultiheadAttention (self-attention, packed in_proj) and the post-norm
 // TransformerEncoderLayer of torch 1.9 with GELU (SPEC §1 step 11).
 #pragma once
+#include <memory>
+#include <vector>
+
 #include "nn/layers.hpp"
+#include "tensor/encoder_inference.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -13,6 +17,7 @@ class MultiheadAttention : public Module {
   Var forward(const Var& x, Generator& gen) const;
   // The heads' output before out_proj, (B, L, C) (the fused layer applies out_proj itself).
   Var attend(const Var& x, Generator& gen) const;
+  int64_t heads() const { return heads_; }
   Var in_proj_weight, in_proj_bias;
   Linear out_proj;
 
@@ -29,10 +34,19 @@ class TransformerEncoderLayer : public Module {
   // The same layer from the primitive ops (the reference the fused form is tested against;
   // its dropout masks are drawn differently, so the two agree in eval mode).
   Var forward_composed(const Var& x, Generator& gen) const;
+  // This layer's weights for encoder_inference, or false when they are not all packed.
+  bool inference_weights(EncoderLayerWeights& out) const;
   MultiheadAttention self_attn;
   Linear linear1, linear2;
   LayerNorm norm1, norm2;
   Dropout dropout, dropout1, dropout2;
 };
+
+// A stack of layers, x (B, L, C) -> (B, L, C). Takes the fused inference kernel
+// (tensor/encoder_inference.hpp: one parallel region for the whole stack) when nothing needs a
+// graph or dropout — eval mode, gradient recording off, every layer's weights packed
+// (Module::pack_weights, as the sampler does) — and runs layer by layer otherwise.
+Var encoder_forward(const std::vector<std::unique_ptr<TransformerEncoderLayer>>& layers, const Var& x,
+                    Generator& gen);
 
 DG_NAMESPACE_END

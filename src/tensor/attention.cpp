@@ -19,13 +19,15 @@ using MBlock = Eigen::Map<Mat>;
 
 int64_t pair_cost(const AttentionLayout& s) { return 6 * s.len * s.len * s.head_dim; }
 
-// P (L, L) = masked softmax(scale · q kᵀ) of one (batch, head).
-void probabilities(const AttentionLayout& s, const CView& q, const CView& k, MBlock& P) {
+// P (R, L) = masked softmax(scale · q kᵀ) of one (batch, head) for the R query rows of q,
+// which are queries i0 … i0 + R − 1.
+void probabilities(const AttentionLayout& s, const CView& q, const CView& k, MBlock& P, int64_t i0 = 0) {
   const int64_t L = s.len;
   P.noalias() = q * k.transpose();
-  for (int64_t i = 0; i < L; ++i) {
+  for (int64_t r = 0; r < P.rows(); ++r) {
+    const int64_t i = i0 + r;
     const int64_t first = attention_first_key(i, s.window), last = attention_last_key(i, L, s.window);
-    real* row = P.data() + i * L;
+    real* row = P.data() + r * L;
     // The allowed keys as one vectorised segment (Eigen's exp is SIMD).
     Eigen::Map<Eigen::Array<real, Eigen::Dynamic, 1>> seg(row + first, last - first + 1);
     seg *= static_cast<real>(s.scale);
@@ -60,6 +62,22 @@ void attention_forward(const AttentionLayout& s, const real* in, const DropoutMa
       }
     }
   });
+}
+
+void attention_forward_rows(const AttentionLayout& s, const real* in, int64_t b, int64_t i0, int64_t i1,
+                            real* scratch, real* out) {
+  const int64_t L = s.len, hd = s.head_dim, R = i1 - i0;
+  if (R <= 0) return;
+  for (int64_t h = 0; h < s.heads; ++h) {
+    const real* base = in + b * L * s.in_stride + h * hd;
+    CView q(base + i0 * s.in_stride + s.q_off, R, hd, Strided(s.in_stride));  // (R, hd)
+    CView k(base + s.k_off, L, hd, Strided(s.in_stride));                   // (L, hd)
+    CView v(base + s.v_off, L, hd, Strided(s.in_stride));
+    MBlock P(scratch, R, L);  // (R, L)
+    probabilities(s, q, k, P, i0);
+    MView o(out + (b * L + i0) * s.out_stride + h * hd, R, hd, Strided(s.out_stride));  // (R, hd)
+    o.noalias() = P * v;
+  }
 }
 
 void attention_backward(const AttentionLayout& s, const real* in, const DropoutMask& mask,

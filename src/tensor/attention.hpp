@@ -36,6 +36,11 @@ struct AttentionLayout {
 //   head and saves B·H·L² values per layer);  out: (B·L, out_stride), head columns overwritten.
 void attention_forward(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,
                        real* out);
+// Queries i0 … i1 − 1 of batch b, every head, without dropout, on the calling thread: for a
+// caller that splits the query rows over its own team (encoder_inference).
+//   scratch: (i1 − i0, L) values;  out rows (b·L + i0 … b·L + i1 − 1) written.
+void attention_forward_rows(const AttentionLayout& s, const real* in, int64_t b, int64_t i0, int64_t i1,
+                            real* scratch, real* out);
 // probs: what the forward pass stored, or nullptr to recompute.
 // dout: (B·L, out_stride);  din: (B·L, in_stride), ACCUMULATED (+=) so q, k and v that share
 // columns add up; the caller zeroes it.

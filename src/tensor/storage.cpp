@@ -4,6 +4,9 @@
 
 #include <cstdlib>
 #include <new>
+#include <utility>
+
+#include "tensor/packed_gemm.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -43,6 +46,13 @@ Storage::~Storage() {
   std::free(data_);
   g_live.fetch_sub(count_ * static_cast<int64_t>(sizeof(real)));
 }
+
+void Storage::set_pack(std::shared_ptr<const PackedMatrix> pack, int64_t offset) const {
+  pack_ = std::move(pack);
+  pack_offset_ = offset;
+}
+
+void Storage::drop_pack() const { pack_.reset(); }
 
 int64_t Storage::live_bytes() { return g_live.load(); }
 int64_t Storage::peak_bytes() { return g_peak.load(); }

@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cstring>
 
+#include "tensor/packed_gemm.hpp"
+
 DG_NAMESPACE_BEGIN
 
 Tensor Tensor::empty(const Shape& shape, std::string name) {
@@ -138,6 +140,17 @@ Tensor Tensor::narrow(int axis, int64_t start, int64_t len) const {
   for (int64_t o = 0; o < outer; ++o)
     std::memcpy(out.data() + o * len * inner, data() + (o * full + start) * inner, sizeof(real) * len * inner);
   return out;
+}
+
+void Tensor::pack_for_gemm() const {
+  DG_CHECK(ndim() == 2, "pack_for_gemm: ", describe(), " is not a 2-D weight");
+  if (packed()) return;
+  storage_->set_pack(std::make_shared<const PackedMatrix>(data(), dim(0), dim(1)), offset_);
+}
+
+const PackedMatrix* Tensor::packed() const {
+  const PackedMatrix* p = storage_ ? storage_->pack(offset_) : nullptr;
+  return p && ndim() == 2 && p->rows() == dim(0) && p->cols() == dim(1) ? p : nullptr;
 }
 
 void Tensor::fill(real value) { std::fill(data(), data() + numel(), value); }

@@ -32,7 +32,8 @@ class Tensor {
   int64_t numel() const { return shape_.numel(); }
 
   real* data() { return storage_->data() + offset_; }
-  const real* data() const { return storage_->data() + offset_; }
+  // Through a const Storage: reading must not drop a packed copy (see Storage::data()).
+  const real* data() const { return static_cast<const Storage&>(*storage_).data() + offset_; }
   real& operator[](int64_t i) { return data()[i]; }
   real operator[](int64_t i) const { return data()[i]; }
   real item() const;  // the value of a one-element tensor
@@ -56,6 +57,12 @@ class Tensor {
   Tensor permute(const std::vector<int>& axes) const;
   Tensor transpose(int a, int b) const;
   Tensor narrow(int axis, int64_t start, int64_t len) const;
+
+  // A 2-D weight (N, K) packed for the inference GEMM (packed_gemm.hpp), kept beside the values
+  // until the next mutable access to them. pack_for_gemm() is idempotent; packed() is nullptr
+  // when there is no current pack for exactly this tensor.
+  void pack_for_gemm() const;
+  const PackedMatrix* packed() const;
 
   void fill(real value);
   void copy_from(const Tensor& src);  // same numel, any shapes

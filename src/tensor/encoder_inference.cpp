@@ -1,0 +1,127 @@
+#include "tensor/encoder_inference.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "tensor/attention.hpp"
+#include "tensor/error.hpp"
+#include "tensor/fused.hpp"
+#include "tensor/layernorm.hpp"
+#include "tensor/tensor.hpp"
+#include "tensor/threads.hpp"
+
+DG_NAMESPACE_BEGIN
+
+namespace {
+AttentionLayout packed_layout(const EncoderShape& s) {
+  AttentionLayout a;
+  a.batch = s.batch;
+  a.len = s.len;
+  a.heads = s.heads;
+  a.head_dim = s.width / s.heads;
+  a.in_stride = 3 * s.width;
+  a.q_off = 0;
+  a.k_off = s.width;
+  a.v_off = 2 * s.width;
+  a.out_stride = s.width;
+  a.scale = 1.0 / std::sqrt(static_cast<double>(a.head_dim));
+  return a;
+}
+
+// x = LayerNorm(x + a) over `rows` rows; a is overwritten with the sum.
+void residual_layernorm(real* x, real* a, const real* weight, const real* bias, int64_t rows, int64_t C, double eps,
+                        std::vector<real>& stats) {
+  for (int64_t i = 0; i < rows * C; ++i) a[i] += x[i];
+  stats.resize(static_cast<size_t>(2 * rows));
+  layernorm_forward(a, weight, bias, x, stats.data(), stats.data() + rows, rows, C, eps);
+}
+
+// Scratch for the whole stack, allocated once per call. Tensors, not std::vector: 64-byte
+// aligned storage keeps Eigen's vectorised reductions (the softmax sums) in the same order on
+// every call, so the same input gives the same bits.
+struct Buffers {
+  explicit Buffers(const EncoderShape& s)
+      : rows(s.batch * s.len),
+        qkv{Tensor::empty(Shape{rows, 3 * s.width}), Tensor::empty(Shape{rows, 3 * s.width})},  // 2 × (B·L, 3C)
+        heads(Tensor::empty(Shape{rows, s.width})),   // (B·L, C) attention output before out_proj
+        branch(Tensor::empty(Shape{rows, s.width})),  // (B·L, C) a projection, then the residual sum
+        hidden(Tensor::empty(Shape{rows, s.ff})) {}   // (B·L, F)
+  int64_t rows;
+  Tensor qkv[2], heads, branch, hidden;
+};
+
+void check_layers(const EncoderShape& s, const std::vector<EncoderLayerWeights>& layers, bool need_packs) {
+  DG_CHECK(s.batch > 0 && s.len > 0 && s.heads > 0 && s.width % s.heads == 0 && s.ff > 0,
+           "encoder_inference: bad shape B=", s.batch, " L=", s.len, " C=", s.width, " H=", s.heads, " F=", s.ff);
+  for (size_t l = 0; l < layers.size(); ++l) {
+    const EncoderLayerWeights& w = layers[l];
+    if (!need_packs) continue;
+    auto fits = [](const PackedMatrix* p, int64_t n, int64_t k) { return p && p->rows() == n && p->cols() == k; };
+    DG_CHECK(fits(w.in_proj, 3 * s.width, s.width) && fits(w.out_proj, s.width, s.width) &&
+                 fits(w.linear1, s.ff, s.width) && fits(w.linear2, s.width, s.ff),
+             "encoder_inference: layer ", l, " lacks packed weights of the right shapes");
+  }
+}
+}  // namespace
+
+void encoder_inference(const EncoderShape& s, const std::vector<EncoderLayerWeights>& layers, real* x) {
+  check_layers(s, layers, true);
+  const int64_t C = s.width, F = s.ff, L = s.len;
+  const AttentionLayout layout = packed_layout(s);
+  Buffers buf(s);
+  const int team = omp_in_parallel() ? 1 : std::max(1, std::min<int>(num_threads(), static_cast<int>(buf.rows)));
+#pragma omp parallel num_threads(team)
+  {
+    const int64_t id = omp_get_thread_num(), k = omp_get_num_threads();
+    const int64_t r0 = buf.rows * id / k, r1 = buf.rows * (id + 1) / k, n = r1 - r0;  // this thread's rows
+    Tensor scores = Tensor::empty(Shape{L, L});  // (≤ L, L) one head's probabilities, 64-byte aligned
+    std::vector<real> stats;                     // (2n,) row mean and rstd, not kept
+    for (size_t l = 0; l < layers.size(); ++l) {
+      const EncoderLayerWeights& w = layers[l];
+      real* qkv = buf.qkv[l % 2].data();
+      gemm_packed(n, x + r0 * C, C, *w.in_proj, w.in_proj_bias, qkv + r0 * 3 * C, 3 * C);
+#pragma omp barrier
+      // Attention of this thread's query rows, which may span several batch elements.
+      for (int64_t r = r0; r < r1;) {
+        const int64_t b = r / L, i0 = r % L, i1 = std::min(L, i0 + (r1 - r));
+        attention_forward_rows(layout, qkv, b, i0, i1, scores.data(), buf.heads.data());
+        r += i1 - i0;
+      }
+      real* a = buf.branch.data() + r0 * C;  // (n, C)
+      real* h = buf.hidden.data() + r0 * F;  // (n, F)
+      gemm_packed(n, buf.heads.data() + r0 * C, C, *w.out_proj, w.out_proj_bias, a, C);
+      residual_layernorm(x + r0 * C, a, w.norm1_weight, w.norm1_bias, n, C, s.eps, stats);
+      gemm_packed(n, x + r0 * C, C, *w.linear1, w.linear1_bias, h, F);
+      gelu_dropout_forward(h, DropoutMask{}, h, n * F);
+      gemm_packed(n, h, F, *w.linear2, w.linear2_bias, a, C);
+      residual_layernorm(x + r0 * C, a, w.norm2_weight, w.norm2_bias, n, C, s.eps, stats);
+    }
+  }
+}
+
+void encoder_inference_ref(const EncoderShape& s, const std::vector<EncoderLayerWeights>& layers, real* x) {
+  check_layers(s, layers, false);
+  const int64_t C = s.width, F = s.ff, R = s.batch * s.len;
+  const AttentionLayout layout = packed_layout(s);
+  std::vector<real> qkv(R * 3 * C), heads(R * C), a(R * C), h(R * F), sum(R * C);
+  std::vector<real> probs(s.batch * s.heads * s.len * s.len);
+  auto add_norm = [&](const real* weight, const real* bias) {
+    for (int64_t i = 0; i < R * C; ++i) sum[i] = x[i] + a[i];
+    layernorm_forward_ref(sum.data(), weight, bias, x, R, C, s.eps);
+  };
+  for (const EncoderLayerWeights& w : layers) {
+    gemm_packed_ref(R, x, C, w.in_proj_weight, 3 * C, C, w.in_proj_bias, qkv.data(), 3 * C);
+    attention_forward_ref(layout, qkv.data(), DropoutMask{}, probs.data(), heads.data());
+    gemm_packed_ref(R, heads.data(), C, w.out_proj_weight, C, C, w.out_proj_bias, a.data(), C);
+    add_norm(w.norm1_weight, w.norm1_bias);
+    gemm_packed_ref(R, x, C, w.linear1_weight, F, C, w.linear1_bias, h.data(), F);
+    gelu_dropout_forward_ref(h.data(), DropoutMask{}, h.data(), R * F);
+    gemm_packed_ref(R, h.data(), F, w.linear2_weight, C, F, w.linear2_bias, a.data(), C);
+    add_norm(w.norm2_weight, w.norm2_bias);
+  }
+}
+
+DG_NAMESPACE_END

@@ -1,0 +1,130 @@
+#include "tensor/packed_gemm.hpp"
+
+#include <omp.h>
+
+#include <algorithm>
+#include <array>
+#include <cstdlib>
+#include <cstring>
+#include <new>
+#include <utility>
+
+#include "tensor/error.hpp"
+#include "tensor/threads.hpp"
+
+DG_NAMESPACE_BEGIN
+
+namespace {
+using namespace packed_gemm;
+using Vec = real __attribute__((vector_size(kVectorBytes)));  // aligned: packed panels, bias copies
+using VecU = real __attribute__((vector_size(kVectorBytes), aligned(alignof(real))));  // rows of A and C
+
+// R rows of C against one panel: acc[r] = bias + Σ_k A[r][k] · panel[k][·].
+//   A (R, K) with row stride lda;  P (K, kPanelCols);  bias (kPanelCols,) padded;
+//   C (R, cols) with row stride ldc, cols ≤ kPanelCols.
+template <int R>
+void tile(int64_t K, const real* A, int64_t lda, const real* P, const Vec* bias, real* C, int64_t ldc, int cols) {
+  Vec lo[R], hi[R];
+#pragma GCC unroll 16
+  for (int r = 0; r < R; ++r) {
+    lo[r] = bias[0];
+    hi[r] = bias[1];
+  }
+  const Vec* p = reinterpret_cast<const Vec*>(P);
+  for (int64_t k = 0; k < K; ++k, p += 2) {
+    const Vec p0 = p[0], p1 = p[1];
+#pragma GCC unroll 16
+    for (int r = 0; r < R; ++r) {
+      const real a = A[r * lda + k];
+      lo[r] += a * p0;
+      hi[r] += a * p1;
+    }
+  }
+  if (cols == kPanelCols) {
+#pragma GCC unroll 16
+    for (int r = 0; r < R; ++r) {
+      *reinterpret_cast<VecU*>(C + r * ldc) = lo[r];
+      *reinterpret_cast<VecU*>(C + r * ldc + kLanes) = hi[r];
+    }
+  } else {
+    for (int r = 0; r < R; ++r) {
+      alignas(kVectorBytes) real out[kPanelCols];
+      std::memcpy(out, &lo[r], sizeof(Vec));
+      std::memcpy(out + kLanes, &hi[r], sizeof(Vec));
+      std::memcpy(C + r * ldc, out, sizeof(real) * cols);
+    }
+  }
+}
+
+using TileFn = void (*)(int64_t, const real*, int64_t, const real*, const Vec*, real*, int64_t, int);
+
+template <int... R>
+constexpr auto make_tiles(std::integer_sequence<int, R...>) {
+  return std::array<TileFn, sizeof...(R)>{&tile<R + 1>...};
+}
+// kTiles[r − 1] handles r rows, for the last tile of a product whose M is not a multiple.
+constexpr auto kTiles = make_tiles(std::make_integer_sequence<int, kTileRows>{});
+}  // namespace
+
+void PackedMatrix::Free::operator()(real* p) const { std::free(p); }
+
+PackedMatrix::PackedMatrix(const real* W, int64_t N, int64_t K)
+    : n_(N), k_(K), panels_((N + kPanelCols - 1) / kPanelCols) {
+  DG_CHECK(N > 0 && K > 0, "PackedMatrix: a (", N, ", ", K, ") weight has nothing to pack");
+  const size_t size = static_cast<size_t>(bytes());  // a multiple of kVectorBytes, as aligned_alloc wants
+  data_.reset(static_cast<real*>(std::aligned_alloc(kVectorBytes, size)));
+  if (!data_) throw std::bad_alloc();
+  real* out = data_.get();
+  for (int64_t p = 0; p < panels_; ++p) {
+    const int64_t j0 = p * kPanelCols, nj = std::min<int64_t>(kPanelCols, N - j0);
+    real* panel = out + p * K * kPanelCols;  // (K, kPanelCols)
+    for (int64_t k = 0; k < K; ++k) {
+      real* row = panel + k * kPanelCols;
+      for (int64_t j = 0; j < nj; ++j) row[j] = W[(j0 + j) * K + k];
+      for (int64_t j = nj; j < kPanelCols; ++j) row[j] = 0;
+    }
+  }
+}
+
+void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, const real* bias, real* C,
+                 int64_t ldc) {
+  if (M <= 0) return;
+  const int64_t N = W.rows(), K = W.cols(), panels = W.panels();
+  // Work items are (row block, panel, row tile), in that order: a thread's consecutive tiles
+  // reuse the panel it just brought into cache, and a block of A (kBlockTiles tiles) stays in
+  // L2 while the panels pass over it. Batch 1 (89 rows) is a single block.
+  constexpr int64_t kBlockTiles = 8;
+  const int64_t tiles = (M + kTileRows - 1) / kTileRows;
+  const int64_t block_tiles = std::min(tiles, kBlockTiles), blocks = (tiles + block_tiles - 1) / block_tiles;
+  const int64_t per_block = panels * block_tiles;
+  parallel_for(blocks * per_block, 2 * kTileRows * kPanelCols * K / 64, [&](int64_t w0, int64_t w1) {
+    Vec b[2];
+    int64_t loaded = -1;
+    for (int64_t w = w0; w < w1; ++w) {
+      const int64_t blk = w / per_block, p = w % per_block / block_tiles;
+      const int64_t t = blk * block_tiles + w % block_tiles;
+      if (t >= tiles) continue;  // the last block may be short
+      const int64_t j0 = p * kPanelCols, cols = std::min<int64_t>(kPanelCols, N - j0);
+      if (p != loaded) {
+        alignas(kVectorBytes) real pad[kPanelCols] = {};
+        if (bias) std::copy(bias + j0, bias + j0 + cols, pad);
+        std::memcpy(b, pad, sizeof pad);
+        loaded = p;
+      }
+      const int64_t r0 = t * kTileRows, rows = std::min<int64_t>(kTileRows, M - r0);
+      kTiles[rows - 1](K, A + r0 * lda, lda, W.panel(p), b, C + r0 * ldc + j0, ldc, static_cast<int>(cols));
+    }
+  });
+}
+
+void gemm_packed_ref(int64_t M, const real* A, int64_t lda, const real* W, int64_t N, int64_t K, const real* bias,
+                     real* C, int64_t ldc) {
+  for (int64_t i = 0; i < M; ++i)
+    for (int64_t j = 0; j < N; ++j) {
+      double acc = bias ? bias[j] : 0.0;
+      for (int64_t k = 0; k < K; ++k) acc += static_cast<double>(A[i * lda + k]) * W[j * K + k];
+      C[i * ldc + j] = static_cast<real>(acc);
+    }
+}
+
+DG_NAMESPACE_END

@@ -1,0 +1,62 @@
+// Inference GEMM against a weight packed once: C (M, N) = A (M, K) · Wᵀ + bias.
+//
+// A Linear layer's weight W is stored (N, K) = (out, in), as PyTorch has it. A general GEMM
+// re-packs it into cache-friendly panels on every call; at batch 1 (M = 89 rows) that copy of
+// all 9 M weights costs as much as a fifth of the arithmetic. PackedMatrix does it once: W is
+// cut into panels of kPanelCols output columns, each stored k-major — panel p holds
+// W[p·kPanelCols + j][k] at [k][j], zero-padded past N — so the micro-kernel streams one panel
+// with two vector loads per k while it broadcasts kTileRows rows of A against it.
+//
+// The kernel is written with GCC vector extensions, so it compiles to AVX-512, AVX or SSE
+// (and to doubles for the f64 build); gemm_packed_ref() is the naive loop beside it.
+#pragma once
+#include <cstdint>
+#include <memory>
+
+#include "tensor/real.hpp"
+
+DG_NAMESPACE_BEGIN
+
+namespace packed_gemm {
+#if defined(__AVX512F__)
+inline constexpr int kVectorBytes = 64;
+inline constexpr int kTileRows = 12;  // 24 accumulators + 2 panel vectors + 1 broadcast of 32 registers
+#elif defined(__AVX__)
+inline constexpr int kVectorBytes = 32;
+inline constexpr int kTileRows = 6;  // 12 accumulators + 3 of 16 registers
+#else
+inline constexpr int kVectorBytes = 16;
+inline constexpr int kTileRows = 6;
+#endif
+inline constexpr int kLanes = kVectorBytes / static_cast<int>(sizeof(real));
+inline constexpr int kPanelCols = 2 * kLanes;  // output columns per panel: two vectors
+}  // namespace packed_gemm
+
+class PackedMatrix {
+ public:
+  // W (N, K) row-major.
+  PackedMatrix(const real* W, int64_t N, int64_t K);
+  int64_t rows() const { return n_; }  // N, the output width
+  int64_t cols() const { return k_; }  // K, the reduction depth
+  int64_t panels() const { return panels_; }
+  // Panel p: (K, kPanelCols), 64-byte aligned.
+  const real* panel(int64_t p) const { return data_.get() + p * k_ * packed_gemm::kPanelCols; }
+  int64_t bytes() const { return panels_ * k_ * packed_gemm::kPanelCols * static_cast<int64_t>(sizeof(real)); }
+
+ private:
+  struct Free {
+    void operator()(real* p) const;
+  };
+  int64_t n_, k_, panels_;
+  std::unique_ptr<real[], Free> data_;  // (panels, K, kPanelCols)
+};
+
+// C (M, N) = A (M, K) · Wᵀ + bias;  A rows are lda apart, C rows ldc apart; bias (N,) or nullptr.
+// Threaded over (panel, row tile) pairs on the team when called outside a parallel region.
+void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, const real* bias, real* C,
+                 int64_t ldc);
+// The same from the unpacked W (N, K), one multiply-add at a time in double.
+void gemm_packed_ref(int64_t M, const real* A, int64_t lda, const real* W, int64_t N, int64_t K, const real* bias,
+                     real* C, int64_t ldc);
+
+DG_NAMESPACE_END
