@@ -71,15 +71,15 @@ bool TransformerEncoderLayer::inference_weights(EncoderLayerWeights& w) const {
 
 Var encoder_forward(const std::vector<std::unique_ptr<TransformerEncoderLayer>>& layers, const Var& x,
                     Generator& gen) {
-  std::vector<EncoderLayerWeights> weights(layers.size());
-  bool fused = !grad_enabled() && x.ndim() == 3 && !layers.empty();
-  for (size_t l = 0; fused && l < layers.size(); ++l)
-    fused = !layers[l]->training() && layers[l]->inference_weights(weights[l]);
-  if (!fused) {
+  auto layer_by_layer = [&] {
     Var s = x;
     for (const auto& layer : layers) s = layer->forward(s, gen);
     return s;
-  }
+  };
+  if (grad_enabled() || x.ndim() != 3 || layers.empty()) return layer_by_layer();
+  std::vector<EncoderLayerWeights> weights(layers.size());
+  for (size_t l = 0; l < layers.size(); ++l)
+    if (layers[l]->training() || !layers[l]->inference_weights(weights[l])) return layer_by_layer();
   const TransformerEncoderLayer& first = *layers.front();
   const EncoderShape shape{x.dim(0), x.dim(1), x.dim(2), first.self_attn.heads(), first.linear1.out_features(),
                            first.norm1.eps()};

@@ -6,6 +6,7 @@
 #include <new>
 #include <utility>
 
+#include "tensor/block_cache.hpp"
 #include "tensor/packed_gemm.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -17,11 +18,11 @@ std::atomic<int64_t> g_peak{0};
 }  // namespace
 
 namespace {
-// Activations of a few hundred KB to tens of MB are allocated and freed every step. glibc's
-// defaults hand such blocks back to the kernel (mmap/munmap, heap trimming), so every step
-// page-faults all of its activations in again, which costs more than the arithmetic at
-// batch 1. Keep freed memory in the process instead: serve blocks up to 32 MB from the heap
-// and never trim it. Peak RSS is unchanged (it is the high-water mark either way).
+// Activations below block_cache::kMinBytes (batch 1 has nothing larger) are allocated and
+// freed every step. glibc's defaults may hand freed memory back to the kernel (heap trimming),
+// so every step would page-fault its activations in again, which costs more than the
+// arithmetic at batch 1. Keep freed memory in the process instead: never trim the heap.
+// Larger buffers live in block_cache, for the reasons given there.
 const bool g_malloc_tuned = [] {
   mallopt(M_MMAP_THRESHOLD, 32 << 20);
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
@@ -32,7 +33,9 @@ const bool g_malloc_tuned = [] {
 Storage::Storage(int64_t count) : count_(count) {
   const size_t bytes = static_cast<size_t>(count) * sizeof(real);
   const size_t rounded = (bytes + kAlign - 1) / kAlign * kAlign;  // aligned_alloc needs a multiple
-  if (rounded > 0) {
+  if (rounded >= block_cache::kMinBytes) {
+    data_ = static_cast<real*>(block_cache::allocate(rounded));
+  } else if (rounded > 0) {
     data_ = static_cast<real*>(std::aligned_alloc(kAlign, rounded));
     if (!data_) throw std::bad_alloc();
   }
@@ -43,7 +46,10 @@ Storage::Storage(int64_t count) : count_(count) {
 }
 
 Storage::~Storage() {
-  std::free(data_);
+  const size_t bytes = static_cast<size_t>(count_) * sizeof(real);
+  const size_t rounded = (bytes + kAlign - 1) / kAlign * kAlign;
+  if (rounded >= block_cache::kMinBytes) block_cache::release(data_, rounded);
+  else std::free(data_);
   g_live.fetch_sub(count_ * static_cast<int64_t>(sizeof(real)));
 }
 
