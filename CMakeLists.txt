@@ -42,6 +42,9 @@ foreach(layer ${DG_MODEL_LAYERS})
   file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${layer}/*.cpp)
   list(APPEND DG_MODEL_SOURCES ${_src})
 endforeach()
+# Eigen's vectorised sin/cos (Generator::normal) trip GCC 12's -Wuninitialized inside its own
+# _mm512_undefined_epi32(); silenced for that file only.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/src/tensor/rng.cpp PROPERTIES COMPILE_OPTIONS -Wno-uninitialized)
 file(GLOB DG_DATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/data/*.cpp)
 
 function(dg_configure_library target)

@@ -24,9 +24,9 @@ class Generator {
     offset_ = offset;
   }
 
-  // Fill out[0..n) and advance the stream by n draws.
+  // Fill out[0..n) and advance the stream by n draws (normal: by ⌈n/2⌉, one per pair).
   void uniform(real* out, int64_t n);                 // U[0, 1)
-  void normal(real* out, int64_t n);                  // N(0, 1), Box-Muller
+  void normal(real* out, int64_t n);                  // N(0, 1), Box-Muller pairs
   void bernoulli(real* out, int64_t n, double p);     // 1 with probability p, else 0
   double next_uniform();                               // one double in [0, 1)
   uint64_t next_below(uint64_t n);                     // uniform integer in [0, n)

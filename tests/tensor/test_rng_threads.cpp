@@ -33,6 +33,39 @@ TEST_CASE("rng: uniform, normal and Bernoulli have the right moments") {
   CHECK(mb == Approx(0.1).margin(0.002));
 }
 
+TEST_CASE("rng: normal is the Box-Muller pair of each counter, in vectorised blocks") {
+  // The scalar reference: counter j gives u1 = 1 − U(r0, r1), u2 = U(r2, r3) and the pair
+  // z[2j], z[2j+1] = √(−2 ln u1)·(cos, sin)(2π u2).
+  auto unit = [](uint32_t hi, uint32_t lo) {
+    const uint64_t bits = (static_cast<uint64_t>(hi) << 21) ^ (lo >> 11);
+    return static_cast<double>(bits & ((uint64_t{1} << 53) - 1)) * 0x1.0p-53;
+  };
+  for (int64_t n : {1, 2, 511, 513, 2000}) {
+    Generator g(77);
+    g.set_state(77, 5);
+    std::vector<real> z(n);
+    g.normal(z.data(), n);
+    CHECK(g.offset() == 5 + static_cast<uint64_t>((n + 1) / 2));
+    double worst = 0;
+    for (int64_t i = 0; i < n; ++i) {
+      const auto r = philox4x32(5 + i / 2, 77);
+      const double rad = std::sqrt(-2.0 * std::log(1.0 - unit(r[0], r[1]))), a = 2.0 * M_PI * unit(r[2], r[3]);
+      worst = std::max(worst, std::abs(z[i] - rad * (i % 2 ? std::sin(a) : std::cos(a))));
+    }
+    INFO("n = " << n);
+    CHECK(worst < 2e-5);  // the angle is rounded to float before sin/cos
+  }
+  // The two halves of a pair are uncorrelated, and the tails are Gaussian (kurtosis 3).
+  const int64_t n = 400000;
+  std::vector<real> z(n);
+  Generator(3).normal(z.data(), n);
+  double pair = 0, m4 = 0;
+  for (int64_t i = 0; i < n; i += 2) pair += double(z[i]) * z[i + 1];
+  for (int64_t i = 0; i < n; ++i) m4 += std::pow(double(z[i]), 4);
+  CHECK(pair / (n / 2) == Approx(0).margin(0.01));
+  CHECK(m4 / n == Approx(3).margin(0.05));
+}
+
 TEST_CASE("rng: a stream is reproducible and its state resumes exactly") {
   Generator a(7), b(7);
   std::vector<real> x(100), y(100);
