@@ -1,25 +1,15 @@
 // The diffusion step math: forward noising, posterior, DDPM / DDIM steps, guidance, the loss.
 #include <catch2/catch.hpp>
+
+#include "common/tensor_compare.hpp"
 #include <cmath>
 
 #include "autograd/ops.hpp"
 #include "diffusion/gaussian.hpp"
 
 using namespace dg;
-
-namespace {
-Tensor randn(const Shape& shape, uint64_t seed) {
-  Generator g(seed);
-  Tensor t = Tensor::empty(shape);
-  g.normal(t.data(), t.numel());
-  return t;
-}
-double max_abs_diff(const Tensor& a, const Tensor& b) {
-  double m = 0;
-  for (int64_t i = 0; i < a.numel(); ++i) m = std::max(m, std::abs(double(a[i]) - double(b[i])));
-  return m;
-}
-}  // namespace
+using dgtest::max_abs_diff;
+const auto randn = dgtest::normal_tensor;
 
 TEST_CASE("sample_timesteps is uniform over the steps", "[diffusion]") {
   Generator g(7);

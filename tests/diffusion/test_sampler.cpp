@@ -1,6 +1,8 @@
 // The reverse-process loop (diffusion/sampler) against an analytic x0-predictor, and the
 // guidance / interpolation algebra of GuidedDenoiser on a tiny denoiser.
 #include <catch2/catch.hpp>
+
+#include "common/tensor_compare.hpp"
 #include <cmath>
 
 #include "diffusion/guided_denoiser.hpp"
@@ -8,6 +10,7 @@
 #include "common/test_configs.hpp"
 
 using namespace dg;
+using dgtest::max_abs_diff;
 
 namespace {
 
@@ -63,12 +66,6 @@ ClipCondition random_condition(const DenoiserConfig& c, Generator& g) {
   return cc;
 }
 
-double max_abs_diff(const Tensor& a, const Tensor& b) {
-  REQUIRE(a.numel() == b.numel());
-  double m = 0;
-  for (int64_t i = 0; i < a.numel(); ++i) m = std::max(m, std::fabs(double(a[i]) - double(b[i])));
-  return m;
-}
 
 // One plain forward with explicit keep-masks (the reference the two-pass rows are compared with).
 Tensor single_pass(const Denoiser& model, const ClipCondition& c, const Tensor& x_t, int64_t t, bool keep) {

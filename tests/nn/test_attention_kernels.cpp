@@ -1,6 +1,8 @@
 // The fused attention and rotary kernels against their naive references, and the ops'
 // gradients by central differences.
 #include <catch2/catch.hpp>
+
+#include "common/tensor_compare.hpp"
 #include <cfloat>
 
 #include "autograd/gradcheck.hpp"
@@ -9,14 +11,10 @@
 #include "tensor/rotary.hpp"
 
 using namespace dg;
+using dgtest::max_abs_diff;
 using dgtest::random_tensor;
 
 namespace {
-double max_abs_diff(const Tensor& a, const Tensor& b) {
-  double d = 0;
-  for (int64_t i = 0; i < a.numel(); ++i) d = std::max(d, std::abs(double(a[i]) - double(b[i])));
-  return d;
-}
 
 AttentionLayout packed_layout(int64_t B, int64_t L, int64_t H, int64_t hd) {
   AttentionLayout s;

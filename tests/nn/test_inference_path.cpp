@@ -2,6 +2,8 @@
 // the eval forward of the layer-by-layer path, and a pack must never outlive a write.
 #include <catch2/catch.hpp>
 
+#include "common/tensor_compare.hpp"
+
 #include "autograd/gradcheck.hpp"
 #include "common/test_configs.hpp"
 #include "nn/adamw.hpp"
@@ -10,15 +12,10 @@
 #include "tensor/encoder_inference.hpp"
 
 using namespace dg;
+using dgtest::max_abs_diff;
 using dgtest::random_tensor;
 
 namespace {
-double max_abs_diff(const Tensor& a, const Tensor& b) {
-  REQUIRE(a.shape() == b.shape());
-  double m = 0;
-  for (int64_t i = 0; i < a.numel(); ++i) m = std::max(m, std::abs(double(a[i]) - double(b[i])));
-  return m;
-}
 
 std::vector<std::unique_ptr<TransformerEncoderLayer>> random_stack(int n, int64_t C, int64_t H, int64_t F) {
   Generator init(9);

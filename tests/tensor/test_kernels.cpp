@@ -1,5 +1,7 @@
 // Optimised kernels against their naive references.
 #include <catch2/catch.hpp>
+
+#include "common/tensor_compare.hpp"
 #include <cfloat>
 #include <cmath>
 
@@ -11,21 +13,8 @@
 #include "tensor/softmax.hpp"
 
 using namespace dg;
-
-namespace {
-Tensor rand_t(const Shape& s, uint64_t seed) {
-  Generator g(seed);
-  Tensor t = Tensor::empty(s, "r");
-  g.normal(t.data(), t.numel());
-  return t;
-}
-double max_abs_diff(const Tensor& a, const Tensor& b) {
-  REQUIRE(a.numel() == b.numel());
-  double m = 0;
-  for (int64_t i = 0; i < a.numel(); ++i) m = std::max(m, std::abs(double(a[i]) - double(b[i])));
-  return m;
-}
-}  // namespace
+using dgtest::max_abs_diff;
+const auto rand_t = dgtest::normal_tensor;
 
 TEST_CASE("kernels: gemm matches the naive product for every transpose, small and large") {
   for (auto [M, N, K] : {std::tuple<int, int, int>{3, 5, 7}, {89, 256, 64}, {176, 1024, 256}, {64, 48, 1030}, {131, 20, 600}, {5, 300, 40}})

@@ -1,4 +1,6 @@
 #include <catch2/catch.hpp>
+
+#include "common/tensor_compare.hpp"
 #include <cmath>
 #include <tuple>
 
@@ -8,20 +10,8 @@
 #include "tensor/tensor.hpp"
 
 using namespace dg;
-
-namespace {
-Tensor normal(const Shape& s, uint64_t seed) {
-  Generator g(seed);
-  Tensor t = Tensor::empty(s, "r");
-  g.normal(t.data(), t.numel());
-  return t;
-}
-double max_abs_diff(const Tensor& a, const Tensor& b) {
-  double m = 0;
-  for (int64_t i = 0; i < a.numel(); ++i) m = std::max(m, std::abs(double(a[i]) - double(b[i])));
-  return m;
-}
-}  // namespace
+using dgtest::max_abs_diff;
+using dgtest::normal_tensor;
 
 TEST_CASE("packed gemm: matches the naive product on edge tiles, partial panels and the model's shapes") {
   using packed_gemm::kPanelCols;
@@ -33,7 +23,7 @@ TEST_CASE("packed gemm: matches the naive product on edge tiles, partial panels 
       {88, 256, 1141},  {178, 64, 1024}, {7, 5, 300}};
   for (auto [M, N, K] : shapes)
     for (bool bias : {false, true}) {
-      const Tensor A = normal({M, K}, 1), W = normal({N, K}, 2), b = normal({N}, 3);
+      const Tensor A = normal_tensor({M, K}, 1), W = normal_tensor({N, K}, 2), b = normal_tensor({N}, 3);
       Tensor C = Tensor::full({M, N}, NAN), R = Tensor::empty({M, N});
       const PackedMatrix P(W.data(), N, K);
       REQUIRE(P.panels() == (N + kPanelCols - 1) / kPanelCols);
@@ -46,7 +36,7 @@ TEST_CASE("packed gemm: matches the naive product on edge tiles, partial panels 
 
 TEST_CASE("packed gemm: strided rows of A and C, and agreement with the general gemm") {
   const int M = 30, N = 70, K = 40, lda = 50, ldc = 90;
-  const Tensor A = normal({M, lda}, 4), W = normal({N, K}, 5);
+  const Tensor A = normal_tensor({M, lda}, 4), W = normal_tensor({N, K}, 5);
   Tensor C = Tensor::full({M, ldc}, 7), R = Tensor::full({M, ldc}, 7), G = Tensor::empty({M, N});
   const PackedMatrix P(W.data(), N, K);
   gemm_packed(M, A.data(), lda, P, nullptr, C.data(), ldc);
