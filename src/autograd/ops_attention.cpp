@@ -1,7 +1,5 @@
 #include "autograd/ops_attention.hpp"
 
-#include <cmath>
-
 #include "tensor/attention.hpp"
 #include "tensor/rotary.hpp"
 
@@ -47,19 +45,8 @@ Var packed_self_attention(const Var& qkv, int64_t heads, double p, bool training
            X.describe());
   const int64_t C = X.dim(2) / 3;
   DG_CHECK(heads > 0 && C % heads == 0, "self-attention: width ", C, " does not split into ", heads, " heads");
-  AttentionLayout s;
-  s.batch = X.dim(0);
-  s.len = X.dim(1);
-  s.heads = heads;
-  s.head_dim = C / heads;
-  s.in_stride = 3 * C;
-  s.q_off = 0;
-  s.k_off = C;
-  s.v_off = 2 * C;
-  s.out_stride = C;
-  s.window = 0;
-  s.scale = 1.0 / std::sqrt(static_cast<double>(s.head_dim));
-  return attention_op(qkv, s, p, training, gen, "self_attention");
+  return attention_op(qkv, AttentionLayout::packed(X.dim(0), X.dim(1), heads, C / heads), p, training, gen,
+                      "self_attention");
 }
 
 Var local_self_attention(const Var& u, int64_t heads, int64_t window, double p, bool training, Generator& gen) {
@@ -69,16 +56,8 @@ Var local_self_attention(const Var& u, int64_t heads, int64_t window, double p, 
   DG_CHECK(window > 0 && X.dim(1) % window == 0, "local attention: the window length M = ", X.dim(1),
            " must be a multiple of the attention window ", window);
   DG_CHECK(heads > 0 && C % heads == 0, "local attention: width ", C, " does not split into ", heads, " heads");
-  AttentionLayout s;
-  s.batch = X.dim(0);
-  s.len = X.dim(1);
-  s.heads = heads;
-  s.head_dim = C / heads;
-  s.in_stride = C;
-  s.out_stride = C;
-  s.window = window;
-  s.scale = 1.0 / std::sqrt(static_cast<double>(s.head_dim));
-  return attention_op(u, s, p, training, gen, "local_attention");
+  return attention_op(u, AttentionLayout::shared(X.dim(0), X.dim(1), heads, C / heads, window), p, training, gen,
+                      "local_attention");
 }
 
 DG_NAMESPACE_END

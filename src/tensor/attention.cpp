@@ -39,6 +39,27 @@ void probabilities(const AttentionLayout& s, const CView& q, const CView& k, MBl
 }
 }  // namespace
 
+AttentionLayout AttentionLayout::packed(int64_t batch, int64_t len, int64_t heads, int64_t head_dim) {
+  AttentionLayout s = shared(batch, len, heads, head_dim, 0);
+  const int64_t C = heads * head_dim;
+  s.in_stride = 3 * C;
+  s.k_off = C;
+  s.v_off = 2 * C;
+  return s;
+}
+
+AttentionLayout AttentionLayout::shared(int64_t batch, int64_t len, int64_t heads, int64_t head_dim, int64_t window) {
+  AttentionLayout s;
+  s.batch = batch;
+  s.len = len;
+  s.heads = heads;
+  s.head_dim = head_dim;
+  s.in_stride = s.out_stride = heads * head_dim;
+  s.window = window;
+  s.scale = 1.0 / std::sqrt(static_cast<double>(head_dim));
+  return s;
+}
+
 void attention_forward(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,
                        real* out) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;

@@ -29,6 +29,11 @@ struct AttentionLayout {
   int64_t out_stride = 0;
   int64_t window = 0;  // 0 = full attention
   double scale = 1;    // applied to ⟨q, k⟩
+
+  // PyTorch's packed self-attention: in = qkv (B, L, 3·H·hd), full, scale 1/√hd.
+  static AttentionLayout packed(int64_t batch, int64_t len, int64_t heads, int64_t head_dim);
+  // q = k = v = in (B, L, H·hd), window w (0 = full), scale 1/√hd: the cross-local attention.
+  static AttentionLayout shared(int64_t batch, int64_t len, int64_t heads, int64_t head_dim, int64_t window);
 };
 
 //   in: (B·L, in_stride);  probs: (B, H, L, L) softmax before dropout, or nullptr (not kept:

@@ -16,21 +16,6 @@
 DG_NAMESPACE_BEGIN
 
 namespace {
-AttentionLayout packed_layout(const EncoderShape& s) {
-  AttentionLayout a;
-  a.batch = s.batch;
-  a.len = s.len;
-  a.heads = s.heads;
-  a.head_dim = s.width / s.heads;
-  a.in_stride = 3 * s.width;
-  a.q_off = 0;
-  a.k_off = s.width;
-  a.v_off = 2 * s.width;
-  a.out_stride = s.width;
-  a.scale = 1.0 / std::sqrt(static_cast<double>(a.head_dim));
-  return a;
-}
-
 // x = LayerNorm(x + a) over `rows` rows; a is overwritten with the sum.
 void residual_layernorm(real* x, real* a, const real* weight, const real* bias, int64_t rows, int64_t C, double eps,
                         std::vector<real>& stats) {
@@ -70,7 +55,7 @@ void check_layers(const EncoderShape& s, const std::vector<EncoderLayerWeights>&
 void encoder_inference(const EncoderShape& s, const std::vector<EncoderLayerWeights>& layers, real* x) {
   check_layers(s, layers, true);
   const int64_t C = s.width, F = s.ff, L = s.len;
-  const AttentionLayout layout = packed_layout(s);
+  const AttentionLayout layout = AttentionLayout::packed(s.batch, s.len, s.heads, s.width / s.heads);
   Buffers buf(s);
   const int team = omp_in_parallel() ? 1 : std::max(1, std::min<int>(num_threads(), static_cast<int>(buf.rows)));
 #pragma omp parallel num_threads(team)
@@ -105,7 +90,7 @@ void encoder_inference(const EncoderShape& s, const std::vector<EncoderLayerWeig
 void encoder_inference_ref(const EncoderShape& s, const std::vector<EncoderLayerWeights>& layers, real* x) {
   check_layers(s, layers, false);
   const int64_t C = s.width, F = s.ff, R = s.batch * s.len;
-  const AttentionLayout layout = packed_layout(s);
+  const AttentionLayout layout = AttentionLayout::packed(s.batch, s.len, s.heads, s.width / s.heads);
   std::vector<real> qkv(R * 3 * C), heads(R * C), a(R * C), h(R * F), sum(R * C);
   std::vector<real> probs(s.batch * s.heads * s.len * s.len);
   auto add_norm = [&](const real* weight, const real* bias) {

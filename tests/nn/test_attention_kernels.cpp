@@ -16,21 +16,6 @@ using dgtest::random_tensor;
 
 namespace {
 
-AttentionLayout packed_layout(int64_t B, int64_t L, int64_t H, int64_t hd) {
-  AttentionLayout s;
-  s.batch = B, s.len = L, s.heads = H, s.head_dim = hd;
-  s.in_stride = 3 * H * hd, s.q_off = 0, s.k_off = H * hd, s.v_off = 2 * H * hd, s.out_stride = H * hd;
-  s.scale = 1 / std::sqrt(double(hd));
-  return s;
-}
-AttentionLayout local_layout(int64_t B, int64_t L, int64_t H, int64_t hd, int64_t window) {
-  AttentionLayout s;
-  s.batch = B, s.len = L, s.heads = H, s.head_dim = hd;
-  s.in_stride = H * hd, s.out_stride = H * hd, s.window = window;
-  s.scale = 1 / std::sqrt(double(hd));
-  return s;
-}
-
 void compare_with_reference(const AttentionLayout& s, bool with_dropout) {
   const int64_t B = s.batch, L = s.len, H = s.heads, C = H * s.head_dim;
   Tensor in = random_tensor(Shape{B * L, s.in_stride}, 1, -2, 2);
@@ -65,13 +50,13 @@ void compare_with_reference(const AttentionLayout& s, bool with_dropout) {
 }  // namespace
 
 TEST_CASE("packed self-attention kernel matches the naive reference") {
-  compare_with_reference(packed_layout(2, 9, 2, 4), false);
-  compare_with_reference(packed_layout(2, 9, 2, 4), true);
+  compare_with_reference(AttentionLayout::packed(2, 9, 2, 4), false);
+  compare_with_reference(AttentionLayout::packed(2, 9, 2, 4), true);
 }
 
 TEST_CASE("cross-local attention kernel matches the naive reference (window, causal, look-back)") {
-  compare_with_reference(local_layout(2, 33, 2, 4, 11), false);
-  compare_with_reference(local_layout(1, 22, 3, 2, 11), true);
+  compare_with_reference(AttentionLayout::shared(2, 33, 2, 4, 11), false);
+  compare_with_reference(AttentionLayout::shared(1, 22, 3, 2, 11), true);
   // The first key of each query: windows of 11, one window back.
   CHECK(attention_first_key(0, 11) == 0);
   CHECK(attention_first_key(10, 11) == 0);
