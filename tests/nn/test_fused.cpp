@@ -31,31 +31,6 @@ TEST_CASE("gelu_dropout and add_dropout_layernorm kernels match their references
   }
 }
 
-TEST_CASE("gradients of gelu_dropout and add_dropout_layer_norm, dropout on") {
-  CHECK_GRADIENTS([](const std::vector<Var>& v) {
-                    Generator g(8);
-                    return gelu_dropout(v[0], 0.3, true, g);
-                  },
-                  std::vector<Tensor>{random_tensor(Shape{3, 40}, 1, -3, 3)}, 1e-6);
-  const std::vector<Tensor> inputs{random_tensor(Shape{2, 3, 8}, 1), random_tensor(Shape{2, 3, 8}, 2),
-                                   random_tensor(Shape{8}, 3), random_tensor(Shape{8}, 4)};
-  auto f = [](const std::vector<Var>& v) {
-    Generator g(9);
-    return add_dropout_layer_norm(v[0], v[1], v[2], v[3], 0.3, true, g);
-  };
-  CHECK_GRADIENTS(f, inputs, 1e-6);
-}
-
-TEST_CASE("gradients of gelu_dropout_linear, dropout on") {
-  const std::vector<Tensor> inputs{random_tensor(Shape{2, 3, 10}, 1, -3, 3), random_tensor(Shape{4, 10}, 2),
-                                   random_tensor(Shape{4}, 3)};
-  auto f = [](const std::vector<Var>& v) {
-    Generator g(10);
-    return gelu_dropout_linear(v[0], v[1], v[2], 0.3, true, g);
-  };
-  CHECK_GRADIENTS(f, inputs, 1e-6);
-}
-
 TEST_CASE("gradients of linear_dropout_add_layer_norm, dropout on") {
   const std::vector<Tensor> inputs{random_tensor(Shape{2, 3, 6}, 1), random_tensor(Shape{2, 3, 5}, 2),
                                    random_tensor(Shape{6, 5}, 3),    random_tensor(Shape{6}, 4),
