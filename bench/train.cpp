@@ -59,7 +59,10 @@ int run(int argc, char** argv) {
   if (args["threads"].as<int>() > 0) dg::set_num_threads(args["threads"].as<int>());
   const dg::TrainConfig& tc = config.train;
   const dg::DenoiserConfig mc = config.denoiser();
-  const dg::WindowDataset data(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text());
+  const dg::WindowDataset data(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text(),
+                               dg::parse_data_loading(config.data.load));
+  std::cout << "train split: " << data.size() << " windows, " << data.clip_bytes() / 1048576 << " MiB of clips, "
+            << (data.streaming() ? "streamed per batch" : "in memory") << " (data.load: " << config.data.load << ")\n";
 
   dg::Generator init(1), rng(2);
   dg::Denoiser model(mc, init);

@@ -23,6 +23,7 @@ data:
   audio_dim: 1024
   text: true
   text_dim: 300
+  load: auto  # memory up to 2 GiB of clips, else read each batch from the file (memory | stream)
 train:
   batch_size: 640
   lr: 3.0e-5

@@ -23,6 +23,7 @@ data:
   audio_feature: zeggs-logmel81
   audio_dim: 81
   text: false
+  load: auto  # memory up to 2 GiB of clips, else read each batch from the file (memory | stream)
 train:
   batch_size: 32
   lr: 1.0e-3

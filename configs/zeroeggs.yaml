@@ -22,6 +22,7 @@ data:
   audio_feature: precomputed  # WavLM-Large last layer
   audio_dim: 1024
   text: false
+  load: auto  # memory up to 2 GiB of clips, else read each batch from the file (memory | stream)
 train:
   batch_size: 300
   lr: 3.0e-5

@@ -26,6 +26,9 @@ struct DataConfig {
   int64_t audio_dim = 1024;              // A: the model's audio input width
   bool text = false;                     // fastText word vectors (DeepGesture) or none (DSG)
   int64_t text_dim = 300;                // V when text is on
+  // How dg-train holds a split: "memory" (read once), "stream" (read each batch's windows from
+  // the file) or "auto" (memory up to 2 GiB of clips, stream beyond).
+  std::string load = "auto";
 };
 
 struct TrainConfig {

@@ -4,23 +4,27 @@
 #include <cstring>
 #include <map>
 
-#include "tensor/h5.hpp"
-
 namespace dg {
 
-namespace {
-std::vector<real> to_vector(const Tensor& t) { return t.to_vector(); }
-}  // namespace
+DataLoading parse_data_loading(const std::string& name) {
+  if (name == "auto") return DataLoading::Auto;
+  if (name == "memory") return DataLoading::Memory;
+  if (name == "stream") return DataLoading::Stream;
+  DG_FAIL("unknown data loading '", name, "' (expected auto, memory or stream)");
+}
 
 DatasetHeader WindowDataset::read_header(const std::string& path) {
   H5File f(path, H5File::Mode::Read);
   return read_dataset_info(f).header;
 }
 
+WindowDataset::~WindowDataset() = default;
+
 WindowDataset::WindowDataset(const std::string& path, const std::string& split, const std::vector<std::string>& styles,
-                             int64_t window, bool text)
+                             int64_t window, bool text, DataLoading loading)
     : window_(window), n_styles_(static_cast<int64_t>(styles.size())), text_(text) {
-  H5File f(path, H5File::Mode::Read);
+  auto file = std::make_unique<H5File>(path, H5File::Mode::Read);
+  const H5File& f = *file;
   const DatasetInfo info = read_dataset_info(f);
   header_ = info.header;
   DG_CHECK(!text || header_.text_dim > 0, path, ": the model has a text path but the dataset has no text features");
@@ -30,57 +34,94 @@ WindowDataset::WindowDataset(const std::string& path, const std::string& split, 
   const std::vector<int64_t> w = f.read_i64(windows_path, &wshape);
   DG_CHECK(wshape.ndim() == 2 && wshape[1] == 2, path, ":", windows_path, " must be (W, 2), got ", wshape.str());
 
-  // Normalisation, applied once at load: (x − mean) / max(std, floor), in double.
+  // Normalisation: (x − mean) / max(std, floor), in double.
   const NormStats stats = read_norm_stats(f, "/stats/motion");
-  const int64_t D = header_.motion_dim;
+  const int64_t D = header_.motion_dim, A = header_.audio_dim, V = header_.text_dim;
   DG_CHECK(static_cast<int64_t>(stats.mean.size()) == D && static_cast<int64_t>(stats.std.size()) == D, path,
            ": /stats/motion must have ", D, " values (the motion width)");
-  const std::vector<double>& mean = stats.mean;
-  std::vector<double> scale(static_cast<size_t>(D));
-  for (int64_t d = 0; d < D; ++d) scale[static_cast<size_t>(d)] = std::max(stats.std[static_cast<size_t>(d)], stats.std_floor);
+  mean_ = stats.mean;
+  scale_.resize(static_cast<size_t>(D));
+  for (int64_t d = 0; d < D; ++d) scale_[static_cast<size_t>(d)] = std::max(stats.std[static_cast<size_t>(d)], stats.std_floor);
 
+  // The clips the windows use: shapes and style checked here, whatever the loading.
   const std::vector<std::string>& names = info.clip_names;
-  std::map<int64_t, int64_t> loaded;  // clip number in the file -> index in clips_
+  std::map<int64_t, int64_t> used;  // clip number in the file -> index in clips_
+  std::vector<Window> windows;
   for (int64_t i = 0; i < wshape[0]; ++i) {
     const int64_t c = w[static_cast<size_t>(2 * i)], start = w[static_cast<size_t>(2 * i + 1)];
     DG_CHECK(c >= 0 && c < static_cast<int64_t>(names.size()), path, ":", windows_path, " row ", i, " names clip ", c,
              " of ", names.size());
-    auto it = loaded.find(c);
-    if (it == loaded.end()) {
+    auto it = used.find(c);
+    if (it == used.end()) {
       const std::string g = "/clips/" + names[static_cast<size_t>(c)];
       Clip clip;
       clip.name = names[static_cast<size_t>(c)];
-      const Tensor motion = f.read(g + "/motion");  // (F, D)
-      DG_CHECK(motion.ndim() == 2 && motion.dim(1) == D, path, ":", g, "/motion must be (F, ", D, "), got ",
-               motion.shape().str());
-      clip.frames = motion.dim(0);
-      clip.motion = to_vector(motion);
-      for (int64_t t = 0; t < clip.frames; ++t)
-        for (int64_t d = 0; d < D; ++d) {
-          real& v = clip.motion[static_cast<size_t>(t * D + d)];
-          v = static_cast<real>((static_cast<double>(v) - mean[static_cast<size_t>(d)]) / scale[static_cast<size_t>(d)]);
-        }
-      const Tensor audio = f.read(g + "/audio");  // (F, A)
-      DG_CHECK(audio.ndim() == 2 && audio.dim(0) == clip.frames && audio.dim(1) == header_.audio_dim, path, ":", g,
-               "/audio must be (", clip.frames, ", ", header_.audio_dim, "), got ", audio.shape().str());
-      clip.audio = to_vector(audio);
+      const Shape motion = f.shape_of(g + "/motion");  // (F, D)
+      DG_CHECK(motion.ndim() == 2 && motion[1] == D, path, ":", g, "/motion must be (F, ", D, "), got ", motion.str());
+      clip.frames = motion[0];
+      const Shape audio = f.shape_of(g + "/audio");  // (F, A)
+      DG_CHECK(audio.ndim() == 2 && audio[0] == clip.frames && audio[1] == A, path, ":", g, "/audio must be (",
+               clip.frames, ", ", A, "), got ", audio.str());
       if (text_) {
-        const Tensor tx = f.read(g + "/text");  // (F, V)
-        DG_CHECK(tx.ndim() == 2 && tx.dim(0) == clip.frames && tx.dim(1) == header_.text_dim, path, ":", g,
-                 "/text must be (", clip.frames, ", ", header_.text_dim, "), got ", tx.shape().str());
-        clip.text = to_vector(tx);
+        const Shape tx = f.shape_of(g + "/text");  // (F, V)
+        DG_CHECK(tx.ndim() == 2 && tx[0] == clip.frames && tx[1] == V, path, ":", g, "/text must be (", clip.frames,
+                 ", ", V, "), got ", tx.str());
       }
       const std::string style = f.attr_string(g, "style");
       const auto s = std::find(styles.begin(), styles.end(), style);
       DG_CHECK(s != styles.end(), path, ":", g, " has style '", style, "', which is not one of the model's styles");
       clip.style = s - styles.begin();
-      it = loaded.emplace(c, static_cast<int64_t>(clips_.size())).first;
+      clip_bytes_ += clip.frames * (D + A + (text_ ? V : 0)) * static_cast<int64_t>(sizeof(real));
+      it = used.emplace(c, static_cast<int64_t>(clips_.size())).first;
       clips_.push_back(std::move(clip));
     }
     const Clip& clip = clips_[static_cast<size_t>(it->second)];
     DG_CHECK(start >= 0 && start + window <= clip.frames, path, ":", windows_path, " row ", i, ": window [", start, ", ",
              start + window, ") exceeds clip ", clip.name, " (", clip.frames, " frames)");
-    windows_.push_back({it->second, start});
+    windows.push_back({it->second, start});
+  }
+  windows_ = std::move(windows);
+
+  const bool stream = loading == DataLoading::Stream || (loading == DataLoading::Auto && clip_bytes_ > kAutoMemoryBytes);
+  if (stream) {
+    file_ = std::move(file);
+    return;
+  }
+  for (Clip& clip : clips_) {
+    const std::string g = "/clips/" + clip.name;
+    clip.motion = f.read(g + "/motion").to_vector();  // (F, D)
+    normalise(clip.motion.data(), clip.frames);
+    clip.audio = f.read(g + "/audio").to_vector();  // (F, A)
+    if (text_) clip.text = f.read(g + "/text").to_vector();  // (F, V)
+  }
+}
+
+void WindowDataset::normalise(real* motion, int64_t frames) const {
+  const int64_t D = header_.motion_dim;
+  for (int64_t t = 0; t < frames; ++t)
+    for (int64_t d = 0; d < D; ++d) {
+      real& v = motion[t * D + d];
+      v = static_cast<real>((static_cast<double>(v) - mean_[static_cast<size_t>(d)]) / scale_[static_cast<size_t>(d)]);
+    }
+}
+
+void WindowDataset::read_window(const Clip& c, int64_t start, real* motion, real* audio, real* text) const {
+  const int64_t M = window_, D = header_.motion_dim, A = header_.audio_dim, V = header_.text_dim;
+  if (!file_) {
+    std::memcpy(motion, c.motion.data() + start * D, sizeof(real) * M * D);
+    std::memcpy(audio, c.audio.data() + start * A, sizeof(real) * M * A);
+    if (text) std::memcpy(text, c.text.data() + start * V, sizeof(real) * M * V);
+    return;
+  }
+  const std::string g = "/clips/" + c.name;
+  const Tensor m = file_->read_rows(g + "/motion", start, M);  // (M, D)
+  std::memcpy(motion, m.data(), sizeof(real) * M * D);
+  normalise(motion, M);
+  const Tensor a = file_->read_rows(g + "/audio", start, M);  // (M, A)
+  std::memcpy(audio, a.data(), sizeof(real) * M * A);
+  if (text) {
+    const Tensor t = file_->read_rows(g + "/text", start, M);  // (M, V)
+    std::memcpy(text, t.data(), sizeof(real) * M * V);
   }
 }
 
@@ -97,9 +138,8 @@ TrainBatch WindowDataset::batch(const std::vector<int64_t>& ids) const {
     DG_CHECK(id >= 0 && id < size(), "window ", id, " outside the split's ", size());
     const Window& w = windows_[static_cast<size_t>(id)];
     const Clip& c = clips_[static_cast<size_t>(w.clip)];
-    std::memcpy(b.motion.data() + i * M * D, c.motion.data() + w.start * D, sizeof(real) * M * D);
-    std::memcpy(b.audio.data() + i * M * A, c.audio.data() + w.start * A, sizeof(real) * M * A);
-    if (text_) std::memcpy(b.text.data() + i * M * V, c.text.data() + w.start * V, sizeof(real) * M * V);
+    read_window(c, w.start, b.motion.data() + i * M * D, b.audio.data() + i * M * A,
+                text_ ? b.text.data() + i * M * V : nullptr);
     b.style[i * n_styles_ + c.style] = 1;
   }
   return b;

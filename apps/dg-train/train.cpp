@@ -123,12 +123,14 @@ int run(int argc, char** argv) {
   DG_CHECK(info.audio_feature == config.data.audio_feature, config.data.dataset, ": speech feature '",
            info.audio_feature, "' but data.audio_feature is '", config.data.audio_feature, "' (", config.source, ")");
   const auto t_load = Clock::now();
-  const WindowDataset train_set(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text());
+  const DataLoading loading = parse_data_loading(config.data.load);
+  const WindowDataset train_set(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text(), loading);
   std::unique_ptr<WindowDataset> valid_set;
-  if (tc.val_every > 0) valid_set = std::make_unique<WindowDataset>(config.data.dataset, "valid", mc.styles, mc.n_poses, mc.has_text());
+  if (tc.val_every > 0) valid_set = std::make_unique<WindowDataset>(config.data.dataset, "valid", mc.styles, mc.n_poses, mc.has_text(), loading);
   std::cout << "dataset " << config.data.dataset << ": " << train_set.size() << " train windows"
-            << (valid_set ? ", " + std::to_string(valid_set->size()) + " valid" : std::string()) << " (loaded in "
-            << fixed(seconds_since(t_load), 1) << " s)\n";
+            << (valid_set ? ", " + std::to_string(valid_set->size()) + " valid" : std::string())
+            << (train_set.streaming() ? " (streamed per batch, " : " (in memory, ") << train_set.clip_bytes() / 1048576
+            << " MiB of clips; opened in " << fixed(seconds_since(t_load), 1) << " s)\n";
   DG_CHECK(!valid_set || valid_set->size() > 0, config.data.dataset, ": the valid split is empty (set train.val_every: 0)");
 
   // ---- model, optimizer, generators, data order ----

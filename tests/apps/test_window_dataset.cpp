@@ -1,0 +1,94 @@
+// WindowDataset: streamed batches equal in-memory ones bit for bit; auto picks by size; bad
+// data is reported whatever the loading.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <filesystem>
+
+#include "data/dataset_file.hpp"
+#include "tensor/h5.hpp"
+#include "window_dataset.hpp"
+
+using namespace dg;
+namespace fs = std::filesystem;
+
+namespace {
+// 4 clips of 50 frames, 7-d motion, 3-d speech, 2-d text, 2 styles; windows of 12, stride 5.
+std::string write_dataset(const std::string& name) {
+  const fs::path dir = fs::path(DG_BINARY_DIR) / "test_tmp";
+  fs::create_directories(dir);
+  const std::string path = (dir / name).string();
+  H5File f(path, H5File::Mode::Create);
+  DatasetHeader h;
+  h.windows = {12, 5};
+  h.motion_dim = 7;
+  h.audio_dim = 3;
+  h.text_dim = 2;
+  h.audio_feature = "zeggs-logmel81";
+  h.styles = {"Happy", "Sad"};
+  DatasetWriter w(f, h);
+  for (int c = 0; c < 4; ++c) {
+    PreparedClip clip;
+    clip.name = "take" + std::to_string(c);
+    clip.style_index = c % 2;
+    clip.style = h.styles[static_cast<size_t>(c % 2)];
+    clip.split = c < 3 ? "train" : "valid";
+    const int64_t F = 50;
+    clip.motion.resize(F, 7);
+    clip.audio.resize(F, 3);
+    clip.text.resize(F, 2);
+    for (int64_t t = 0; t < F; ++t) {
+      for (int64_t d = 0; d < 7; ++d) clip.motion(t, d) = 3 + std::sin(0.1 * t * (d + 1) + c) * (d + 1);
+      for (int64_t a = 0; a < 3; ++a) clip.audio(t, a) = std::cos(0.2 * t + a + c);
+      for (int64_t v = 0; v < 2; ++v) clip.text(t, v) = 0.01 * t - v + c;
+    }
+    clip.skeleton.names = {"Hips", "Spine"};
+    clip.skeleton.parents = {-1, 0};
+    clip.skeleton.offsets = {Vec3(0, 0, 0), Vec3(0, 10, 0)};
+    w.add(clip);
+  }
+  w.finish();
+  return path;
+}
+}  // namespace
+
+TEST_CASE("window dataset: streamed batches equal the in-memory ones bit for bit") {
+  const std::string path = write_dataset("window_dataset.h5");
+  const std::vector<std::string> styles = {"Sad", "Happy"};  // the model's order, not the file's
+  const WindowDataset memory(path, "train", styles, 12, true, DataLoading::Memory);
+  const WindowDataset stream(path, "train", styles, 12, true, DataLoading::Stream);
+  const WindowDataset automatic(path, "train", styles, 12, true);
+  CHECK_FALSE(memory.streaming());
+  CHECK(stream.streaming());
+  CHECK_FALSE(automatic.streaming());  // a few KB: auto keeps it in memory
+  CHECK(memory.clip_bytes() == 3 * 50 * (7 + 3 + 2) * static_cast<int64_t>(sizeof(real)));
+  REQUIRE(memory.size() == stream.size());
+  REQUIRE(memory.size() > 10);
+  std::vector<int64_t> ids;
+  for (int64_t i = memory.size() - 1; i >= 0; i -= 2) ids.push_back(i);
+  const TrainBatch a = memory.batch(ids), b = stream.batch(ids);
+  CHECK(a.motion.to_vector() == b.motion.to_vector());
+  CHECK(a.audio.to_vector() == b.audio.to_vector());
+  CHECK(a.text.to_vector() == b.text.to_vector());
+  CHECK(a.style.to_vector() == b.style.to_vector());
+  // The motion is normalised: over all windows each feature is near zero mean.
+  std::vector<int64_t> all(static_cast<size_t>(memory.size()));
+  for (int64_t i = 0; i < memory.size(); ++i) all[static_cast<size_t>(i)] = i;
+  const TrainBatch every = stream.batch(all);
+  double mean0 = 0;
+  for (int64_t r = 0; r < every.motion.numel() / 7; ++r) mean0 += every.motion[r * 7];
+  CHECK(std::abs(mean0 / (every.motion.numel() / 7)) < 0.5);
+  // Style one-hot in the model's order: take0 is Happy = index 1.
+  CHECK(a.style.dim(1) == 2);
+}
+
+TEST_CASE("window dataset: bad requests and unknown loadings are errors in both modes") {
+  const std::string path = write_dataset("window_dataset_errors.h5");
+  for (DataLoading l : {DataLoading::Memory, DataLoading::Stream}) {
+    const WindowDataset d(path, "valid", {"Happy", "Sad"}, 12, false, l);
+    CHECK_THROWS_WITH(d.batch({d.size()}), Catch::Contains("outside the split"));
+    CHECK_THROWS_WITH(WindowDataset(path, "valid", {"Happy"}, 12, false, l), Catch::Contains("not one of the model's styles"));
+    CHECK_THROWS_WITH(WindowDataset(path, "test", {"Happy", "Sad"}, 12, false, l), Catch::Contains("has no 'test' split"));
+  }
+  CHECK_THROWS_WITH(parse_data_loading("lazy"), Catch::Contains("expected auto, memory or stream"));
+}
