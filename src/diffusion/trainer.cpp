@@ -4,7 +4,6 @@
 
 #include "diffusion/condition_masks.hpp"
 #include "diffusion/gaussian.hpp"
-#include "diffusion/noise.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -35,7 +34,7 @@ DenoiserInput Trainer::make_input(const TrainBatch& batch, Generator& gen, Tenso
   DenoiserInput in;
   const std::vector<int64_t> t = sample_timesteps(B, schedule_.steps(), gen);
   Tensor noise = Tensor::empty(x0.shape(), "noise");  // (B, M, D)
-  fill_normal_pairs(gen, noise.data(), noise.numel());
+  gen.normal(noise.data(), noise.numel());
   in.x_t = q_sample(schedule_, x0, t, noise);
   in.t.resize(t.size());
   for (size_t b = 0; b < t.size(); ++b) in.t[b] = schedule_.timestep_map[static_cast<size_t>(t[b])];

@@ -3,7 +3,7 @@
 // the batch tensors, so tests and benchmarks drive it with in-memory batches.
 //
 // A training step draws, from the one training Generator and in this order: the timesteps
-// (B), the noise (B·M·D, noise.hpp), the style and seed keep-masks (B each), then the model's dropout.
+// (B), the noise (B·M·D, Generator::normal), the style and seed keep-masks (B each), then the model's dropout.
 // Saving that Generator's (seed, offset) with the weights and AdamW moments therefore makes a
 // resumed run continue bit for bit.
 #pragma once
