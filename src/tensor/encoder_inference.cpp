@@ -3,7 +3,6 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <cmath>
 #include <vector>
 
 #include "tensor/attention.hpp"
@@ -41,9 +40,9 @@ struct Buffers {
 void check_layers(const EncoderShape& s, const std::vector<EncoderLayerWeights>& layers, bool need_packs) {
   DG_CHECK(s.batch > 0 && s.len > 0 && s.heads > 0 && s.width % s.heads == 0 && s.ff > 0,
            "encoder_inference: bad shape B=", s.batch, " L=", s.len, " C=", s.width, " H=", s.heads, " F=", s.ff);
+  if (!need_packs) return;
   for (size_t l = 0; l < layers.size(); ++l) {
     const EncoderLayerWeights& w = layers[l];
-    if (!need_packs) continue;
     auto fits = [](const PackedMatrix* p, int64_t n, int64_t k) { return p && p->rows() == n && p->cols() == k; };
     DG_CHECK(fits(w.in_proj, 3 * s.width, s.width) && fits(w.out_proj, s.width, s.width) &&
                  fits(w.linear1, s.ff, s.width) && fits(w.linear2, s.width, s.ff),
