@@ -3,8 +3,12 @@
 #include <omp.h>
 
 #include <Eigen/Core>
+#include <algorithm>
+#include <memory>
 #include <vector>
 
+#include "tensor/gemm_tile.hpp"
+#include "tensor/packed_gemm.hpp"
 #include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -39,95 +43,75 @@ void gemm_one(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, 
 }
 }  // namespace
 
-// Threads split a large product into independent single-threaded ones instead of using
-// Eigen's cooperative GEMM, whose threads meet at a spin-waiting barrier for every k-block:
-// when the machine is busy a descheduled partner makes the other thread spin, doubling the
-// CPU time of the backward pass. Tall products split their rows (each thread packs the
-// shared operand itself); short-and-deep ones (weight gradients, K = B·M rows) split K into
-// per-thread partial sums that are added afterwards.
+// C = op(A) · op(B) + beta·C on the register-tile kernel (gemm_tile.hpp), blocked as GotoBLAS
+// does: for each depth block of kDepthBlock, a block of kBlockTiles row tiles meets every panel
+// of the thread's columns, so a panel's depth block (kDepthBlock × kPanelCols, L1-sized) serves
+// all the tiles and the rows' depth block (L2-sized) serves all the panels.
+//
+// The kernel wants op(B) k-major. B (K, N) row-major (the backward products g · W and the
+// weight gradients gᵀ · X) is read in place; only its last, partial panel is copied into a
+// zero-padded one. Bᵀ from B stored (N, K) — the forward x · Wᵀ — is packed once per call:
+// that is the weight, small beside the batch.
+//
+// Threads split the columns (panels) when there are enough of them, else the row tiles; each
+// C element is computed by one thread in a fixed order, so the result does not depend on the
+// thread count. Inside a parallel region the product runs on the calling thread.
 void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta, real* C) {
+  using namespace packed_gemm;
   if (M == 0 || N == 0) return;
-  const int nt = num_threads();
+  if (K == 0 || (beta != real(0) && beta != real(1))) {
+    for (int64_t i = 0; i < M * N; ++i) C[i] = beta == real(0) ? real(0) : C[i] * beta;
+    if (K == 0) return;
+  }
+  std::unique_ptr<PackedMatrix> packed;
+  if (tb) packed = std::make_unique<PackedMatrix>(B, N, K);  // Bᵀ k-major
+  const int64_t sr = ta ? 1 : K, sk = ta ? M : 1;            // op(A)[i][k] = A[i·sr + k·sk]
+  const int64_t panels = (N + kPanelCols - 1) / kPanelCols, tiles = (M + kTileRows - 1) / kTileRows;
+  constexpr int64_t kDepthBlock = 256, kBlockTiles = 8;
   const double work = static_cast<double>(M) * N * K;
-  if (nt <= 1 || omp_in_parallel() || work < 4e6) {
-    gemm_one(ta, tb, M, N, K, A, B, beta, C);
-    return;
-  }
-  if (M < 512 && N >= 64 * nt) {
-    // Few rows (inference at small batch): split the columns of C, so each thread packs only
-    // its share of op(B) (a weight matrix, usually) instead of all of it.
-#pragma omp parallel num_threads(nt)
-    {
-      const int64_t id = omp_get_thread_num(), k = omp_get_num_threads();
-      const int64_t n0 = N * id / k, n1 = N * (id + 1) / k, nn = n1 - n0;
-      if (nn > 0) {
-        using Strided = Eigen::Map<const RowMat, 0, Eigen::OuterStride<>>;
-        Eigen::Map<RowMat, 0, Eigen::OuterStride<>> c(C + n0, M, nn, Eigen::OuterStride<>(N));
-        auto apply = [&](const auto& a) {
-          if (!tb) assign(c, a, Strided(B + n0, K, nn, Eigen::OuterStride<>(N)), beta);
-          else assign(c, a, CMap(B + n0 * K, nn, K).transpose(), beta);
-        };
-        if (K == 0) {
-          if (beta == real(0)) c.setZero(); else c *= beta;
-        } else if (!ta) {
-          apply(CMap(A, M, K));
-        } else {
-          apply(CMap(A, K, M).transpose());
+  const int nt = omp_in_parallel() || work < 2e6 ? 1 : num_threads();
+  const bool split_panels = panels >= 2 * nt;
+
+  auto run = [&](int64_t id, int64_t k) {
+    const int64_t p0 = split_panels ? panels * id / k : 0, p1 = split_panels ? panels * (id + 1) / k : panels;
+    const int64_t t0 = split_panels ? 0 : tiles * id / k, t1 = split_panels ? tiles : tiles * (id + 1) / k;
+    if (p0 >= p1 || t0 >= t1) return;
+    const gemm_tile::Vec zero[2] = {};
+    std::vector<real> edge;  // (kDepthBlock, kPanelCols): the partial last panel of an unpacked B
+    for (int64_t k0 = 0; k0 < K; k0 += kDepthBlock) {
+      const int64_t kk = std::min(kDepthBlock, K - k0);
+      const bool accumulate = k0 > 0 || beta != real(0);
+      const int64_t last_cols = N - (panels - 1) * kPanelCols;
+      if (!packed && last_cols < kPanelCols && p1 == panels) {
+        edge.assign(static_cast<size_t>(kk * kPanelCols), real(0));
+        const int64_t j0 = (panels - 1) * kPanelCols;
+        for (int64_t k = 0; k < kk; ++k)
+          std::copy(B + (k0 + k) * N + j0, B + (k0 + k) * N + N, edge.data() + k * kPanelCols);
+      }
+      for (int64_t tb0 = t0; tb0 < t1; tb0 += kBlockTiles) {
+        const int64_t tb1 = std::min(t1, tb0 + kBlockTiles);
+        for (int64_t p = p0; p < p1; ++p) {
+          const int64_t j0 = p * kPanelCols, cols = std::min<int64_t>(kPanelCols, N - j0);
+          const real* bp;  // (kk, ·) rows ldb apart
+          int64_t ldb;
+          if (packed) bp = packed->panel(p) + k0 * kPanelCols, ldb = kPanelCols;
+          else if (cols < kPanelCols) bp = edge.data(), ldb = kPanelCols;
+          else bp = B + k0 * N + j0, ldb = N;
+          for (int64_t t = tb0; t < tb1; ++t) {
+            const int64_t r0 = t * kTileRows, rows = std::min<int64_t>(kTileRows, M - r0);
+            gemm_tile::kTiles[rows - 1](kk, A + r0 * sr + k0 * sk, sr, sk, bp, ldb, zero, accumulate,
+                                        C + r0 * N + j0, N, static_cast<int>(cols));
+          }
         }
       }
     }
+  };
+  if (nt <= 1) {
+    run(0, 1);
     return;
   }
-  if (M >= 64 * nt && M >= K / 4) {
-    // Rows of C: row i of op(A) is A[i, :] (lda = K) or column i of A (lda = M).
 #pragma omp parallel num_threads(nt)
-    {
-      const int64_t id = omp_get_thread_num(), k = omp_get_num_threads();
-      const int64_t r0 = M * id / k, r1 = M * (id + 1) / k;
-      if (r1 > r0) {
-        MMap c(C + r0 * N, r1 - r0, N);
-        const int64_t m = r1 - r0;
-        if (K == 0) {
-          if (beta == real(0)) c.setZero(); else c *= beta;
-        } else if (!ta) {
-          CMap a(A + r0 * K, m, K);
-          if (!tb) assign(c, a, CMap(B, K, N), beta);
-          else assign(c, a, CMap(B, N, K).transpose(), beta);
-        } else {
-          // op(A) rows r0…r1 are columns of the stored (K, M) A: a strided block.
-          Eigen::Map<const RowMat, 0, Eigen::OuterStride<>> a(A + r0, K, m, Eigen::OuterStride<>(M));
-          if (!tb) assign(c, a.transpose(), CMap(B, K, N), beta);
-          else assign(c, a.transpose(), CMap(B, N, K).transpose(), beta);
-        }
-      }
-    }
-    return;
-  }
-  if (K >= 64 * nt) {
-    // Partial products over slices of K, summed into C.
-    std::vector<RowMat> partial(nt);
-#pragma omp parallel num_threads(nt)
-    {
-      const int64_t id = omp_get_thread_num(), k = omp_get_num_threads();
-      const int64_t k0 = K * id / k, k1 = K * (id + 1) / k, kk = k1 - k0;
-      RowMat& p = partial[id];
-      p.resize(M, N);
-      MMap c(p.data(), M, N);
-      using Strided = Eigen::Map<const RowMat, 0, Eigen::OuterStride<>>;
-      // op(A) (M, kk) and op(B) (kk, N) slices
-      if (!ta && !tb) assign(c, Strided(A + k0, M, kk, Eigen::OuterStride<>(K)), CMap(B + k0 * N, kk, N), 0);
-      else if (!ta && tb) assign(c, Strided(A + k0, M, kk, Eigen::OuterStride<>(K)), Strided(B + k0, N, kk, Eigen::OuterStride<>(K)).transpose(), 0);
-      else if (ta && !tb) assign(c, CMap(A + k0 * M, kk, M).transpose(), CMap(B + k0 * N, kk, N), 0);
-      else assign(c, CMap(A + k0 * M, kk, M).transpose(), Strided(B + k0, N, kk, Eigen::OuterStride<>(K)).transpose(), 0);
-    }
-    MMap c(C, M, N);
-    if (beta == real(0)) c = partial[0];
-    else c = beta * c + partial[0];
-    for (int t = 1; t < nt; ++t)
-      if (partial[t].size()) c += partial[t];
-    return;
-  }
-  gemm_one(ta, tb, M, N, K, A, B, beta, C);
+  run(omp_get_thread_num(), omp_get_num_threads());
 }
 
 void gemm_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,

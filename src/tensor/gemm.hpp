@@ -5,8 +5,8 @@
 //         = Aᵀ    with A stored (K, M), lda = M     when  ta
 //   op(B) likewise with B stored (K, N) or (N, K).
 //
-// gemm() uses Eigen's blocked GEMM, threaded over our team when called outside a parallel
-// region; gemm_ref() is the naive triple loop the tests compare it with.
+// gemm() runs our register-tile kernel (gemm_tile.hpp), threaded over our team when called
+// outside a parallel region; gemm_ref() is the naive triple loop the tests compare it with.
 #pragma once
 #include <cstdint>
 
@@ -20,7 +20,8 @@ void gemm_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, 
 
 // `batch` independent products with element strides between consecutive A, B and C
 // (stride 0 broadcasts one operand). The batch is split over the thread team; each product
-// runs single-threaded, so small per-head products do not pay for thread hand-offs.
+// runs single-threaded through Eigen, so small per-head products do not pay for thread
+// hand-offs or for packing.
 void gemm_batched(int64_t batch, bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
                   int64_t stride_a, const real* B, int64_t stride_b, real beta, real* C, int64_t stride_c);
 

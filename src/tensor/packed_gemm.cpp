@@ -3,68 +3,19 @@
 #include <omp.h>
 
 #include <algorithm>
-#include <array>
 #include <cstdlib>
 #include <cstring>
 #include <new>
-#include <utility>
 
 #include "tensor/error.hpp"
+#include "tensor/gemm_tile.hpp"
 #include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
 
-namespace {
 using namespace packed_gemm;
-using Vec = real __attribute__((vector_size(kVectorBytes)));  // aligned: packed panels, bias copies
-using VecU = real __attribute__((vector_size(kVectorBytes), aligned(alignof(real))));  // rows of A and C
-
-// R rows of C against one panel: acc[r] = bias + Σ_k A[r][k] · panel[k][·].
-//   A (R, K) with row stride lda;  P (K, kPanelCols);  bias (kPanelCols,) padded;
-//   C (R, cols) with row stride ldc, cols ≤ kPanelCols.
-template <int R>
-void tile(int64_t K, const real* A, int64_t lda, const real* P, const Vec* bias, real* C, int64_t ldc, int cols) {
-  Vec lo[R], hi[R];
-#pragma GCC unroll 16
-  for (int r = 0; r < R; ++r) {
-    lo[r] = bias[0];
-    hi[r] = bias[1];
-  }
-  const Vec* p = reinterpret_cast<const Vec*>(P);
-  for (int64_t k = 0; k < K; ++k, p += 2) {
-    const Vec p0 = p[0], p1 = p[1];
-#pragma GCC unroll 16
-    for (int r = 0; r < R; ++r) {
-      const real a = A[r * lda + k];
-      lo[r] += a * p0;
-      hi[r] += a * p1;
-    }
-  }
-  if (cols == kPanelCols) {
-#pragma GCC unroll 16
-    for (int r = 0; r < R; ++r) {
-      *reinterpret_cast<VecU*>(C + r * ldc) = lo[r];
-      *reinterpret_cast<VecU*>(C + r * ldc + kLanes) = hi[r];
-    }
-  } else {
-    for (int r = 0; r < R; ++r) {
-      alignas(kVectorBytes) real out[kPanelCols];
-      std::memcpy(out, &lo[r], sizeof(Vec));
-      std::memcpy(out + kLanes, &hi[r], sizeof(Vec));
-      std::memcpy(C + r * ldc, out, sizeof(real) * cols);
-    }
-  }
-}
-
-using TileFn = void (*)(int64_t, const real*, int64_t, const real*, const Vec*, real*, int64_t, int);
-
-template <int... R>
-constexpr auto make_tiles(std::integer_sequence<int, R...>) {
-  return std::array<TileFn, sizeof...(R)>{&tile<R + 1>...};
-}
-// kTiles[r − 1] handles r rows, for the last tile of a product whose M is not a multiple.
-constexpr auto kTiles = make_tiles(std::make_integer_sequence<int, kTileRows>{});
-}  // namespace
+using gemm_tile::kTiles;
+using gemm_tile::Vec;
 
 void PackedMatrix::Free::operator()(real* p) const { std::free(p); }
 
@@ -112,7 +63,8 @@ void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, c
         loaded = p;
       }
       const int64_t r0 = t * kTileRows, rows = std::min<int64_t>(kTileRows, M - r0);
-      kTiles[rows - 1](K, A + r0 * lda, lda, W.panel(p), b, C + r0 * ldc + j0, ldc, static_cast<int>(cols));
+      kTiles[rows - 1](K, A + r0 * lda, lda, 1, W.panel(p), kPanelCols, b, false, C + r0 * ldc + j0, ldc,
+                       static_cast<int>(cols));
     }
   });
 }

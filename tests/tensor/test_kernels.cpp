@@ -11,6 +11,7 @@
 #include "tensor/reduce.hpp"
 #include "tensor/rng.hpp"
 #include "tensor/softmax.hpp"
+#include "tensor/threads.hpp"
 
 using namespace dg;
 using dgtest::max_abs_diff;
@@ -28,6 +29,35 @@ TEST_CASE("kernels: gemm matches the naive product for every transpose, small an
           INFO("M=" << M << " N=" << N << " K=" << K << " ta=" << ta << " tb=" << tb << " beta=" << beta);
           CHECK(max_abs_diff(C, R) < 2e-5 * std::sqrt(K));
         }
+}
+
+TEST_CASE("kernels: gemm scales by beta, ignores C when beta is 0, and gives the same bits at any thread count") {
+  const int M = 100, N = 70, K = 600;  // a partial panel, a partial tile, three depth blocks
+  for (int ta = 0; ta < 2; ++ta)
+    for (int tb = 0; tb < 2; ++tb) {
+      const Tensor A = rand_t({M * K}, 11), B = rand_t({K * N}, 12), C0 = rand_t({M * N}, 13);
+      Tensor half = C0.clone(), ref = C0.clone();
+      gemm(ta, tb, M, N, K, A.data(), B.data(), 0.5f, half.data());
+      gemm_ref(ta, tb, M, N, K, A.data(), B.data(), 0.5f, ref.data());
+      INFO("ta=" << ta << " tb=" << tb);
+      CHECK(max_abs_diff(half, ref) < 2e-5 * std::sqrt(K));
+      Tensor fresh = Tensor::full({M * N}, NAN);  // beta 0: C is never read
+      gemm(ta, tb, M, N, K, A.data(), B.data(), 0, fresh.data());
+      gemm_ref(ta, tb, M, N, K, A.data(), B.data(), 0, ref.data());
+      CHECK(max_abs_diff(fresh, ref) < 2e-5 * std::sqrt(K));
+      const int before = num_threads();
+      Tensor one = Tensor::empty({M * N}), two = Tensor::empty({M * N});
+      set_num_threads(1);
+      gemm(ta, tb, M, N, K, A.data(), B.data(), 0, one.data());
+      set_num_threads(2);
+      gemm(ta, tb, M, N, K, A.data(), B.data(), 0, two.data());
+      set_num_threads(before);
+      CHECK(one.to_vector() == two.to_vector());
+    }
+  // K = 0: C = beta · C.
+  Tensor c = Tensor::full({6}, 2);
+  gemm(false, false, 2, 3, 0, nullptr, nullptr, 0.5f, c.data());
+  CHECK(c[5] == 1.0f);
 }
 
 TEST_CASE("kernels: batched gemm with a broadcast operand") {
