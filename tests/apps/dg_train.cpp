@@ -12,45 +12,15 @@
 #include <thread>
 
 #include "run_program.hpp"
+#include "tiny_dataset.hpp"
 #include "data/dataset_file.hpp"
 #include "tensor/h5.hpp"
 
 using namespace dg;
+using dgtest::write_tiny_dataset;
 namespace fs = std::filesystem;
 
 namespace {
-
-// 6 clips of 60 frames, 12-d motion, 5-d speech, 3 styles; windows of 22 frames, stride 4;
-// written with dg-prepare's DatasetWriter, so the layout is the real one.
-void write_tiny_dataset(const std::string& path) {
-  H5File f(path, H5File::Mode::Create);
-  DatasetHeader h;
-  h.windows = {22, 4};
-  h.motion_dim = 12;
-  h.audio_dim = 5;
-  h.audio_feature = "zeggs-logmel81";
-  h.styles = {"A", "B", "C"};
-  DatasetWriter w(f, h);
-  const int64_t F = 60, D = 12, A = 5;
-  for (int c = 0; c < 6; ++c) {
-    PreparedClip clip;
-    clip.name = "clip" + std::to_string(c);
-    clip.style_index = c % 3;
-    clip.style = h.styles[static_cast<size_t>(c % 3)];
-    clip.split = c < 5 ? "train" : "valid";
-    clip.motion.resize(F, D);
-    clip.audio.resize(F, A);
-    for (int64_t t = 0; t < F; ++t) {
-      for (int64_t a = 0; a < A; ++a) clip.audio(t, a) = std::sin(0.3 * t * (a + 1) + c);
-      for (int64_t d = 0; d < D; ++d) clip.motion(t, d) = 10 + (1 + c % 3) * std::sin(0.2 * t + d) + clip.audio(t, d % A);
-    }
-    clip.skeleton.names = {"Hips", "Spine"};
-    clip.skeleton.parents = {-1, 0};
-    clip.skeleton.offsets = {Vec3(0, 0, 0), Vec3(0, 10, 0)};
-    w.add(clip);
-  }
-  w.finish();
-}
 
 std::string tiny_config(const std::string& dataset) {
   return "model:\n  motion_dim: 12\n  n_poses: 22\n  n_seed: 2\n  latent_dim: 32\n  style_latent: 8\n"

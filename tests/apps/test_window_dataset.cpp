@@ -3,51 +3,32 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <filesystem>
 
-#include "data/dataset_file.hpp"
-#include "tensor/h5.hpp"
+#include "tiny_dataset.hpp"
 #include "window_dataset.hpp"
 
 using namespace dg;
 namespace fs = std::filesystem;
 
 namespace {
-// 4 clips of 50 frames, 7-d motion, 3-d speech, 2-d text, 2 styles; windows of 12, stride 5.
+// 4 clips of 50 frames (the last one valid), 7-d motion, 3-d speech, 2-d text, 2 styles;
+// windows of 12, stride 5.
 std::string write_dataset(const std::string& name) {
   const fs::path dir = fs::path(DG_BINARY_DIR) / "test_tmp";
   fs::create_directories(dir);
   const std::string path = (dir / name).string();
-  H5File f(path, H5File::Mode::Create);
-  DatasetHeader h;
-  h.windows = {12, 5};
-  h.motion_dim = 7;
-  h.audio_dim = 3;
-  h.text_dim = 2;
-  h.audio_feature = "zeggs-logmel81";
-  h.styles = {"Happy", "Sad"};
-  DatasetWriter w(f, h);
-  for (int c = 0; c < 4; ++c) {
-    PreparedClip clip;
-    clip.name = "take" + std::to_string(c);
-    clip.style_index = c % 2;
-    clip.style = h.styles[static_cast<size_t>(c % 2)];
-    clip.split = c < 3 ? "train" : "valid";
-    const int64_t F = 50;
-    clip.motion.resize(F, 7);
-    clip.audio.resize(F, 3);
-    clip.text.resize(F, 2);
-    for (int64_t t = 0; t < F; ++t) {
-      for (int64_t d = 0; d < 7; ++d) clip.motion(t, d) = 3 + std::sin(0.1 * t * (d + 1) + c) * (d + 1);
-      for (int64_t a = 0; a < 3; ++a) clip.audio(t, a) = std::cos(0.2 * t + a + c);
-      for (int64_t v = 0; v < 2; ++v) clip.text(t, v) = 0.01 * t - v + c;
-    }
-    clip.skeleton.names = {"Hips", "Spine"};
-    clip.skeleton.parents = {-1, 0};
-    clip.skeleton.offsets = {Vec3(0, 0, 0), Vec3(0, 10, 0)};
-    w.add(clip);
-  }
-  w.finish();
+  dgtest::TinyDataset o;
+  o.clips = 4;
+  o.frames = 50;
+  o.motion_dim = 7;
+  o.audio_dim = 3;
+  o.text_dim = 2;
+  o.window = 12;
+  o.stride = 5;
+  o.styles = {"Happy", "Sad"};
+  dgtest::write_tiny_dataset(path, o);
   return path;
 }
 }  // namespace
@@ -78,7 +59,7 @@ TEST_CASE("window dataset: streamed batches equal the in-memory ones bit for bit
   double mean0 = 0;
   for (int64_t r = 0; r < every.motion.numel() / 7; ++r) mean0 += every.motion[r * 7];
   CHECK(std::abs(mean0 / (every.motion.numel() / 7)) < 0.5);
-  // Style one-hot in the model's order: take0 is Happy = index 1.
+  // Style one-hot in the model's order (Sad, Happy).
   CHECK(a.style.dim(1) == 2);
 }
 
