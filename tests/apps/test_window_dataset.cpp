@@ -19,16 +19,8 @@ std::string write_dataset(const std::string& name) {
   const fs::path dir = fs::path(DG_BINARY_DIR) / "test_tmp";
   fs::create_directories(dir);
   const std::string path = (dir / name).string();
-  dgtest::TinyDataset o;
-  o.clips = 4;
-  o.frames = 50;
-  o.motion_dim = 7;
-  o.audio_dim = 3;
-  o.text_dim = 2;
-  o.window = 12;
-  o.stride = 5;
-  o.styles = {"Happy", "Sad"};
-  dgtest::write_tiny_dataset(path, o);
+  dgtest::write_tiny_dataset(path, {.clips = 4, .frames = 50, .motion_dim = 7, .audio_dim = 3, .text_dim = 2,
+                                    .window = 12, .stride = 5, .styles = {"Happy", "Sad"}});
   return path;
 }
 }  // namespace
