@@ -57,7 +57,6 @@ void gemm_one(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, 
 // C element is computed by one thread in a fixed order, so the result does not depend on the
 // thread count. Inside a parallel region the product runs on the calling thread.
 void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta, real* C) {
-  using namespace packed_gemm;
   if (M == 0 || N == 0) return;
   if (K == 0 || (beta != real(0) && beta != real(1))) {
     for (int64_t i = 0; i < M * N; ++i) C[i] = beta == real(0) ? real(0) : C[i] * beta;
@@ -65,7 +64,15 @@ void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, cons
   }
   std::unique_ptr<PackedMatrix> packed;
   if (tb) packed = std::make_unique<PackedMatrix>(B, N, K);  // Bᵀ k-major
-  const int64_t sr = ta ? 1 : K, sk = ta ? M : 1;            // op(A)[i][k] = A[i·sr + k·sk]
+  gemm_tile::run_blocked(M, N, K, A, ta ? 1 : K, ta ? M : 1, packed.get(), B, nullptr, beta != real(0), C, N);
+}
+
+namespace gemm_tile {
+
+void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const PackedMatrix* packed,
+                 const real* B, const real* bias, bool accumulate, real* C, int64_t ldc) {
+  using namespace packed_gemm;
+  if (M <= 0 || N <= 0 || K <= 0) return;
   const int64_t panels = (N + kPanelCols - 1) / kPanelCols, tiles = (M + kTileRows - 1) / kTileRows;
   constexpr int64_t kDepthBlock = 256, kBlockTiles = 8;
   const double work = static_cast<double>(M) * N * K;
@@ -76,11 +83,11 @@ void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, cons
     const int64_t p0 = split_panels ? panels * id / k : 0, p1 = split_panels ? panels * (id + 1) / k : panels;
     const int64_t t0 = split_panels ? 0 : tiles * id / k, t1 = split_panels ? tiles : tiles * (id + 1) / k;
     if (p0 >= p1 || t0 >= t1) return;
-    const gemm_tile::Vec zero[2] = {};
+    const Vec zero[2] = {};
+    Vec bias_panel[2];
     std::vector<real> edge;  // (kDepthBlock, kPanelCols): the partial last panel of an unpacked B
     for (int64_t k0 = 0; k0 < K; k0 += kDepthBlock) {
       const int64_t kk = std::min(kDepthBlock, K - k0);
-      const bool accumulate = k0 > 0 || beta != real(0);
       const int64_t last_cols = N - (panels - 1) * kPanelCols;
       if (!packed && last_cols < kPanelCols && p1 == panels) {
         edge.assign(static_cast<size_t>(kk * kPanelCols), real(0));
@@ -97,10 +104,17 @@ void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, cons
           if (packed) bp = packed->panel(p) + k0 * kPanelCols, ldb = kPanelCols;
           else if (cols < kPanelCols) bp = edge.data(), ldb = kPanelCols;
           else bp = B + k0 * N + j0, ldb = N;
+          const Vec* init = zero;  // the bias enters with the first depth block
+          if (bias && k0 == 0) {
+            alignas(kVectorBytes) real pad[kPanelCols] = {};
+            std::copy(bias + j0, bias + j0 + cols, pad);
+            std::memcpy(bias_panel, pad, sizeof pad);
+            init = bias_panel;
+          }
           for (int64_t t = tb0; t < tb1; ++t) {
             const int64_t r0 = t * kTileRows, rows = std::min<int64_t>(kTileRows, M - r0);
-            gemm_tile::kTiles[rows - 1](kk, A + r0 * sr + k0 * sk, sr, sk, bp, ldb, zero, accumulate,
-                                        C + r0 * N + j0, N, static_cast<int>(cols));
+            kTiles[rows - 1](kk, A + r0 * sr + k0 * sk, sr, sk, bp, ldb, init, accumulate || k0 > 0,
+                             C + r0 * ldc + j0, ldc, static_cast<int>(cols));
           }
         }
       }
@@ -113,6 +127,8 @@ void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, cons
 #pragma omp parallel num_threads(nt)
   run(omp_get_thread_num(), omp_get_num_threads());
 }
+
+}  // namespace gemm_tile
 
 void gemm_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,
               real* C) {

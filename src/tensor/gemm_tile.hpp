@@ -8,6 +8,8 @@
 // row-major (K, N) matrix read in place (ldb = N). Accumulators start from `init` (a bias
 // panel or zeros) and, when `accumulate`, from the current C.
 //
+// run_blocked() is the loop around it that both products use.
+//
 // Internal to src/tensor (gemm.cpp, packed_gemm.cpp).
 #pragma once
 #include <array>
@@ -83,6 +85,14 @@ constexpr std::array<TileFn, sizeof...(R)> make_tiles(std::integer_sequence<int,
 }
 // kTiles[r − 1] handles r rows (the last tile of a product whose M is not a multiple).
 inline constexpr auto kTiles = make_tiles(std::make_integer_sequence<int, kTileRows>{});
+
+// The blocked, threaded loop over one product (defined in gemm.cpp):
+//   C (M, N) = [C +] op(A) · B [+ bias],   op(A)[i][k] = A[i·sr + k·sk],  C rows ldc apart.
+// B is `packed` (its panels), or else the row-major (K, N) matrix at `B`, read in place.
+// accumulate: add to C's current values; bias: (N,) or nullptr. On the calling thread inside a
+// parallel region or for small products, else threads split the panels or the row tiles.
+void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const PackedMatrix* packed,
+                 const real* B, const real* bias, bool accumulate, real* C, int64_t ldc);
 
 }  // namespace gemm_tile
 DG_NAMESPACE_END
