@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 
+#include "common/test_configs.hpp"
 #include "data/audio_io.hpp"
 #include "data/motion_features.hpp"
 #include "data/norm_stats.hpp"
@@ -22,19 +23,8 @@ inline std::string scratch_dir(const std::string& name) {
   return dir.string();
 }
 
-inline dg::DenoiserConfig tiny_sampling_config() {
-  dg::DenoiserConfig c;
-  c.motion_dim = dg::kZeggsMotionDim;
-  c.audio_dim = 81;
-  c.latent_dim = 32;
-  c.style_latent = 8;
-  c.audio_latent = 8;
-  c.layers = 1;
-  c.heads = 2;
-  c.ff_size = 64;
-  c.local_heads = 4;
-  return c;  // n_poses 88, n_seed 8, the six emotions: the real clip layout
-}
+// The ZeroEGGS feature widths and the six emotions at the real clip layout.
+inline dg::DenoiserConfig tiny_sampling_config() { return dgtest::small_clip_config(dg::kZeggsMotionDim, 81); }
 
 // A skeleton with plausible bone lengths and statistics whose mean is its rest pose, so that
 // the decoded motion is a valid pose near rest whatever the random model outputs.

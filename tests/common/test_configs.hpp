@@ -1,6 +1,7 @@
 // Small denoiser configurations shared by the test areas (same code as the full model, other sizes).
 #pragma once
-#include "nn/denoiser_config.hpp"
+#include "common/tensor_compare.hpp"
+#include "nn/denoiser.hpp"
 
 namespace dgtest {
 
@@ -41,6 +42,37 @@ inline dg::DenoiserConfig trainable_config() {
   c.dropout = 0.1;
   c.styles = {"A", "B", "C"};
   return c;
+}
+
+// The real clip layout (88 frames, 8 seed frames) at small widths, for sampling tests: one
+// layer of width 32. The caller sets the motion and audio widths (and styles, dropout).
+inline dg::DenoiserConfig small_clip_config(int64_t motion_dim, int64_t audio_dim) {
+  dg::DenoiserConfig c;
+  c.motion_dim = motion_dim;
+  c.audio_dim = audio_dim;
+  c.latent_dim = 32;
+  c.style_latent = 8;
+  c.audio_latent = 8;
+  c.layers = 1;
+  c.heads = 2;
+  c.ff_size = 64;
+  c.local_heads = 4;
+  return c;
+}
+
+// B samples of denoiser input: normal x_t, seed, speech (and text), one-hot styles cycling
+// from index 1, timesteps spread over 0…999.
+inline dg::DenoiserInput random_input(const dg::DenoiserConfig& c, int64_t B, uint64_t seed) {
+  using dg::Shape;
+  dg::DenoiserInput in;
+  in.x_t = normal_tensor(Shape{B, c.n_poses, c.motion_dim}, seed);
+  for (int64_t b = 0; b < B; ++b) in.t.push_back((b * 617 + 3) % 1000);
+  in.style = dg::Tensor::zeros(Shape{B, c.style_dim()});
+  for (int64_t b = 0; b < B; ++b) in.style[b * c.style_dim() + (b + 1) % c.style_dim()] = 1;
+  in.seed = normal_tensor(Shape{B, c.n_seed, c.motion_dim}, seed + 1);
+  in.audio = normal_tensor(Shape{B, c.n_poses, c.audio_dim}, seed + 2);
+  if (c.has_text()) in.text = normal_tensor(Shape{B, c.n_poses, c.text_dim}, seed + 3);
+  return in;
 }
 
 }  // namespace dgtest

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/test_configs.hpp"
 #include "diffusion/sequence_sampler.hpp"
 #include "diffusion/trainer.hpp"
 
@@ -13,16 +14,7 @@ using namespace dg;
 namespace {
 
 DenoiserConfig small_config() {
-  DenoiserConfig c;  // the real clip layout (88 frames, 8 seed frames), small widths
-  c.motion_dim = 9;
-  c.audio_dim = 4;
-  c.latent_dim = 32;
-  c.style_latent = 8;
-  c.audio_latent = 8;
-  c.layers = 1;
-  c.heads = 2;
-  c.ff_size = 64;
-  c.local_heads = 4;
+  DenoiserConfig c = dgtest::small_clip_config(9, 4);
   c.dropout = 0.0;
   c.styles = {"A", "B"};
   return c;

@@ -6,31 +6,21 @@
 #include <string>
 
 #include "nn/denoiser.hpp"
+#include "common/tensor_compare.hpp"
 #include "common/test_configs.hpp"
 
 namespace mtest {
 using namespace dg;
 
+// scale · N(0, 1) values from Generator(seed).
 inline Tensor random_tensor(const Shape& shape, uint64_t seed, double scale = 1) {
-  Generator g(seed);
-  Tensor t = Tensor::empty(shape);
-  g.normal(t.data(), t.numel());
+  Tensor t = dgtest::normal_tensor(shape, seed);
   for (int64_t i = 0; i < t.numel(); ++i) t[i] = static_cast<real>(scale * t[i]);
   return t;
 }
 
 
-inline DenoiserInput random_input(const DenoiserConfig& c, int64_t B, uint64_t seed) {
-  DenoiserInput in;
-  in.x_t = random_tensor(Shape{B, c.n_poses, c.motion_dim}, seed);
-  for (int64_t b = 0; b < B; ++b) in.t.push_back((b * 617 + 3) % 1000);
-  in.style = Tensor::zeros(Shape{B, c.style_dim()});
-  for (int64_t b = 0; b < B; ++b) in.style[b * c.style_dim() + (b + 1) % c.style_dim()] = 1;
-  in.seed = random_tensor(Shape{B, c.n_seed, c.motion_dim}, seed + 1);
-  in.audio = random_tensor(Shape{B, c.n_poses, c.audio_dim}, seed + 2);
-  if (c.has_text()) in.text = random_tensor(Shape{B, c.n_poses, c.text_dim}, seed + 3);
-  return in;
-}
+using dgtest::random_input;
 
 // A fresh directory under the build tree for one test's files.
 inline std::string scratch_dir(const std::string& name) {

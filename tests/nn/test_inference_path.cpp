@@ -90,14 +90,7 @@ TEST_CASE("the packed denoiser's eval forward equals the unpacked one, and write
   Generator init(3);
   Denoiser model(c, init);
   model.eval();
-  DenoiserInput in;
-  const int64_t B = 2;
-  in.x_t = random_tensor(Shape{B, c.n_poses, c.motion_dim}, 1);
-  in.t = {3, 700};
-  in.style = random_tensor(Shape{B, c.style_dim()}, 2);
-  in.seed = random_tensor(Shape{B, c.n_seed, c.motion_dim}, 3);
-  in.audio = random_tensor(Shape{B, c.n_poses, c.audio_dim}, 4);
-  in.text = random_tensor(Shape{B, c.n_poses, c.text_dim}, 5);
+  const DenoiserInput in = dgtest::random_input(c, 2, 1);
   Generator g(0);
   NoGradGuard ng;
   const Tensor plain = model.forward(in, g).value();
