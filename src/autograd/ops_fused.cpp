@@ -7,51 +7,86 @@
 
 DG_NAMESPACE_BEGIN
 
+namespace {
+// What both ops share: the shape checks, and the post-norm residual y = LayerNorm(x + drop(f))
+// around a projection f, with its saved sum and row statistics.
+void check_residual_linear(const char* op, const Tensor& X, const Tensor& I, const Var& weight, const Var& bias,
+                           const Var& ln_weight, const Var& ln_bias) {
+  const Tensor& W = weight.value();
+  const int64_t C = X.dim(-1), rows = X.numel() / C, K = I.dim(-1);
+  DG_CHECK(W.ndim() == 2 && W.dim(0) == C && W.dim(1) == K && bias.shape() == Shape{C} && I.numel() == rows * K, op,
+           ": ", I.describe(), " · ", W.describe(), "ᵀ + ", bias.value().describe(), " does not fit the residual ",
+           X.describe());
+  DG_CHECK(ln_weight.shape() == Shape{C} && ln_bias.shape() == Shape{C}, op, ": norm ", ln_weight.value().describe(),
+           " and ", ln_bias.value().describe(), " must be (", C, ",)");
+}
+
+// Only what the backward pass needs is a member, so a closure holding one keeps nothing else.
+struct ResidualNorm {
+  Tensor sum, mean, rstd;  // (rows, C), (rows,), (rows,) saved
+  DropoutMask mask;        // on f
+  Tensor ln_weight;        // (C,)
+
+  //   x, f (rows, C) -> y (rows, C)
+  ResidualNorm(const Tensor& X, const real* f, const DropoutMask& m, const Var& lnw, const Var& lnb, double eps,
+               real* y)
+      : sum(Tensor::empty(X.shape(), "residual")),
+        mean(Tensor::empty(Shape{X.numel() / X.dim(-1)})),
+        rstd(Tensor::empty(Shape{X.numel() / X.dim(-1)})),
+        mask(m),
+        ln_weight(lnw.value()) {
+    add_dropout_layernorm_forward(X.data(), f, mask, lnw.value().data(), lnb.value().data(), sum.data(), y,
+                                  mean.data(), rstd.data(), rows(), width(), eps);
+  }
+  int64_t width() const { return sum.dim(-1); }
+  int64_t rows() const { return sum.numel() / width(); }
+
+  // dy -> dx (= dsum), df, and the norm's weight and bias gradients.
+  struct Grads {
+    Tensor dx, df, dln_weight, dln_bias;
+  };
+  Grads backward(const Tensor& dy) const {
+    const int64_t C = width(), R = rows();
+    Grads g{Tensor::empty(sum.shape()), Tensor::empty(Shape{R, C}), Tensor::zeros(Shape{C}), Tensor::zeros(Shape{C})};
+    add_dropout_layernorm_backward(sum.data(), mask, ln_weight.data(), mean.data(), rstd.data(), dy.data(),
+                                   g.dx.data(), g.df.data(), g.dln_weight.data(), g.dln_bias.data(), R, C);
+    return g;
+  }
+};
+}  // namespace
+
 Var linear_dropout_add_layer_norm(const Var& x, const Var& in, const Var& weight, const Var& bias,
                                   const Var& ln_weight, const Var& ln_bias, double p, bool training, Generator& gen,
                                   double eps) {
   const Tensor& X = x.value();
   const Tensor& I = in.value();
   const Tensor& W = weight.value();
+  check_residual_linear("linear_dropout_add_layer_norm", X, I, weight, bias, ln_weight, ln_bias);
   const int64_t C = X.dim(-1), rows = X.numel() / C, K = I.dim(-1);
-  DG_CHECK(W.ndim() == 2 && W.dim(0) == C && W.dim(1) == K && bias.shape() == Shape{C} && I.numel() == rows * K,
-           "linear_dropout_add_layer_norm: ", I.describe(), " · ", W.describe(), "ᵀ + ", bias.value().describe(),
-           " does not fit the residual ", X.describe());
-  DG_CHECK(ln_weight.shape() == Shape{C} && ln_bias.shape() == Shape{C}, "linear_dropout_add_layer_norm: norm ",
-           ln_weight.value().describe(), " and ", ln_bias.value().describe(), " must be (", C, ",)");
   const DropoutMask mask = DropoutMask::draw(gen, p, training);
-  Tensor sum = Tensor::empty(X.shape(), "residual");  // (rows, C) saved
+  Tensor a = Tensor::empty(Shape{rows, C});  // (rows, C) the projection, not kept
+  linear_forward(rows, I.data(), W, bias.value().data(), a.data());
   Tensor y = Tensor::empty(X.shape(), "layer_norm");  // (rows, C)
-  Tensor mean = Tensor::empty(Shape{rows}), rstd = Tensor::empty(Shape{rows});  // (rows,)
-  {
-    Tensor a = Tensor::empty(Shape{rows, C});  // (rows, C) the projection, freed here
-    linear_forward(rows, I.data(), W, bias.value().data(), a.data());
-    add_dropout_layernorm_forward(X.data(), a.data(), mask, ln_weight.value().data(), ln_bias.value().data(),
-                                  sum.data(), y.data(), mean.data(), rstd.data(), rows, C, eps);
-  }
-  Tensor vi = I, vw = W, vlw = ln_weight.value();
+  const ResidualNorm norm(X, a.data(), mask, ln_weight, ln_bias, eps, y.data());
+  a = Tensor();
+  Tensor vi = I, vw = W;
   return record(y, "linear_dropout_add_layer_norm", {&x, &in, &weight, &bias, &ln_weight, &ln_bias},
                 [=](const BackwardContext& c) {
-                  Tensor dsum = Tensor::empty(sum.shape());  // (rows, C) = dx
-                  Tensor da = Tensor::empty(Shape{rows, C});  // (rows, C)
-                  Tensor dlw = Tensor::zeros(Shape{C}), dlb = Tensor::zeros(Shape{C});
-                  add_dropout_layernorm_backward(sum.data(), mask, vlw.data(), mean.data(), rstd.data(),
-                                                 c.grad_output().data(), dsum.data(), da.data(), dlw.data(),
-                                                 dlb.data(), rows, C);
+                  const ResidualNorm::Grads g = norm.backward(c.grad_output());
                   if (c.wants(1)) {
                     Tensor din = Tensor::empty(vi.shape());  // (rows, K) = da · W
-                    gemm(false, false, rows, K, C, da.data(), vw.data(), 0, din.data());
+                    gemm(false, false, rows, K, C, g.df.data(), vw.data(), 0, din.data());
                     c.add(1, din);
                   }
                   if (c.wants(2)) {
                     Tensor dw = Tensor::empty(vw.shape());  // (C, K) = daᵀ · in
-                    gemm(true, false, C, K, rows, da.data(), vi.data(), 0, dw.data());
+                    gemm(true, false, C, K, rows, g.df.data(), vi.data(), 0, dw.data());
                     c.add(2, dw);
                   }
-                  if (c.wants(3)) c.add(3, sum_to_shape(da, Shape{C}));
-                  if (c.wants(4)) c.add(4, dlw);
-                  if (c.wants(5)) c.add(5, dlb);
-                  if (c.wants(0)) c.add(0, dsum);
+                  if (c.wants(3)) c.add(3, sum_to_shape(g.df, Shape{C}));
+                  if (c.wants(4)) c.add(4, g.dln_weight);
+                  if (c.wants(5)) c.add(5, g.dln_bias);
+                  if (c.wants(0)) c.add(0, g.dx);
                 });
 }
 
@@ -60,48 +95,36 @@ Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const V
   const Tensor& X = x.value();
   const Tensor& H = h.value();
   const Tensor& W = weight.value();
+  check_residual_linear("feed_forward_residual", X, H, weight, bias, ln_weight, ln_bias);
   const int64_t C = X.dim(-1), rows = X.numel() / C, F = H.dim(-1);
-  DG_CHECK(W.ndim() == 2 && W.dim(0) == C && W.dim(1) == F && bias.shape() == Shape{C} && H.numel() == rows * F,
-           "feed_forward_residual: ", H.describe(), " · ", W.describe(), "ᵀ + ", bias.value().describe(),
-           " does not fit the residual ", X.describe());
-  DG_CHECK(ln_weight.shape() == Shape{C} && ln_bias.shape() == Shape{C}, "feed_forward_residual: norm ",
-           ln_weight.value().describe(), " and ", ln_bias.value().describe(), " must be (", C, ",)");
   const DropoutMask mask_in = DropoutMask::draw(gen, p_in, training);
   const DropoutMask mask_out = DropoutMask::draw(gen, p_out, training);
-  Tensor sum = Tensor::empty(X.shape(), "residual");  // (rows, C) saved
+  Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) not kept: recomputed in the backward pass
+  gelu_dropout_forward(H.data(), mask_in, act.data(), rows * F);
+  Tensor f = Tensor::empty(Shape{rows, C});  // (rows, C) not kept
+  linear_forward(rows, act.data(), W, bias.value().data(), f.data());
+  act = Tensor();
   Tensor y = Tensor::empty(X.shape(), "layer_norm");  // (rows, C)
-  Tensor mean = Tensor::empty(Shape{rows}), rstd = Tensor::empty(Shape{rows});  // (rows,)
-  {
-    Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) temporary
-    gelu_dropout_forward(H.data(), mask_in, act.data(), rows * F);
-    Tensor f = Tensor::empty(Shape{rows, C});  // (rows, C) temporary
-    linear_forward(rows, act.data(), W, bias.value().data(), f.data());
-    add_dropout_layernorm_forward(X.data(), f.data(), mask_out, ln_weight.value().data(), ln_bias.value().data(),
-                                  sum.data(), y.data(), mean.data(), rstd.data(), rows, C, eps);
-  }
-  Tensor vh = H, vw = W, vlw = ln_weight.value();
+  const ResidualNorm norm(X, f.data(), mask_out, ln_weight, ln_bias, eps, y.data());
+  f = Tensor();
+  Tensor vh = H, vw = W;
   return record(y, "feed_forward_residual", {&x, &h, &weight, &bias, &ln_weight, &ln_bias},
                 [=](const BackwardContext& c) {
-                  Tensor dsum = Tensor::empty(sum.shape());  // (rows, C) = dx
-                  Tensor df = Tensor::empty(Shape{rows, C});  // (rows, C)
-                  Tensor dlw = Tensor::zeros(Shape{C}), dlb = Tensor::zeros(Shape{C});
-                  add_dropout_layernorm_backward(sum.data(), mask_out, vlw.data(), mean.data(), rstd.data(),
-                                                 c.grad_output().data(), dsum.data(), df.data(), dlw.data(),
-                                                 dlb.data(), rows, C);
-                  if (c.wants(0)) c.add(0, dsum);
-                  if (c.wants(4)) c.add(4, dlw);
-                  if (c.wants(5)) c.add(5, dlb);
-                  if (c.wants(3)) c.add(3, sum_to_shape(df, Shape{C}));
+                  const ResidualNorm::Grads g = norm.backward(c.grad_output());
+                  if (c.wants(0)) c.add(0, g.dx);
+                  if (c.wants(4)) c.add(4, g.dln_weight);
+                  if (c.wants(5)) c.add(5, g.dln_bias);
+                  if (c.wants(3)) c.add(3, sum_to_shape(g.df, Shape{C}));
                   if (c.wants(2)) {
                     Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) recomputed
                     gelu_dropout_forward(vh.data(), mask_in, act.data(), rows * F);
                     Tensor dw = Tensor::empty(vw.shape());  // (C, F) = dfᵀ · act
-                    gemm(true, false, C, F, rows, df.data(), act.data(), 0, dw.data());
+                    gemm(true, false, C, F, rows, g.df.data(), act.data(), 0, dw.data());
                     c.add(2, dw);
                   }
                   if (c.wants(1)) {
                     Tensor dact = Tensor::empty(Shape{rows, F});  // (rows, F) = df · W
-                    gemm(false, false, rows, F, C, df.data(), vw.data(), 0, dact.data());
+                    gemm(false, false, rows, F, C, g.df.data(), vw.data(), 0, dact.data());
                     Tensor dh = Tensor::empty(vh.shape());
                     gelu_dropout_backward(vh.data(), mask_in, dact.data(), dh.data(), rows * F);
                     c.add(1, dh);
