@@ -1,7 +1,7 @@
-// The forward product of a Linear layer over plain rows, choosing the kernel by the weight:
+// The forward product of a Linear layer over plain rows, with the bias fused into the kernel:
 //   out (rows, N) = X (rows, K) · Wᵀ + bias;  W (N, K), bias (N,) or nullptr.
-// A weight packed by Tensor::pack_for_gemm goes through gemm_packed (the sampler's case);
-// any other through the general gemm.
+// Uses the weight's pack when it has one (Tensor::pack_for_gemm, the sampler's case); any
+// other weight is packed for this call.
 #pragma once
 #include <cstdint>
 
