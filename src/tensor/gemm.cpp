@@ -76,7 +76,9 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
   const int64_t panels = (N + kPanelCols - 1) / kPanelCols, tiles = (M + kTileRows - 1) / kTileRows;
   constexpr int64_t kDepthBlock = 256, kBlockTiles = 8;
   const double work = static_cast<double>(M) * N * K;
-  const int nt = omp_in_parallel() || work < 2e6 ? 1 : num_threads();
+  // A thread hand-off costs ~20 µs (PASSIVE): worth it from ~0.5 M multiply-adds, which also
+  // covers batch-1 matrix-vector products whose cost is streaming a large weight.
+  const int nt = omp_in_parallel() || work < 5e5 ? 1 : num_threads();
   const bool split_panels = panels >= 2 * nt;
 
   auto run = [&](int64_t id, int64_t k) {
