@@ -74,7 +74,10 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
   using namespace packed_gemm;
   if (M <= 0 || N <= 0 || K <= 0) return;
   const int64_t panels = (N + kPanelCols - 1) / kPanelCols, tiles = (M + kTileRows - 1) / kTileRows;
-  constexpr int64_t kDepthBlock = 256, kBlockTiles = 8;
+  constexpr int64_t kBlockTiles = 8;
+  // Depth blocks keep a strided B's slice in L1. A packed panel is contiguous and streams well
+  // whole, and one pass over the depth saves re-reading C between blocks.
+  const int64_t kDepthBlock = packed ? K : 256;
   const double work = static_cast<double>(M) * N * K;
   // A thread hand-off costs ~20 µs (PASSIVE): worth it from ~0.5 M multiply-adds, which also
   // covers batch-1 matrix-vector products whose cost is streaming a large weight.
