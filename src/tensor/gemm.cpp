@@ -44,9 +44,10 @@ void gemm_one(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, 
 }  // namespace
 
 // C = op(A) · op(B) + beta·C on the register-tile kernel (gemm_tile.hpp), blocked as GotoBLAS
-// does: for each depth block of kDepthBlock, a block of kBlockTiles row tiles meets every panel
-// of the thread's columns, so a panel's depth block (kDepthBlock × kPanelCols, L1-sized) serves
-// all the tiles and the rows' depth block (L2-sized) serves all the panels.
+// does: for each depth block (256 deep for a B read in place; a packed B in one pass), a block
+// of kBlockTiles row tiles meets every panel
+// of the thread's columns, so a panel's depth block serves all the tiles and the rows' depth
+// block (L2-sized) serves all the panels.
 //
 // The kernel wants op(B) k-major. B (K, N) row-major (the backward products g · W and the
 // weight gradients gᵀ · X) is read in place; only its last, partial panel is copied into a
