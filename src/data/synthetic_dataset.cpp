@@ -30,9 +30,14 @@ const char* kVocabulary[] = {"hello", "world", "we", "are", "going", "to", "talk
                              "speech", "today", "this", "is", "really", "good", "very", "small", "big", "idea",
                              "you", "know", "what", "i", "mean", "think", "about", "it", "yes", "no"};
 
-// One envelope value per audio sample: sin² over each syllable of each word.
+// The speech of a take: phrases of words of syllables, each syllable a sin² burst.
 struct SpeechPlan {
+  struct Phrase {
+    double start, end;
+  };
   std::vector<SyntheticTake::Word> words;
+  std::vector<double> word_gain;  // (words) the loudness of each word, [0.4, 1]
+  std::vector<Phrase> phrases;
   std::vector<double> syllable_starts, syllable_ends, syllable_gain;
 };
 
@@ -41,6 +46,7 @@ SpeechPlan plan_speech(Generator& g, const SyntheticStyle& st, double seconds) {
   double t = 0.3 + 0.5 * g.next_uniform();
   while (t < seconds - 0.5) {
     const int phrase_words = 3 + static_cast<int>(g.next_below(6));
+    const double phrase_start = t;
     for (int w = 0; w < phrase_words && t < seconds - 0.4; ++w) {
       const int syllables = 1 + static_cast<int>(g.next_below(3));
       const double syllable = (0.8 + 0.4 * g.next_uniform()) / (st.speech_rate * 1.8);
@@ -52,8 +58,10 @@ SpeechPlan plan_speech(Generator& g, const SyntheticStyle& st, double seconds) {
         t += syllable;
       }
       p.words.push_back({start, t, kVocabulary[g.next_below(std::size(kVocabulary))]});
+      p.word_gain.push_back(gain);
       t += 0.04 + 0.06 * g.next_uniform();
     }
+    p.phrases.push_back({phrase_start, t});
     t += 0.5 + 1.0 * g.next_uniform();  // a pause between phrases
   }
   return p;
@@ -61,17 +69,108 @@ SpeechPlan plan_speech(Generator& g, const SyntheticStyle& st, double seconds) {
 
 double smoothstep01(double x) { return x <= 0 ? 0 : x >= 1 ? 1 : x * x * (3 - 2 * x); }
 
+// How far the hands are in the gesture space at time `time`, [0, 1]: they rise over the
+// 0.8 s around a phrase's start (beginning 0.2 s before it: gestures lead speech), stay up while
+// it lasts and sink slowly over the 2.5 s after it, so a pause between phrases lowers them only partly.
+double gesture_space(const SpeechPlan& plan, double time) {
+  constexpr double kLead = 0.2, kRise = 0.8, kFall = 2.5;
+  double a = 0;
+  for (const SpeechPlan::Phrase& ph : plan.phrases) {
+    const double up = smoothstep01((time - (ph.start - kLead)) / kRise);
+    const double down = 1.0 - smoothstep01((time - ph.end) / kFall);
+    a = std::max(a, std::min(up, down));
+  }
+  return a;
+}
+
+// A beat stroke: the hands dip on a word onset and return, over `duration` seconds.
+struct Stroke {
+  double centre, duration, magnitude;  // onset (s), length (s), radians
+  double right, left;                  // how much each hand takes part, [0, 1]
+  double spread;                       // sideways component, [-1, 1]
+};
+
+// Beats fall on word onsets, at most tempo/0.35 per second: a word starts a stroke when the
+// last one began at least 0.35/tempo s earlier. Louder words give larger strokes; slower styles
+// longer ones (0.3 + 0.4/tempo s).
+std::vector<Stroke> plan_strokes(Generator& g, const SpeechPlan& plan, const SyntheticStyle& st) {
+  std::vector<Stroke> strokes;
+  double last = -1e9;
+  for (size_t w = 0; w < plan.words.size(); ++w) {
+    const double onset = plan.words[w].start;
+    if (onset - last < 0.35 / st.tempo) continue;
+    last = onset;
+    Stroke s;
+    s.centre = onset;
+    s.duration = 0.3 + 0.4 / st.tempo;
+    s.magnitude = st.amplitude * plan.word_gain[w] * (0.75 + 0.5 * g.next_uniform());
+    switch (g.next_below(4)) {  // both hands half of the time, else one leads
+      case 2: s.right = 1.0, s.left = 0.3; break;
+      case 3: s.right = 0.3, s.left = 1.0; break;
+      default: s.right = s.left = 1.0;
+    }
+    s.spread = 2 * g.next_uniform() - 1;
+    strokes.push_back(s);
+  }
+  return strokes;
+}
+
+// The displacement of a stroke at `time`, [0, 1]: the stroke proper, a quick move over the
+// first 40 % of its duration that peaks in speed on the word onset, then a slow retraction.
+double stroke_shape(const Stroke& s, double time) {
+  constexpr double kStroke = 0.4;
+  const double u = (time - s.centre) / s.duration + kStroke / 2;
+  if (u <= 0 || u >= 1) return 0;
+  return u < kStroke ? smoothstep01(u / kStroke) : 1.0 - smoothstep01((u - kStroke) / (1 - kStroke));
+}
+
+// Slow idle drift: two sinusoids of random phase at 0.1-0.35 Hz, unit amplitude.
+struct Drift {
+  double f1, f2, p1, p2;
+  explicit Drift(Generator& g)
+      : f1(0.1 + 0.1 * g.next_uniform()), f2(0.2 + 0.15 * g.next_uniform()),
+        p1(2 * M_PI * g.next_uniform()), p2(2 * M_PI * g.next_uniform()) {}
+  double operator()(double t) const { return 0.6 * std::sin(2 * M_PI * f1 * t + p1) + 0.4 * std::sin(2 * M_PI * f2 * t + p2); }
+};
+
+// Rotations about world axes (as seen in a reference pose) turned into each joint's own frame,
+// so a gesture "raise the right arm sideways" means the same on any rig whatever its joints'
+// rest orientations: for a joint with rest global rotation G, the world rotation W becomes the
+// local factor G⁻¹·W·G, applied after the joint's rest rotation (G·G⁻¹·W·G = W·G).
+class WorldRotations {
+ public:
+  explicit WorldRotations(const Motion& reference) : skeleton_(reference.skeleton), global_(reference.joints()) {
+    std::vector<Vec3> pos(reference.joints());
+    forward_kinematics(reference, 0, global_.data(), pos.data());
+  }
+  int joint(const char* name) const { return skeleton_.require(name); }
+  Quat local(int j, const Quat& world) const { return conjugate(global_[j]) * world * global_[j]; }
+  // Rotates joint `name` of frame 0 of `m` (and with it everything below) by `world`.
+  void apply(Motion& m, const char* name, const Quat& world) {
+    const int j = joint(name);
+    m.rot(0, j) = m.rot(0, j) * local(j, world);
+    std::vector<Vec3> pos(m.joints());
+    forward_kinematics(m, 0, global_.data(), pos.data());
+  }
+
+ private:
+  Skeleton skeleton_;
+  std::vector<Quat> global_;  // (joints) rest global rotations
+};
+
 }  // namespace
 
 const std::vector<SyntheticStyle>& synthetic_styles() {
-  // name, spine bend, head pitch, arm raise, arm spread, amplitude, tempo, speech rate, pitch
+  // name, spine bend, head pitch, arm raise, arm spread, amplitude, tempo, speech rate, pitch.
+  // Tempos are beat rates of 0.55-1.5 Hz: a recorded ZeroEGGS take has most of its hand motion
+  // below 1.5 Hz (its wrist speed's median frequency is 0.6 Hz).
   static const std::vector<SyntheticStyle> s = {
-      {"Happy", -0.05, -0.10, 0.35, 0.25, 0.55, 2.2, 3.4, 220},
-      {"Sad", 0.35, 0.40, -0.15, -0.05, 0.15, 0.7, 1.8, 140},
-      {"Neutral", 0.05, 0.00, 0.05, 0.05, 0.30, 1.3, 2.6, 170},
-      {"Old", 0.55, 0.15, -0.05, 0.10, 0.20, 0.9, 2.0, 130},
-      {"Angry", 0.20, -0.20, 0.50, 0.40, 0.70, 2.8, 3.8, 200},
-      {"Relaxed", -0.15, -0.05, -0.10, 0.15, 0.25, 1.0, 2.2, 160},
+      {"Happy", -0.05, -0.10, 0.35, 0.25, 0.55, 1.3, 3.4, 220},
+      {"Sad", 0.35, 0.40, -0.15, -0.05, 0.25, 0.55, 1.8, 140},
+      {"Neutral", 0.05, 0.00, 0.05, 0.05, 0.38, 1.0, 2.6, 170},
+      {"Old", 0.55, 0.15, -0.05, 0.10, 0.28, 0.7, 2.0, 130},
+      {"Angry", 0.20, -0.20, 0.50, 0.40, 0.70, 1.5, 3.8, 200},
+      {"Relaxed", -0.15, -0.05, -0.10, 0.15, 0.32, 0.8, 2.2, 160},
   };
   return s;
 }
@@ -121,10 +220,14 @@ Motion synthetic_rest_pose(const SyntheticOptions& o) {
     rest.frame_time = 1.0 / 60;
     rest.resize(1);
     for (int j = 0; j < rest.joints(); ++j) rest.pos(0, j) = rest.skeleton.offsets[j];
-    // The built-in body is a T-pose: let the arms hang about 75° down.
-    rest.rot(0, rest.skeleton.require("RightArm")) = quat_from_axis_angle(Vec3(0, 0, 1), 1.3);
-    rest.rot(0, rest.skeleton.require("LeftArm")) = quat_from_axis_angle(Vec3(0, 0, 1), -1.3);
   }
+  // Both bodies stand in a T-pose: let the arms hang about 75° down, the elbows a little bent,
+  // as a speaker stands between gestures.
+  WorldRotations world(rest);
+  world.apply(rest, "RightArm", quat_from_axis_angle(Vec3(0, 0, 1), 1.3));
+  world.apply(rest, "LeftArm", quat_from_axis_angle(Vec3(0, 0, 1), -1.3));
+  world.apply(rest, "RightForeArm", quat_from_axis_angle(Vec3(1, 0, 0), -0.25));
+  world.apply(rest, "LeftForeArm", quat_from_axis_angle(Vec3(1, 0, 0), -0.25));
   return rest;
 }
 
@@ -184,43 +287,67 @@ SyntheticTake make_synthetic_take(const SyntheticOptions& o, int style_index, in
   for (int64_t t = 0; t < F; ++t) out.loudness[t] = smooth += alpha * (out.loudness[t] - smooth);
   for (double& l : out.loudness) l = smoothstep01(l / 0.6);
 
+  // The gestures, as rotations about world axes in the rest pose (X: the character's left,
+  // Y: up, Z: forward), turned into each joint's frame by WorldRotations.
+  const WorldRotations world(rest);
   const Vec3 X(1, 0, 0), Y(0, 1, 0), Z(0, 0, 1);
-  auto j = [&](const char* n) { return skeleton.require(n); };
-  const int hips = 0, spine1 = j("Spine1"), spine3 = j("Spine3"), neck = j("Neck"), head = j("Head");
-  const int r_arm = j("RightArm"), l_arm = j("LeftArm"), r_fore = j("RightForeArm"), l_fore = j("LeftForeArm");
-  const int r_hand = j("RightHand"), l_hand = j("LeftHand");
-  const double phase_r = 2 * M_PI * g.next_uniform(), phase_l = 2 * M_PI * g.next_uniform();
+  auto axis = [](const Vec3& v, double radians) { return quat_from_axis_angle(v, radians); };
+  const int hips = world.joint("Hips"), spine1 = world.joint("Spine1"), spine3 = world.joint("Spine3");
+  const int neck = world.joint("Neck"), head = world.joint("Head");
+  const char* kFingers[] = {"Thumb", "Index", "Middle", "Ring", "Pinky"};
+  struct Side {
+    int arm, fore, hand;
+    std::vector<int> fingers;
+    double sign;  // +1 left, −1 right: the world rotation that raises the arm sideways is about sign·(−Z)
+  };
+  Side sides[2];
+  for (int k = 0; k < 2; ++k) {
+    const std::string p = k == 0 ? "Right" : "Left";
+    sides[k] = {world.joint((p + "Arm").c_str()), world.joint((p + "ForeArm").c_str()),
+                world.joint((p + "Hand").c_str()), {}, k == 0 ? -1.0 : 1.0};
+    for (const char* f : kFingers)
+      for (int i = 1; i <= 3; ++i) sides[k].fingers.push_back(world.joint((p + "Hand" + f + std::to_string(i)).c_str()));
+  }
+  const std::vector<Stroke> strokes = plan_strokes(g, plan, st);
+  const Drift drift_yaw(g), drift_x(g), drift_z(g), drift_spine(g), drift_head(g), drift_arm[2] = {Drift(g), Drift(g)};
   const double yaw0 = 0.3 * (g.next_uniform() - 0.5);
-  // The gesture phase advances with loudness: speed ∝ loudness, stillness in silence.
-  double gesture_phase = 0;
   for (int64_t t = 0; t < F; ++t) {
-    const double time = t / fps, l = out.loudness[t];
-    gesture_phase += 2 * M_PI * st.tempo * (0.3 + 0.7 * l) / fps;
-    const double a = st.amplitude * l;
-    std::vector<Quat> gesture(skeleton.joints(), Quat::identity());  // (joints) in each joint's frame
-    Vec3 sway(1.5 * std::sin(2 * M_PI * 0.1 * time), 0, 1.0 * std::sin(2 * M_PI * 0.07 * time));
-    gesture[hips] = quat_from_axis_angle(Y, yaw0 + 0.05 * std::sin(2 * M_PI * 0.05 * time));
-    gesture[spine1] = quat_from_axis_angle(X, st.spine_bend * 0.5);
-    gesture[spine3] = quat_from_axis_angle(X, st.spine_bend * 0.5 + 0.05 * a * std::sin(gesture_phase));
-    gesture[neck] = quat_from_axis_angle(X, st.head_pitch * 0.4);
-    gesture[head] = quat_from_axis_angle(X, st.head_pitch * 0.6 + 0.35 * a * std::sin(2 * gesture_phase)) *
-                    quat_from_axis_angle(Y, 0.2 * a * std::sin(gesture_phase + 1.0));
-    // Arms raised and spread by the style, swinging with the speech.
-    for (int side = 0; side < 2; ++side) {
-      const double s = side == 0 ? -1.0 : 1.0;
-      const double ph = side == 0 ? phase_r : phase_l;
-      const double swing = a * std::sin(gesture_phase + ph), lift = a * 0.6 * std::sin(2 * gesture_phase + ph);
-      const int arm = side == 0 ? r_arm : l_arm, fore = side == 0 ? r_fore : l_fore, hand = side == 0 ? r_hand : l_hand;
-      gesture[arm] = quat_from_axis_angle(Z, s * (st.arm_raise + lift)) *
-                     quat_from_axis_angle(Y, -s * (st.arm_spread * 0.5 + 0.5 * swing));
-      gesture[fore] = quat_from_axis_angle(Y, -s * (0.3 + st.arm_raise * 0.8 + 0.8 * a + 0.6 * swing));
-      gesture[hand] = quat_from_axis_angle(X, 0.4 * a * std::sin(3 * gesture_phase + ph));
+    const double time = t / fps;
+    const double space = gesture_space(plan, time);  // [0, 1] hands up in the gesture space
+    // The beats of each hand at this frame, and their sideways part.
+    double beat[2] = {0, 0}, spread[2] = {0, 0}, nod = 0;
+    for (const Stroke& s : strokes) {
+      const double b = s.magnitude * stroke_shape(s, time);
+      beat[0] += s.right * b, beat[1] += s.left * b;
+      spread[0] += s.right * b * s.spread, spread[1] += s.left * b * s.spread;
+      Stroke late = s;  // the head nods a little after the hands
+      late.centre += 0.08;
+      nod += s.magnitude * stroke_shape(late, time);
+    }
+    std::vector<Quat> gesture(skeleton.joints(), Quat::identity());  // (joints) world rotations
+    gesture[hips] = axis(Y, yaw0 + 0.06 * drift_yaw(time));
+    gesture[spine1] = axis(X, st.spine_bend * 0.5);
+    gesture[spine3] = axis(X, st.spine_bend * 0.5 + 0.12 * nod) * axis(Y, 0.02 * drift_spine(time));
+    gesture[neck] = axis(X, st.head_pitch * 0.4);
+    gesture[head] = axis(X, st.head_pitch * 0.6 + 0.35 * nod) * axis(Y, 0.12 * drift_head(time));
+    for (int k = 0; k < 2; ++k) {
+      const Side& sd = sides[k];
+      // Posture, plus the hands brought up and forward in the gesture space while speaking.
+      const double raise = st.arm_raise + 0.3 * space * st.amplitude + 0.02 * drift_arm[k](time);
+      const double forward = 0.2 + 0.3 * space * st.amplitude + 0.6 * beat[k];
+      const double elbow = std::max(0.05, 0.3 + 0.8 * st.arm_raise + 0.7 * space * st.amplitude - 2.2 * beat[k]);
+      gesture[sd.arm] = axis(Z, -sd.sign * raise) * axis(X, -forward) * axis(Y, sd.sign * (st.arm_spread * 0.5));
+      gesture[sd.fore] = axis(X, -elbow) * axis(Y, sd.sign * 0.6 * spread[k]);
+      gesture[sd.hand] = axis(X, 0.5 * beat[k] - 0.2 * space);
+      // Fingers open while gesturing and curl at rest.
+      const double curl = 0.15 + 0.3 * (1 - space) + 0.2 * beat[k];
+      for (const int f : sd.fingers) gesture[f] = axis(Z, -sd.sign * curl);
     }
     for (int k = 0; k < skeleton.joints(); ++k) {
       out.motion.pos(t, k) = rest.pos(0, k);
-      out.motion.rot(t, k) = rest.rot(0, k) * gesture[k];
+      out.motion.rot(t, k) = rest.rot(0, k) * world.local(k, gesture[k]);
     }
-    out.motion.pos(t, hips) += sway;
+    out.motion.pos(t, hips) += Vec3(1.5 * drift_x(time), 0, 1.0 * drift_z(time));
   }
   return out;
 }

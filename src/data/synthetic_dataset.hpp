@@ -2,10 +2,15 @@
 // for tests that check whether a trained model learned its conditioning:
 //  - speech: voiced bursts (harmonics under a syllable-rate envelope) forming words and phrases,
 //    separated by pauses; each word is written with its exact timing;
-//  - motion (60 fps, the 75-joint ZeroEGGS skeleton): the speech loudness envelope drives the
-//    speed of the hand/arm and head gestures, silence gives rest (the posture alone);
+//  - motion (60 fps, the 75-joint ZeroEGGS skeleton, arms hanging at rest) made the way
+//    speakers gesture: the hands rise into the gesture space just before each phrase and sink
+//    back after it; beat strokes (a dip of the hands, a nod) fall on word onsets, louder words
+//    giving larger strokes; fingers open while gesturing; the body drifts slowly all the time;
 //  - each of the six emotions sets a distinct posture (spine, head and arm angles), gesture
-//    amplitude and tempo (also the speaking rate and pitch).
+//    amplitude (stroke size, how high the hands go) and tempo (beats per second at most, and
+//    stroke length 1/tempo), and the speaking rate and pitch.
+//  The motion is thus a local function of the speech (its phrases and word onsets) up to the
+//  random choice of which hand strokes, the sideways part of each stroke and the idle drift.
 // Everything is a function of (seed, style, take), so the same seed gives identical files.
 #pragma once
 #include <cstdint>
@@ -29,8 +34,8 @@ struct SyntheticOptions {
 struct SyntheticStyle {
   std::string name;
   double spine_bend, head_pitch, arm_raise, arm_spread;  // posture, radians
-  double amplitude;                                      // gesture amplitude, radians
-  double tempo;                                          // gesture frequency, Hz
+  double amplitude;                                      // stroke size, radians
+  double tempo;                                          // beats per second at most, Hz
   double speech_rate;                                    // words per second
   double pitch;                                          // f0, Hz
 };
@@ -40,7 +45,7 @@ struct SyntheticTake {
   std::string name;  // "<NNN>_<Style>_<k>"
   Motion motion;     // 60 fps
   std::vector<float> audio;  // mono at options.audio_rate
-  std::vector<double> loudness;  // (motion frames) the envelope that drives the gestures, [0, 1]
+  std::vector<double> loudness;  // (motion frames) the speech envelope, smoothed, [0, 1]
   struct Word {
     double start, end;
     std::string text;
@@ -52,11 +57,11 @@ struct SyntheticTake {
 // BVH is available.
 std::vector<Vec3> builtin_zeggs_offsets();
 
-// The pose gestures are added to: frame 0 of options.skeleton_bvh (e.g. Geno's stance), or the
-// built-in offsets with the arms hanging down. One frame.
+// The pose gestures are added to: frame 0 of options.skeleton_bvh (e.g. Geno's stance) or the
+// built-in offsets, both T-poses, with the arms lowered to hang. One frame.
 Motion synthetic_rest_pose(const SyntheticOptions& options);
 
-// Local joint rotations are rest ⊗ gesture, so the gestures act in each joint's own frame.
+// Gestures are rotations about world axes of the rest pose, so they mean the same on any rig.
 SyntheticTake make_synthetic_take(const SyntheticOptions& options, int style_index, int take, const Motion& rest);
 
 // Writes DIR/train/<name>.{bvh,wav,words.tsv} and DIR/valid/... for every style and take.
