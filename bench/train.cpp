@@ -60,7 +60,8 @@ int run(int argc, char** argv) {
   const dg::TrainConfig& tc = config.train;
   const dg::DenoiserConfig mc = config.denoiser();
   const dg::WindowDataset data(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text(),
-                               dg::parse_data_loading(config.data.load));
+                               dg::parse_data_loading(config.data.load),
+                               dg::parse_audio_normalization(config.data.audio_normalization));
   std::cout << "train split: " << data.size() << " windows, " << data.clip_bytes() / 1048576 << " MiB of clips, "
             << (data.streaming() ? "streamed per batch" : "in memory") << " (data.load: " << config.data.load << ")\n";
 

@@ -29,6 +29,9 @@ struct DataConfig {
   // How dg-train holds a split: "memory" (read once), "stream" (read each batch's windows from
   // the file) or "auto" (memory up to 2 GiB of clips, stream beyond).
   std::string load = "auto";
+  // "zscore": speech features normalised with the dataset's /stats/audio in training and
+  // sampling (the statistics travel in the checkpoint); "none": fed as stored (DSG's reference).
+  std::string audio_normalization = "none";
 };
 
 struct TrainConfig {

@@ -68,6 +68,13 @@ Speech read_speech(const SamplingModel& m, const std::string& path, const Sample
   return sp;
 }
 
+// The model's speech input: the features as computed, z-scored when it was trained so.
+Speech read_model_speech(const SamplingModel& m, const std::string& path, const SampleSettings& s) {
+  Speech sp = read_speech(m, path, s);
+  if (m.audio_stats.dim() > 0) m.audio_stats.normalize(sp.features.data(), sp.features.rows());
+  return sp;
+}
+
 Tensor to_tensor(const FeatureMatrix& m, const std::string& name) {
   Tensor t = Tensor::empty(Shape{m.rows(), m.cols()}, name);  // (rows, cols)
   for (int64_t i = 0; i < m.size(); ++i) t[i] = static_cast<real>(m.data()[i]);
@@ -138,7 +145,7 @@ JobResult run_sample_job(const SamplingModel& m, const SampleJob& job, const Sam
     opts.guidance.gamma = s.guidance;
   }
 
-  const Speech speech = read_speech(m, job.audio, s);
+  const Speech speech = read_model_speech(m, job.audio, s);
   JobResult r;
   r.speech_seconds = speech.seconds;
   // S seconds give round(60·S) output frames; sample enough 20 fps frames to cover them (the

@@ -63,6 +63,16 @@ SamplingModel load_sampling_model(const std::string& checkpoint) {
     m.speech = cfg.audio_dim == 81 ? SpeechSource::BuiltIn : SpeechSource::Precomputed;
   else
     DG_FAIL(checkpoint, ": unknown audio_feature '", m.audio_feature, "'");
+  const std::string norm = f.has_attr("/", "audio_normalization") ? f.attr_string("/", "audio_normalization") : "none";
+  if (norm == "zscore") {
+    DG_CHECK(f.is_dataset("/stats/audio/mean") && f.is_dataset("/stats/audio/std"), checkpoint,
+             ": the model takes normalised speech features but /stats/audio is missing");
+    m.audio_stats = read_norm_stats(f, "/stats/audio");
+    DG_CHECK(m.audio_stats.dim() == cfg.audio_dim, checkpoint, ": /stats/audio has ", m.audio_stats.dim(),
+             " dimensions but the model takes ", cfg.audio_dim, "-d speech input");
+  } else {
+    DG_CHECK(norm == "none", checkpoint, ": unknown audio_normalization '", norm, "' (expected none or zscore)");
+  }
   if (m.speech == SpeechSource::BuiltIn)
     DG_CHECK(cfg.audio_dim == 81, checkpoint, ": audio_feature '", m.audio_feature, "' is the built-in 81-d feature, "
              "but the model takes ", cfg.audio_dim, "-d speech input");

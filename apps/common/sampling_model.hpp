@@ -9,6 +9,8 @@
 //   /skeleton/{names,parents,offsets} the skeleton
 //   root attr audio_feature           "zeggs", "zeggs-logmel81" (the built-in 81-d feature) or
 //                                     "wavlm", "precomputed", "npy"; absent: 81-d input = built-in
+//   root attr audio_normalization     "zscore": speech features are normalised with
+//                                     /stats/audio/{mean,std}; "none" or absent: fed as computed
 #pragma once
 #include <memory>
 #include <string>
@@ -31,6 +33,7 @@ struct SamplingModel {
   Skeleton skeleton;
   SpeechSource speech = SpeechSource::BuiltIn;
   std::string audio_feature;        // as stored ("" when absent)
+  NormStats audio_stats;            // (A) when the model takes z-scored speech features, else empty
 
   const DenoiserConfig& config() const { return model->config(); }
   // The index of an emotion in the model's one-hot order (case-insensitive), or a dg::Error

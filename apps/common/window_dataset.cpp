@@ -13,6 +13,12 @@ DataLoading parse_data_loading(const std::string& name) {
   DG_FAIL("unknown data loading '", name, "' (expected auto, memory or stream)");
 }
 
+AudioNormalization parse_audio_normalization(const std::string& name) {
+  if (name == "none") return AudioNormalization::None;
+  if (name == "zscore") return AudioNormalization::ZScore;
+  DG_FAIL("unknown audio normalisation '", name, "' (expected none or zscore)");
+}
+
 DatasetHeader WindowDataset::read_header(const std::string& path) {
   H5File f(path, H5File::Mode::Read);
   return read_dataset_info(f).header;
@@ -21,7 +27,7 @@ DatasetHeader WindowDataset::read_header(const std::string& path) {
 WindowDataset::~WindowDataset() = default;
 
 WindowDataset::WindowDataset(const std::string& path, const std::string& split, const std::vector<std::string>& styles,
-                             int64_t window, bool text, DataLoading loading)
+                             int64_t window, bool text, DataLoading loading, AudioNormalization audio_norm)
     : window_(window), n_styles_(static_cast<int64_t>(styles.size())), text_(text) {
   auto file = std::make_unique<H5File>(path, H5File::Mode::Read);
   const H5File& f = *file;
@@ -35,13 +41,19 @@ WindowDataset::WindowDataset(const std::string& path, const std::string& split, 
   DG_CHECK(wshape.ndim() == 2 && wshape[1] == 2, path, ":", windows_path, " must be (W, 2), got ", wshape.str());
 
   // Normalisation: (x − mean) / max(std, floor), in double.
-  const NormStats stats = read_norm_stats(f, "/stats/motion");
   const int64_t D = header_.motion_dim, A = header_.audio_dim, V = header_.text_dim;
-  DG_CHECK(static_cast<int64_t>(stats.mean.size()) == D && static_cast<int64_t>(stats.std.size()) == D, path,
-           ": /stats/motion must have ", D, " values (the motion width)");
-  mean_ = stats.mean;
-  scale_.resize(static_cast<size_t>(D));
-  for (int64_t d = 0; d < D; ++d) scale_[static_cast<size_t>(d)] = std::max(stats.std[static_cast<size_t>(d)], stats.std_floor);
+  auto scaling = [&](const char* group, int64_t dim, const char* what) {
+    DG_CHECK(f.exists(group), path, ": no ", group, " (the ", what, " statistics)");
+    const NormStats stats = read_norm_stats(f, group);
+    DG_CHECK(stats.dim() == dim && static_cast<int64_t>(stats.std.size()) == dim, path, ":", group, " must have ", dim,
+             " values (the ", what, " width)");
+    Scaling s;
+    s.mean = stats.mean;
+    for (double sd : stats.std) s.scale.push_back(std::max(sd, stats.std_floor));
+    return s;
+  };
+  motion_scaling_ = scaling("/stats/motion", D, "motion");
+  if (audio_norm == AudioNormalization::ZScore) audio_scaling_ = scaling("/stats/audio", A, "speech feature");
 
   // The clips the windows use: shapes and style checked here, whatever the loading.
   const std::vector<std::string>& names = info.clip_names;
@@ -90,18 +102,19 @@ WindowDataset::WindowDataset(const std::string& path, const std::string& split, 
   for (Clip& clip : clips_) {
     const std::string g = "/clips/" + clip.name;
     clip.motion = f.read(g + "/motion").to_vector();  // (F, D)
-    normalise(clip.motion.data(), clip.frames);
+    motion_scaling_.apply(clip.motion.data(), clip.frames);
     clip.audio = f.read(g + "/audio").to_vector();  // (F, A)
+    audio_scaling_.apply(clip.audio.data(), clip.frames);
     if (text_) clip.text = f.read(g + "/text").to_vector();  // (F, V)
   }
 }
 
-void WindowDataset::normalise(real* motion, int64_t frames) const {
-  const int64_t D = header_.motion_dim;
+void WindowDataset::Scaling::apply(real* rows, int64_t frames) const {
+  const int64_t dim = static_cast<int64_t>(mean.size());
   for (int64_t t = 0; t < frames; ++t)
-    for (int64_t d = 0; d < D; ++d) {
-      real& v = motion[t * D + d];
-      v = static_cast<real>((static_cast<double>(v) - mean_[static_cast<size_t>(d)]) / scale_[static_cast<size_t>(d)]);
+    for (int64_t d = 0; d < dim; ++d) {
+      real& v = rows[t * dim + d];
+      v = static_cast<real>((static_cast<double>(v) - mean[static_cast<size_t>(d)]) / scale[static_cast<size_t>(d)]);
     }
 }
 
@@ -116,9 +129,10 @@ void WindowDataset::read_window(const Clip& c, int64_t start, real* motion, real
   const std::string g = "/clips/" + c.name;
   const Tensor m = file_->read_rows(g + "/motion", start, M);  // (M, D)
   std::memcpy(motion, m.data(), sizeof(real) * M * D);
-  normalise(motion, M);
+  motion_scaling_.apply(motion, M);
   const Tensor a = file_->read_rows(g + "/audio", start, M);  // (M, A)
   std::memcpy(audio, a.data(), sizeof(real) * M * A);
+  audio_scaling_.apply(audio, M);
   if (text) {
     const Tensor t = file_->read_rows(g + "/text", start, M);  // (M, V)
     std::memcpy(text, t.data(), sizeof(real) * M * V);

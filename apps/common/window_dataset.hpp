@@ -1,6 +1,7 @@
 // The training windows of one split of a dg-prepare dataset (layout: data/dataset_file.hpp),
-// gathered into TrainBatches: motion normalised with the dataset's /stats/motion, speech and
-// text as stored, the style as a one-hot in the model's order.
+// gathered into TrainBatches: motion normalised with the dataset's /stats/motion, speech
+// normalised with /stats/audio or as stored (AudioNormalization), text as stored, the style as
+// a one-hot in the model's order.
 //
 // Two ways to hold the data, same batches bit for bit:
 //   memory  the clips the split uses are read once; a batch copies its windows. Fastest.
@@ -21,6 +22,12 @@ namespace dg {
 enum class DataLoading { Auto, Memory, Stream };
 DataLoading parse_data_loading(const std::string& name);  // "auto" | "memory" | "stream"
 
+// How speech features enter the model. The built-in log-mel + energy feature has per-dimension
+// means up to 9 with standard deviations of 0.01-0.16, so as stored its frame-to-frame changes
+// barely move the audio Linear's output; z-scored they do. DSG feeds WavLM features as they are.
+enum class AudioNormalization { None, ZScore };
+AudioNormalization parse_audio_normalization(const std::string& name);  // "none" | "zscore"
+
 class WindowDataset {
  public:
   static constexpr int64_t kAutoMemoryBytes = int64_t{2} << 30;
@@ -29,7 +36,8 @@ class WindowDataset {
   // use. `styles` is the model's one-hot order; a clip whose style is not in it is an error
   // naming both. text: whether batches carry text.
   WindowDataset(const std::string& path, const std::string& split, const std::vector<std::string>& styles,
-                int64_t window, bool text, DataLoading loading = DataLoading::Auto);
+                int64_t window, bool text, DataLoading loading = DataLoading::Auto,
+                AudioNormalization audio = AudioNormalization::None);
   ~WindowDataset();
 
   int64_t size() const { return static_cast<int64_t>(windows_.size()); }
@@ -49,11 +57,10 @@ class WindowDataset {
     int64_t frames = 0;
     int64_t style = 0;              // index into the model's styles
     std::vector<real> motion;       // (F, D) normalised; memory mode only
-    std::vector<real> audio, text;  // (F, A), (F, V); memory mode only
+    std::vector<real> audio, text;  // (F, A) normalised as configured, (F, V); memory mode only
   };
   // One window's rows into the batch row pointers: motion normalised, speech and text as stored.
   void read_window(const Clip& clip, int64_t start, real* motion, real* audio, real* text) const;
-  void normalise(real* motion, int64_t frames) const;
   struct Window {
     int64_t clip, start;
   };
@@ -61,7 +68,12 @@ class WindowDataset {
   int64_t window_ = 0, n_styles_ = 0;
   bool text_ = false;
   int64_t clip_bytes_ = 0;
-  std::vector<double> mean_, scale_;  // (D,) normalisation: (x − mean) / scale
+  // (x − mean) / scale per column, in double, over (frames, dim) rows.
+  struct Scaling {
+    std::vector<double> mean, scale;  // (dim,); empty = rows pass unchanged
+    void apply(real* rows, int64_t frames) const;
+  };
+  Scaling motion_scaling_, audio_scaling_;
   std::unique_ptr<H5File> file_;      // stream mode: kept open for read_rows
   std::vector<Clip> clips_;
   std::vector<Window> windows_;

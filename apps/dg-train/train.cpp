@@ -56,6 +56,7 @@ std::vector<std::string> take_overrides(int& argc, char** argv) {
 void write_run_metadata(H5File& ck, const Config& config, const std::string& dataset_path) {
   ck.set_attr("/", "run_config", to_yaml(config));
   ck.set_attr("/", "audio_feature", config.data.audio_feature);
+  ck.set_attr("/", "audio_normalization", config.data.audio_normalization);
   H5File data(dataset_path, H5File::Mode::Read);
   for (const char* group : {"/stats", "/skeleton"})
     if (data.exists(group)) ck.copy_from(data, group, group);
@@ -124,9 +125,12 @@ int run(int argc, char** argv) {
            info.audio_feature, "' but data.audio_feature is '", config.data.audio_feature, "' (", config.source, ")");
   const auto t_load = Clock::now();
   const DataLoading loading = parse_data_loading(config.data.load);
-  const WindowDataset train_set(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text(), loading);
+  const AudioNormalization audio_norm = parse_audio_normalization(config.data.audio_normalization);
+  const WindowDataset train_set(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text(), loading, audio_norm);
   std::unique_ptr<WindowDataset> valid_set;
-  if (tc.val_every > 0) valid_set = std::make_unique<WindowDataset>(config.data.dataset, "valid", mc.styles, mc.n_poses, mc.has_text(), loading);
+  if (tc.val_every > 0)
+    valid_set = std::make_unique<WindowDataset>(config.data.dataset, "valid", mc.styles, mc.n_poses, mc.has_text(),
+                                                loading, audio_norm);
   std::cout << "dataset " << config.data.dataset << ": " << train_set.size() << " train windows"
             << (valid_set ? ", " + std::to_string(valid_set->size()) + " valid" : std::string())
             << (train_set.streaming() ? " (streamed per batch, " : " (in memory, ") << train_set.clip_bytes() / 1048576
