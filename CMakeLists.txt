@@ -46,6 +46,8 @@ endforeach()
 # _mm512_undefined_epi32(); silenced for that file only.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/tensor/rng.cpp PROPERTIES COMPILE_OPTIONS -Wno-uninitialized)
 file(GLOB DG_DATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/data/*.cpp)
+# eval: the metrics of dg-eval (needs only tensor and data).
+file(GLOB DG_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/eval/*.cpp)
 
 function(dg_configure_library target)
   target_include_directories(${target} PUBLIC ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
@@ -54,7 +56,7 @@ function(dg_configure_library target)
 endfunction()
 
 # The one library the programs and tests link (float32).
-add_library(deepgesture STATIC ${DG_MODEL_SOURCES} ${DG_DATA_SOURCES})
+add_library(deepgesture STATIC ${DG_MODEL_SOURCES} ${DG_DATA_SOURCES} ${DG_EVAL_SOURCES})
 dg_configure_library(deepgesture)
 
 # The same model code compiled with real = double, for central-difference gradient checks.

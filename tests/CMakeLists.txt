@@ -47,6 +47,9 @@ dg_test_area(model     deepgesture     THREADS 2)
 dg_test_area(diffusion deepgesture     THREADS 2)
 dg_test_area(data      deepgesture     THREADS 2)
 dg_test_area(apps      dg_app_common   THREADS 2)
+# dg-eval: the metrics (src/eval) and the learning run (apps/common/learning_eval).
+dg_test_area(eval      dg_app_common   THREADS 2)
+add_dependencies(test_eval dg-eval)
 
 # Layering: nothing includes a layer above its own.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/src
