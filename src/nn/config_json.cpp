@@ -28,6 +28,11 @@ Field scalar(T DenoiserConfig::*member) {
           [member](DenoiserConfig& c, const YAML::Node& n) { c.*member = n.as<T>(); }};
 }
 
+Field flag(bool DenoiserConfig::*member) {
+  return {[member](const DenoiserConfig& c) { return std::string(c.*member ? "true" : "false"); },
+          [member](DenoiserConfig& c, const YAML::Node& n) { c.*member = n.as<bool>(); }};
+}
+
 const std::vector<std::pair<std::string, Field>>& fields() {
   static const std::vector<std::pair<std::string, Field>> f = {
       {"text_dim", scalar(&DenoiserConfig::text_dim)},
@@ -43,6 +48,7 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"ff_size", scalar(&DenoiserConfig::ff_size)},
       {"local_heads", scalar(&DenoiserConfig::local_heads)},
       {"attention_window", scalar(&DenoiserConfig::attention_window)},
+      {"local_residual", flag(&DenoiserConfig::local_residual)},
       {"dropout", scalar(&DenoiserConfig::dropout)},
       {"cond_mask_prob", scalar(&DenoiserConfig::cond_mask_prob)},
       {"max_timesteps", scalar(&DenoiserConfig::max_timesteps)},

@@ -103,6 +103,7 @@ Var Denoiser::forward(const DenoiserInput& in, Generator& gen) const {
   // 8-9: rotary, cross-local attention
   m = rotary(m, c.local_heads, 0);
   Var h = local_self_attention(m, c.local_heads, c.attention_window, c.dropout, training(), gen);  // (B, M, C)
+  if (c.local_residual) h = h + m;
 
   // 10-11: prepend the token, rotary over 0…M, transformer
   Var s = rotary(concat({reshape(z, Shape{B, 1, C}), h}, 1), c.local_heads, 0);  // (B, M+1, C)

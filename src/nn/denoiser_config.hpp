@@ -23,6 +23,12 @@ struct DenoiserConfig {
   int64_t ff_size = 1024;     // transformer feed-forward width
   int64_t local_heads = 8;    // heads of the cross-local attention / rotary split
   int64_t attention_window = 11;  // cross-local attention window
+  // [ours] h = m + attention(m) instead of DSG's h = attention(m). DSG's projection-free
+  // attention replaces every frame by a softmax average over its 1-22 frame band, so per-frame
+  // detail (a beat, a word onset) survives only once training has grown the features enough to
+  // sharpen that average; the residual keeps it from the first step. No parameters: DSG's
+  // checkpoints load either way, and false reproduces DSG exactly.
+  bool local_residual = false;
   double dropout = 0.1;
   double cond_mask_prob = 0.1;  // training: Bernoulli drop of style and of seed, independently
   int64_t max_timesteps = 5000;  // rows of the sinusoidal timestep table

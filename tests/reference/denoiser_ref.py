@@ -120,6 +120,8 @@ class Denoiser(nn.Module):
         m = self.input_process2(torch.cat([z[:, None, :].expand(B, M, C), X, A], dim=2))
         m = rotary(m, cfg["local_heads"], 0)
         h = local_attention(m, cfg["local_heads"], cfg["attention_window"], cfg["dropout"], self.training)
+        if cfg.get("local_residual", False):
+            h = h + m
         s = rotary(torch.cat([z[:, None, :], h], dim=1), cfg["local_heads"], 0)
         s = self.seqTransEncoder(s)
         return self.output_process.poseFinal(s[:, 1:])
