@@ -18,9 +18,9 @@ int run_synthetic(int argc, char** argv) {
   opts.add_options()
     ("synthetic", "output folder", cxxopts::value<std::string>())
     ("seed", "random seed", cxxopts::value<uint64_t>()->default_value("1"))
-    ("train-takes", "train takes per style", cxxopts::value<int>()->default_value("3"))
+    ("train-takes", "train takes per style", cxxopts::value<int>()->default_value("10"))
     ("valid-takes", "valid takes per style", cxxopts::value<int>()->default_value("1"))
-    ("seconds", "length of each take", cxxopts::value<double>()->default_value("12"))
+    ("seconds", "length of each take", cxxopts::value<double>()->default_value("16"))
     ("skeleton", "rest-pose BVH for the offsets (default: ../shared/fixtures/skeleton/Geno_stance.bvh if present, "
                  "else built-in)", cxxopts::value<std::string>())
     ("h,help", "show this help");

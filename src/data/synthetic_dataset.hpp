@@ -23,9 +23,9 @@ DG_NAMESPACE_BEGIN
 
 struct SyntheticOptions {
   uint64_t seed = 1;
-  int train_takes_per_style = 3;
+  int train_takes_per_style = 10;
   int valid_takes_per_style = 1;
-  double seconds = 12.0;      // per take
+  double seconds = 16.0;      // per take
   int audio_rate = 16000;
   std::string skeleton_bvh;   // rest offsets from this BVH (e.g. Geno_stance.bvh); "" = built-in
 };

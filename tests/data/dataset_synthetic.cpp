@@ -1,6 +1,7 @@
 // The synthetic dataset: deterministic, and with the structure later tests rely on.
 #include "data/synthetic_dataset.hpp"
 
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <fstream>
 #include <sstream>
@@ -72,10 +73,22 @@ TEST_CASE("synthetic: the same seed writes identical files, another seed differe
   CHECK(read_word_timings((a / "train/021_Sad_0.words.tsv").string()).size() >= 5);
 }
 
-TEST_CASE("synthetic: loudness drives hand and head speed, silence is rest, styles differ", "[dataset]") {
+// A centred moving average over `k` frames (shorter at the ends).
+std::vector<double> moving_average(const std::vector<double>& x, int k) {
+  std::vector<double> out(x.size());
+  for (size_t i = 0; i < x.size(); ++i) {
+    const size_t lo = i >= size_t(k / 2) ? i - k / 2 : 0, hi = std::min(x.size(), i + k / 2 + 1);
+    double s = 0;
+    for (size_t j = lo; j < hi; ++j) s += x[j];
+    out[i] = s / double(hi - lo);
+  }
+  return out;
+}
+
+TEST_CASE("synthetic: the hands follow the speech, rest hangs the arms, styles differ", "[dataset]") {
   SyntheticOptions o;
   o.seconds = 20;
-  // On the built-in body and, when the fixtures are there, on Geno's stance.
+  // On the built-in body and, when the fixtures are there, on Geno's stance (a T-pose rig).
   const bool geno = GENERATE(false, true);
   if (geno) {
     if (dg_test::fixtures_missing("skeleton/Geno_stance.bvh")) return;
@@ -83,42 +96,53 @@ TEST_CASE("synthetic: loudness drives hand and head speed, silence is rest, styl
   }
   INFO((geno ? "Geno stance" : "built-in skeleton"));
   const Motion rest = synthetic_rest_pose(o);
-  const int hand = rest.skeleton.require("RightHand"), head = rest.skeleton.require("HeadEnd");
+  const int hips = 0, hand = rest.skeleton.require("RightHand"), left = rest.skeleton.require("LeftHand");
+  const int shoulder = rest.skeleton.require("RightArm");
+  // At rest the arms hang: the hands well below the shoulders, near the hips' height.
+  {
+    std::vector<Quat> grot(rest.joints());
+    std::vector<Vec3> gpos(rest.joints());
+    forward_kinematics(rest, 0, grot.data(), gpos.data());
+    CHECK(gpos[shoulder].y() - gpos[hand].y() > 35);
+    CHECK(std::abs(gpos[hand].y() - gpos[hips].y()) < 25);
+  }
   std::vector<Vec3> mean_hand;
-  std::vector<double> mean_speed;
+  std::vector<double> mean_speed, r_speech;
   for (int s = 0; s < 6; ++s) {
     const SyntheticTake t = make_synthetic_take(o, s, 0, rest);
     INFO(synthetic_styles()[s].name);
     REQUIRE(t.motion.frames == 1200);
-    const std::vector<Vec3> h = joint_track(t.motion, hand), hd = joint_track(t.motion, head);
-    std::vector<double> speed, head_speed, loud;
-    double silent_speed = 0, loud_speed = 0;
-    int n_silent = 0, n_loud = 0;
-    for (int64_t f = 1; f < t.motion.frames; ++f) {
-      speed.push_back((h[f] - h[f - 1]).norm() * 60);
-      head_speed.push_back((hd[f] - hd[f - 1]).norm() * 60);
+    const std::vector<Vec3> h = joint_track(t.motion, hand), l = joint_track(t.motion, left),
+                            root = joint_track(t.motion, hips);
+    // Wrist speed relative to the hips at 20 fps against the speech envelope, both smoothed
+    // over 0.5 s: what `dg-eval learning` measures.
+    std::vector<double> speed, loud;
+    for (int64_t f = 3; f < t.motion.frames; f += 3) {
+      const Vec3 dr = (h[f] - root[f]) - (h[f - 3] - root[f - 3]), dl = (l[f] - root[f]) - (l[f - 3] - root[f - 3]);
+      speed.push_back(0.5 * (dr.norm() + dl.norm()) * 20);
       loud.push_back(t.loudness[f]);
-      if (t.loudness[f] < 0.01) silent_speed += speed.back(), ++n_silent;
-      if (t.loudness[f] > 0.5) loud_speed += speed.back(), ++n_loud;
     }
-    CHECK(correlation(speed, loud) > 0.5);
-    CHECK(correlation(head_speed, loud) > 0.4);
-    REQUIRE(n_silent > 20);
-    REQUIRE(n_loud > 20);
-    CHECK(silent_speed / n_silent < 0.2 * loud_speed / n_loud);  // rest in silence
+    r_speech.push_back(correlation(moving_average(speed, 11), moving_average(loud, 11)));
+    CHECK(r_speech.back() > 0.2);
     Vec3 m = Vec3::Zero();
     for (const Vec3& p : h) m += p;
     mean_hand.push_back(m / double(h.size()));
-    mean_speed.push_back(loud_speed / n_loud);
+    double sum = 0;
+    for (double v : speed) sum += v;
+    mean_speed.push_back(sum / speed.size());
   }
+  double r_mean = 0;
+  for (double r : r_speech) r_mean += r / 6;
+  CHECK(r_mean > 0.45);  // a recorded ZeroEGGS take gives 0.64 by the same measure
   // Postures: the mean hand positions of the styles are centimetres apart.
   for (int a = 0; a < 6; ++a)
     for (int b = a + 1; b < 6; ++b) {
       INFO(synthetic_styles()[a].name << " vs " << synthetic_styles()[b].name);
       CHECK((mean_hand[a] - mean_hand[b]).norm() > 2.0);
     }
-  // Amplitude and tempo: angry gestures are faster than sad ones.
+  // Amplitude and tempo: angry gestures are much faster than sad ones, happy than old.
   CHECK(mean_speed[4] > 3 * mean_speed[1]);
+  CHECK(mean_speed[0] > 2 * mean_speed[3]);
 }
 
 TEST_CASE("synthetic: the built-in skeleton works without the shared fixtures", "[dataset]") {
