@@ -86,6 +86,20 @@ if(TARGET dg-bench)
   target_compile_definitions(dg-bench PRIVATE DG_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 endif()
 
+# ---- rendering (dg-render) ------------------------------------------------------
+# src/render draws figures with Cairo and writes video with FFmpeg's libraries. Only this
+# library, dg-render and dg-bench (its `render` benchmark) link them.
+pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+pkg_check_modules(FFMPEG REQUIRED IMPORTED_TARGET libavformat libavcodec libswscale libavutil)
+file(GLOB DG_RENDER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/render/*.cpp)
+add_library(deepgesture_render STATIC ${DG_RENDER_SOURCES})
+target_link_libraries(deepgesture_render PUBLIC deepgesture PRIVATE PkgConfig::CAIRO PkgConfig::FFMPEG)
+foreach(app dg-render dg-bench)
+  if(TARGET ${app})
+    target_link_libraries(${app} PRIVATE deepgesture_render)
+  endif()
+endforeach()
+
 # ---- tests -----------------------------------------------------------------------
 if(DG_BUILD_TESTS)
   enable_testing()

@@ -1,12 +1,13 @@
 # Fails when a source file under src/<layer> includes a header of a layer it may not use.
 # Allowed:  tensor -> (nothing) ; autograd -> tensor ; nn -> autograd, tensor ;
-#           diffusion -> nn, autograd, tensor ; data -> tensor.
+#           diffusion -> nn, autograd, tensor ; data -> tensor ; render -> data, tensor.
 set(allowed_tensor    tensor)
 set(allowed_autograd  tensor autograd)
 set(allowed_nn        tensor autograd nn)
 set(allowed_diffusion tensor autograd nn diffusion)
 set(allowed_data      tensor data)
-set(all_layers tensor autograd nn diffusion data)
+set(allowed_render    tensor data render)
+set(all_layers tensor autograd nn diffusion data render)
 set(errors "")
 foreach(layer ${all_layers})
   file(GLOB files ${SRC}/${layer}/*.hpp ${SRC}/${layer}/*.cpp)
