@@ -48,6 +48,9 @@ dg_test_area(diffusion deepgesture     THREADS 2)
 dg_test_area(data      deepgesture     THREADS 2)
 dg_test_area(apps      dg_app_common   THREADS 2)
 dg_test_area(render    deepgesture_render THREADS 2)
+if(TARGET test_render)
+  add_dependencies(test_render dg-render)  # its tests run the program
+endif()
 
 # Layering: nothing includes a layer above its own.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/src

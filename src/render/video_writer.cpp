@@ -164,6 +164,7 @@ VideoWriter::VideoWriter(const std::string& path, const VideoSettings& vs, const
   State& s = *s_;
   s.path = path;
   s.settings = vs;
+  av_log_set_level(AV_LOG_ERROR);  // libx264's per-run statistics are not for our users
   DG_CHECK(vs.width > 0 && vs.height > 0 && vs.width % 2 == 0 && vs.height % 2 == 0, path,
            ": the video size must be even, got ", vs.width, "x", vs.height);
   DG_CHECK(vs.fps > 0 && std::isfinite(vs.fps), path, ": frame rate ", vs.fps);
