@@ -144,11 +144,9 @@ int run(int argc, char** argv) {
     std::printf("wrote %s (frame %lld of %s)\n", out.c_str(), static_cast<long long>(frame), labels[0].c_str());
   } else {
     const RenderStats st = render_video(out, req);
-    const double wall = st.draw_seconds + st.encode_seconds;
-    std::printf("wrote %s: %lld frames, %.2f s of motion in %.2f s (%.1f frames/s, %.1fx real time; drawing %.2f s, "
-                "encoding with %s %.2f s)\n",
-                out.c_str(), static_cast<long long>(st.frames), st.motion_seconds, wall, st.frames / wall,
-                st.motion_seconds / wall, st.draw_seconds, gif ? "gif" : st.encoder.c_str(), st.encode_seconds);
+    std::printf("wrote %s: %lld frames, %.2f s of motion in %.2f s (%.1f frames/s, %.1fx real time; %s)\n",
+                out.c_str(), static_cast<long long>(st.frames), st.motion_seconds, st.wall_seconds,
+                st.frames / st.wall_seconds, st.motion_seconds / st.wall_seconds, gif ? "gif" : st.encoder.c_str());
     std::fputs(describe(probe_media(out)).c_str(), stdout);
   }
   return 0;

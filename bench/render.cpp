@@ -4,7 +4,6 @@
 // CPU time split into drawing (Cairo, this thread) and the rest (colour conversion, libx264's
 // threads, AAC, muxing). There is no reference to compare with: the usual way to watch a BVH is
 // Blender, which renders through a GPU and a scene graph.
-#include <chrono>
 #include <cstdio>
 #include <cxxopts.hpp>
 #include <filesystem>
@@ -53,9 +52,8 @@ int run(int argc, char** argv) {
   req.duration = args["seconds"].as<double>();
   req.audio = wav.empty() ? nullptr : &audio;
   const std::string out = (std::filesystem::temp_directory_path() / ("dg-bench-render-" + std::to_string(getpid()) + ".mp4")).string();
-  const auto t0 = std::chrono::steady_clock::now();
   const RenderStats st = render_video(out, req);
-  const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double wall = st.wall_seconds;
   std::filesystem::remove(out);
 
   std::printf("%s: %lld frames at %g fps, %dx%d, %s, %d threads%s\n", path.c_str(), static_cast<long long>(st.frames),

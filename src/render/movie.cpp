@@ -2,6 +2,12 @@
 
 #include <algorithm>
 #include <chrono>
+#include <condition_variable>
+#include <exception>
+#include <functional>
+#include <memory>
+#include <mutex>
+#include <thread>
 #include <ctime>
 #include <cmath>
 
@@ -29,6 +35,77 @@ void check_request(const RenderRequest& r) {
   DG_CHECK(!r.views.empty(), "nothing to render: no view chosen");
   for (const Figure* f : r.figures) DG_CHECK(f && f->frames > 0, "cannot render an empty motion");
 }
+
+// Draws frames on a thread of its own while the caller encodes them, so drawing (Cairo) and
+// encoding (colour conversion, libx264) overlap on two cores. A ring of canvases circulates:
+// the drawer fills canvas k % ring once the caller has released frame k - ring.
+class DrawAhead {
+ public:
+  using DrawFn = std::function<void(Canvas&, int64_t frame)>;
+  DrawAhead(int64_t frames, int ring, int width, int height, DrawFn draw) : frames_(frames), draw_(std::move(draw)) {
+    for (int i = 0; i < ring; ++i) ring_.push_back(std::make_unique<Canvas>(width, height));
+    thread_ = std::thread([this] { run(); });
+  }
+  ~DrawAhead() {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      stop_ = true;
+    }
+    cv_.notify_all();
+    thread_.join();
+  }
+  // Frame k, once drawn (rethrows the drawer's error).
+  const Canvas& wait(int64_t k) {
+    std::unique_lock<std::mutex> lock(m_);
+    cv_.wait(lock, [&] { return drawn_ > k || error_; });
+    if (error_) std::rethrow_exception(error_);
+    return *ring_[k % ring_.size()];
+  }
+  void release(int64_t k) {
+    {
+      std::lock_guard<std::mutex> lock(m_);
+      released_ = k + 1;
+    }
+    cv_.notify_all();
+  }
+  double draw_cpu_seconds() const { return cpu_; }  // valid after the last wait()
+
+ private:
+  void run() {
+    try {
+      for (int64_t k = 0; k < frames_; ++k) {
+        {
+          std::unique_lock<std::mutex> lock(m_);
+          cv_.wait(lock, [&] { return stop_ || k - released_ < static_cast<int64_t>(ring_.size()); });
+          if (stop_) return;
+        }
+        const double c0 = cpu_time(CLOCK_THREAD_CPUTIME_ID);
+        draw_(*ring_[k % ring_.size()], k);
+        {
+          std::lock_guard<std::mutex> lock(m_);
+          cpu_ += cpu_time(CLOCK_THREAD_CPUTIME_ID) - c0;
+          drawn_ = k + 1;
+        }
+        cv_.notify_all();
+      }
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(m_);
+      error_ = std::current_exception();
+      cv_.notify_all();
+    }
+  }
+
+  const int64_t frames_;
+  DrawFn draw_;
+  std::vector<std::unique_ptr<Canvas>> ring_;
+  std::mutex m_;
+  std::condition_variable cv_;
+  int64_t drawn_ = 0, released_ = 0;
+  bool stop_ = false;
+  std::exception_ptr error_;
+  double cpu_ = 0;
+  std::thread thread_;  // last: started when everything above exists
+};
 
 }  // namespace
 
@@ -60,28 +137,26 @@ RenderStats render_video(const std::string& path, const RenderRequest& r) {
   }
   const Rect full{0, 0, double(r.width), double(r.height)};
   const SceneLayout layout = layout_scene(r.figures, r.views, full);
-  Canvas background(r.width, r.height), canvas(r.width, r.height);
+  Canvas background(r.width, r.height);
   draw_scene_background(background, layout, r.figures);
   RenderStats st;
   const double cpu0 = cpu_time(CLOCK_PROCESS_CPUTIME_ID);
+  const auto t0 = Clock::now();
   write_atomically(path, [&](const std::string& tmp) {
     VideoWriter writer(tmp, vs, r.audio ? &audio : nullptr, frames / vs.fps);
     st.encoder = writer.video_encoder();
-    for (int64_t k = 0; k < frames; ++k) {
-      const auto t0 = Clock::now();
-      const double c0 = cpu_time(CLOCK_THREAD_CPUTIME_ID);
+    DrawAhead drawer(frames, 3, r.width, r.height, [&](Canvas& canvas, int64_t k) {
       canvas.copy_from(background);
       draw_scene_moment(canvas, layout, r.figures, r.start + k / vs.fps);
-      st.draw_cpu_seconds += cpu_time(CLOCK_THREAD_CPUTIME_ID) - c0;
-      const auto t1 = Clock::now();
-      writer.add_frame(canvas);
-      st.draw_seconds += std::chrono::duration<double>(t1 - t0).count();
-      st.encode_seconds += since(t1);
+    });
+    for (int64_t k = 0; k < frames; ++k) {
+      writer.add_frame(drawer.wait(k));
+      drawer.release(k);
     }
-    const auto t2 = Clock::now();
     writer.finish();
-    st.encode_seconds += since(t2);
+    st.draw_cpu_seconds = drawer.draw_cpu_seconds();
   });
+  st.wall_seconds = since(t0);
   st.cpu_seconds = cpu_time(CLOCK_PROCESS_CPUTIME_ID) - cpu0;
   st.frames = frames;
   st.motion_seconds = frames / vs.fps;

@@ -26,9 +26,8 @@ struct RenderRequest {
 struct RenderStats {
   int64_t frames = 0;          // video frames written
   double motion_seconds = 0;   // their duration
-  double draw_seconds = 0;     // wall time drawing with Cairo
-  double encode_seconds = 0;   // wall time converting and encoding (encoder threads run on meanwhile)
-  double draw_cpu_seconds = 0; // CPU time of the drawing (this thread only)
+  double wall_seconds = 0;     // the whole render, drawing and encoding overlapped
+  double draw_cpu_seconds = 0; // CPU time of the drawing thread (Cairo)
   double cpu_seconds = 0;      // CPU time of the whole process over the render, all threads
   std::string encoder;         // e.g. "libx264"
 };
@@ -36,7 +35,7 @@ struct RenderStats {
 // The longest figure's duration, in seconds.
 double duration_of(const std::vector<const Figure*>& figures);
 
-// Every frame at `fps` (the first figure's rate by default) from `start` for `duration`, or until
+// Every frame at `fps`, drawn on a thread of its own while the previous ones are encoded, (the first figure's rate by default) from `start` for `duration`, or until
 // the longest figure ends.
 RenderStats render_video(const std::string& path, const RenderRequest& request);
 // Frame `frame` of the first figure (the others at the same time).

@@ -184,7 +184,14 @@ VideoWriter::VideoWriter(const std::string& path, const VideoSettings& vs, const
   s.venc->framerate = rate;
   s.venc->pix_fmt = gif ? AV_PIX_FMT_PAL8 : AV_PIX_FMT_YUV420P;
   s.venc->thread_count = vs.threads > 0 ? vs.threads : num_threads();
-  if (!gif) s.venc->gop_size = std::max(1, static_cast<int>(std::lround(2 * vs.fps)));
+  if (!gif) {
+    s.venc->gop_size = std::max(1, static_cast<int>(std::lround(2 * vs.fps)));
+    // Tagged BT.709 (and converted so below): players assume it for HD pictures anyway.
+    s.venc->colorspace = AVCOL_SPC_BT709;
+    s.venc->color_primaries = AVCOL_PRI_BT709;
+    s.venc->color_trc = AVCOL_TRC_BT709;
+    s.venc->color_range = AVCOL_RANGE_MPEG;
+  }
   if (s.fmt->oformat->flags & AVFMT_GLOBALHEADER) s.venc->flags |= AV_CODEC_FLAG_GLOBAL_HEADER;
   AVDictionary* vopts = nullptr;
   if (!gif && std::string(vcodec->name) == "libx264") {
@@ -208,6 +215,8 @@ VideoWriter::VideoWriter(const std::string& path, const VideoSettings& vs, const
     s.sws = sws_getContext(vs.width, vs.height, AV_PIX_FMT_BGR0, vs.width, vs.height, AV_PIX_FMT_YUV420P,
                            SWS_BICUBIC, nullptr, nullptr, nullptr);
     DG_CHECK(s.sws, path, ": cannot set up the colour conversion");
+    const int* rgb = sws_getCoefficients(SWS_CS_DEFAULT);
+    sws_setColorspaceDetails(s.sws, rgb, 1, sws_getCoefficients(SWS_CS_ITU709), 0, 0, 1 << 16, 1 << 16);
   }
 
   // Audio: the speech as AAC (MP4 only).

@@ -10,6 +10,7 @@
 #include "data/audio_io.hpp"
 #include "render/media_info.hpp"
 #include "render/movie.hpp"
+#include "render/scene.hpp"
 #include "render_fixture.hpp"
 
 using namespace dg;
@@ -81,6 +82,42 @@ TEST_CASE("video: an MP4 holds H.264 at the motion's rate, one frame per BVH fra
   } else {
     WARN("ffprobe is not installed: the MP4 was checked with libavformat only");
   }
+}
+
+TEST_CASE("video: a decoded MP4 frame shows the drawn frame (colours within H.264's loss)", "[render]") {
+  const std::string dir = dgtest::scratch_dir("render_mp4_pixels");
+  const Figure f = waving(30);
+  RenderRequest req;
+  req.figures = {&f};
+  req.width = 320, req.height = 192;
+  render_video(dir + "/wave.mp4", req);
+  // Frame 12 as drawn (the video's frame k is the motion at k / fps).
+  Canvas drawn(320, 192);
+  const SceneLayout layout = layout_scene({&f}, req.views, Rect{0, 0, 320, 192});
+  draw_scene(drawn, layout, {&f}, 12 / 30.0);
+  const RgbImage video = decode_video_frame(dir + "/wave.mp4", 12);
+  REQUIRE(video.width == 320);
+  REQUIRE(video.height == 192);
+  // Mean absolute difference per channel, and at a few flat places exactly how far.
+  double sum = 0;
+  for (int y = 0; y < 192; ++y)
+    for (int x = 0; x < 320; ++x)
+      for (int c = 0; c < 3; ++c) sum += std::abs(int(video.at(x, y)[c]) - int(drawn.rgb(x, y)[c]));
+  const double mean = sum / (320.0 * 192 * 3);
+  INFO("mean absolute difference " << mean);
+  CHECK(mean < 4);
+  for (auto [x, y] : {std::pair{2, 96}, std::pair{100, 60}}) {
+    const auto a = video.at(x, y), b = drawn.rgb(x, y);
+    for (int c = 0; c < 3; ++c) CHECK(std::abs(int(a[c]) - int(b[c])) <= 4);
+  }
+  // Frame 0 (the arm elsewhere) is farther from the drawn frame 12 than the decoded frame 12 is.
+  const RgbImage other = decode_video_frame(dir + "/wave.mp4", 0);
+  double other_sum = 0;
+  for (int y = 0; y < 192; ++y)
+    for (int x = 0; x < 320; ++x)
+      for (int c = 0; c < 3; ++c) other_sum += std::abs(int(other.at(x, y)[c]) - int(drawn.rgb(x, y)[c]));
+  CHECK(other_sum > 1.5 * sum);
+  CHECK_THROWS_WITH(decode_video_frame(dir + "/wave.mp4", 30), Catch::Contains("past the last (30 frames)"));
 }
 
 TEST_CASE("video: longer speech is cut to the motion; --start/--duration take a window of both", "[render]") {
