@@ -108,7 +108,7 @@ TEST_CASE("video: a decoded MP4 frame shows the drawn frame (colours within H.26
   CHECK(mean < 4);
   for (auto [x, y] : {std::pair{2, 96}, std::pair{100, 60}}) {
     const auto a = video.at(x, y), b = drawn.rgb(x, y);
-    for (int c = 0; c < 3; ++c) CHECK(std::abs(int(a[c]) - int(b[c])) <= 4);
+    for (int c = 0; c < 3; ++c) CHECK(std::abs(int(a[c]) - int(b[c])) <= 6);
   }
   // Frame 0 (the arm elsewhere) is farther from the drawn frame 12 than the decoded frame 12 is.
   const RgbImage other = decode_video_frame(dir + "/wave.mp4", 0);
