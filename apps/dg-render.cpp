@@ -11,6 +11,7 @@
 #include "data/bvh.hpp"
 #include "render/media_info.hpp"
 #include "render/movie.hpp"
+#include "render/names.hpp"
 #include "render/video_writer.hpp"
 #include "tensor/error.hpp"
 #include "tensor/threads.hpp"
@@ -23,12 +24,6 @@ std::vector<std::string> split_list(const std::string& s) {
   std::stringstream ss(s);
   for (std::string item; std::getline(ss, item, ',');) out.push_back(item);
   return out;
-}
-
-std::string lower_extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return ext;
 }
 
 std::vector<ViewSide> parse_views(const std::string& s) {
@@ -79,7 +74,7 @@ int run(int argc, char** argv) {
   DG_CHECK(args.count("output"), "give the output with -o out.mp4|out.gif|out.png");
   const std::vector<std::string> files = args["bvh"].as<std::vector<std::string>>();
   const std::string out = args["output"].as<std::string>();
-  const std::string ext = lower_extension(out);
+  const std::string ext = lowercase_extension(out);
   DG_CHECK(ext == ".mp4" || ext == ".gif" || ext == ".png", "-o ", out, ": unknown output extension '", ext,
            "' (use .mp4, .gif or .png)");
   const bool png = ext == ".png", gif = ext == ".gif", sheet = args.count("sheet") > 0;

@@ -1,18 +1,12 @@
 #include "render/figure.hpp"
 
-#include <cctype>
-
 #include "data/motion.hpp"
+#include "render/names.hpp"
 #include "tensor/error.hpp"
 
 DG_NAMESPACE_BEGIN
 
 namespace {
-
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 bool ends_with(const std::string& s, const std::string& tail) {
   return s.size() >= tail.size() && s.compare(s.size() - tail.size(), tail.size(), tail) == 0;
@@ -51,7 +45,7 @@ void figure_axes(const Vec3* p, const std::vector<BodySide>& sides, const Vec3& 
 }  // namespace
 
 BodySide side_from_name(const std::string& name) {
-  const std::string s = lower(name);
+  const std::string s = lowercase(name);
   if (s.find("left") != std::string::npos) return BodySide::Left;
   if (s.find("right") != std::string::npos) return BodySide::Right;
   if (ends_with(s, "_l") || ends_with(s, ".l") || s.rfind("l_", 0) == 0) return BodySide::Left;
@@ -91,9 +85,9 @@ Figure figure_from_bvh(const Bvh& bvh, const std::string& label) {
     f.sides.push_back(own == BodySide::Centre && f.parents[i] >= 0 ? f.sides[f.parents[i]] : own);
   }
   for (int j = 0; j < J && f.head < 0; ++j)
-    if (lower(f.names[j]) == "head") f.head = j;
+    if (lowercase(f.names[j]) == "head") f.head = j;
   for (int j = 0; j < J && f.head < 0; ++j)
-    if (lower(f.names[j]).find("head") != std::string::npos) f.head = j;
+    if (lowercase(f.names[j]).find("head") != std::string::npos) f.head = j;
   for (int i = 0; i < P && f.head >= 0 && f.head_top < 0; ++i)
     if (f.parents[i] == f.head) f.head_top = i;
 

@@ -3,11 +3,11 @@
 #include <cairo.h>
 
 #include <algorithm>
-#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <limits>
 
+#include "render/names.hpp"
 #include "tensor/error.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -37,11 +37,7 @@ Rgb mix(const Rgb& a, const Rgb& b, double t) {
 Rgb colour_of(BodySide s) { return s == BodySide::Left ? kLeft : s == BodySide::Right ? kRight : kCentre; }
 void set(cairo_t* cr, const Rgb& c, double alpha = 1) { cairo_set_source_rgba(cr, c.r, c.g, c.b, alpha); }
 
-bool name_has(const std::string& name, const char* what) {
-  std::string s = name;
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s.find(what) != std::string::npos;
-}
+bool name_has(const std::string& name, const char* what) { return lowercase(name).find(what) != std::string::npos; }
 
 // A round number of centimetres near height / 3 for the floor grid.
 double nice_spacing(double height) {

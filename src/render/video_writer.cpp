@@ -11,11 +11,11 @@ extern "C" {
 
 #include <algorithm>
 #include <array>
-#include <cctype>
 #include <cmath>
 #include <cstring>
 #include <vector>
 
+#include "render/names.hpp"
 #include "tensor/error.hpp"
 #include "tensor/threads.hpp"
 
@@ -151,12 +151,10 @@ struct VideoWriter::State {
 };
 
 VideoFormat video_format_of(const std::string& path) {
-  const size_t dot = path.find_last_of('.');
-  std::string ext = dot == std::string::npos ? "" : path.substr(dot + 1);
-  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  if (ext == "mp4") return VideoFormat::Mp4;
-  if (ext == "gif") return VideoFormat::Gif;
-  DG_FAIL(path, ": unknown video extension '.", ext, "' (use .mp4 or .gif)");
+  const std::string ext = lowercase_extension(path);
+  if (ext == ".mp4") return VideoFormat::Mp4;
+  if (ext == ".gif") return VideoFormat::Gif;
+  DG_FAIL(path, ": unknown video extension '", ext, "' (use .mp4 or .gif)");
 }
 
 VideoWriter::VideoWriter(const std::string& path, const VideoSettings& vs, const Audio* audio, double max_audio_seconds)
