@@ -1,6 +1,7 @@
 // dg-render: watch motions. One or more BVH files -> an MP4 (H.264, with the speech as AAC), a
 // GIF, one PNG frame or a PNG contact sheet: each skeleton as a shaded figure seen from the
 // front and from its right side, on a floor grid, with a frame counter and the time.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cxxopts.hpp>
@@ -49,7 +50,7 @@ int run(int argc, char** argv) {
     ("height", "picture height in pixels (default 720; GIF 360; a sheet cell keeps width:height)", cxxopts::value<int>())
     ("fps", "video frame rate (default: the first BVH's; GIF: 25, as GIF delays are in 1/100 s)", cxxopts::value<double>())
     ("start", "video: begin this many seconds into the motion and the speech", cxxopts::value<double>()->default_value("0"))
-    ("duration", "video: seconds to render (default: to the end)", cxxopts::value<double>()->default_value("0"))
+    ("duration", "video: seconds to render, 0 = to the end", cxxopts::value<double>()->default_value("0"))
     ("frame", "PNG: the frame to draw (default: the middle one)", cxxopts::value<int64_t>())
     ("sheet", "PNG: a contact sheet of N frames spread over the motion", cxxopts::value<int>())
     ("crf", "H.264 quality, 0-51 (lower: better and bigger)", cxxopts::value<int>()->default_value("20"))
@@ -107,6 +108,10 @@ int run(int argc, char** argv) {
   req.crf = args["crf"].as<int>();
   DG_CHECK(req.crf >= 0 && req.crf <= 51, "--crf must be 0..51, got ", req.crf);
   req.preset = args["preset"].as<std::string>();
+  static const std::vector<std::string> presets = {"ultrafast", "superfast", "veryfast", "faster", "fast",
+                                                   "medium", "slow", "slower", "veryslow"};
+  DG_CHECK(std::find(presets.begin(), presets.end(), req.preset) != presets.end(), "--preset '", req.preset,
+           "' is not an x264 preset (ultrafast, superfast, veryfast, faster, fast, medium, slow, slower, veryslow)");
 
   std::vector<std::string> labels;
   if (args.count("labels")) {

@@ -84,6 +84,8 @@ TEST_CASE("dg-render: bad input gives a clear error, exit 1 and no output", "[dg
       {s.bvh + " --width 321 -o " + s.path("o.mp4"), "even"},
       {s.bvh + " --audio " + s.wav + " -o " + s.path("o.gif"), "MP4 only"},
       {s.bvh + " --start 5 -o " + s.path("o.mp4"), "--start 5"},
+      {s.bvh + " --preset quick -o " + s.path("o.mp4"), "--preset 'quick'"},
+      {s.bvh + " --crf 60 -o " + s.path("o.mp4"), "--crf must be 0..51"},
       {"-o " + s.path("o.mp4"), "give a BVH file"},
       {s.bvh, "-o out.mp4"},
   };
