@@ -8,27 +8,20 @@
 #include <cstdio>
 
 #include "autograd/ops.hpp"
+#include "cli.hpp"
 #include "tensor/threads.hpp"
 
 using namespace dg;
 
-int main(int argc, char** argv) {
+int run(int argc, char** argv) {
   cxxopts::Options opts("dg-demo", "Train a tiny MLP on y = sin(3·x0) + x1² with the DeepGesture engine");
   opts.add_options()("steps", "training steps", cxxopts::value<int>()->default_value("300"))(
       "seed", "random seed", cxxopts::value<uint64_t>()->default_value("1"))(
-      "threads", "threads (default: DG_THREADS or all cores)", cxxopts::value<int>())("h,help", "show help");
-  cxxopts::ParseResult args;
-  try {
-    args = opts.parse(argc, argv);
-  } catch (const std::exception& e) {
-    std::fprintf(stderr, "dg-demo: %s\n", e.what());
-    return 2;
-  }
-  if (args.count("help")) {
-    std::puts(opts.help().c_str());
-    return 0;
-  }
-  if (args.count("threads")) set_num_threads(args["threads"].as<int>());
+      "threads", "threads (default: DG_THREADS, else all cores)", cxxopts::value<int>(), "N");
+  const auto args = cli::parse(opts, argc, argv, {"[--steps N] [--seed S] [--threads N]", {"dg-demo --steps 300"},
+                                                  "Exits with 1 if the loss did not fall to a quarter of its start."});
+  cli::apply_threads_option(args);
+  DG_USAGE_CHECK(args["steps"].as<int>() >= 1, "--steps must be >= 1, got ", args["steps"].as<int>());
   const int steps = args["steps"].as<int>();
   Generator gen(args["seed"].as<uint64_t>());
 
@@ -76,3 +69,5 @@ int main(int argc, char** argv) {
   std::printf("loss fell from %.6f to %.6f (%.1f%% of the start)\n", first, last, 100.0 * last / first);
   return last < 0.25 * first ? 0 : 1;
 }
+
+int main(int argc, char** argv) { return cli::guarded("dg-demo", [&] { return run(argc, argv); }); }

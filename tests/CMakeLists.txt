@@ -25,7 +25,8 @@ function(dg_test_area area lib)
   target_compile_definitions(${exe} PRIVATE
     DG_FIXTURES_DIR="${DG_FIXTURES}"
     DG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
-    DG_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    DG_BINARY_DIR="${CMAKE_BINARY_DIR}"
+    DG_VERSION_STRING="${PROJECT_VERSION}")
   if(NOT ARG_THREADS)
     set(ARG_THREADS 2)
   endif()

@@ -1,11 +1,63 @@
-// What every program shares: subcommands registered by the files that implement them, and one
-// place that turns a dg::Error into "program: message" and a non-zero exit.
+// What every program shares: subcommands registered by the files that implement them, option
+// parsing with --help/--version, and one place that turns errors into messages and exit codes.
+//
+// Exit codes (the same in every program, documented in README.md):
+//   0    success
+//   1    the work failed: a bad or missing input file, a failing job, a full disk, ...
+//   2    a usage error: unknown option, a value that does not parse or is out of range, a
+//        missing or stray argument. Nothing was read or written.
+//   130  stopped by Ctrl-C / SIGTERM (dg-train saves a checkpoint first)
 #pragma once
+#include <cxxopts.hpp>
+
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "tensor/error.hpp"
+
 namespace dg::cli {
+
+constexpr int kExitError = 1;
+constexpr int kExitUsage = 2;
+constexpr int kExitInterrupted = 130;
+
+// A mistake on the command line; guarded() exits with kExitUsage.
+class UsageError : public Error {
+ public:
+  using Error::Error;
+};
+
+// Thrown after --help or --version have been printed; guarded() returns `code`.
+struct Exit {
+  int code = 0;
+};
+
+// "dg-train 0.1"
+std::string version_line(const std::string& program);
+
+// What --help prints besides the options.
+struct Usage {
+  std::string synopsis;               // "CONFIG.yaml [--set section.key=value ...]" (after the program name)
+  std::vector<std::string> examples;  // whole command lines
+  std::string notes;                  // paragraphs after the options; may be empty
+};
+
+// Parses argv with `opts`, adding -h/--help and --version (so programs do not declare them).
+// --help prints help_text() and --version version_line(), then both throw Exit{0}. An unknown
+// option, a value that does not parse (the message names the option), a missing value or a
+// positional argument no option takes throws UsageError.
+cxxopts::ParseResult parse(cxxopts::Options& opts, int argc, char** argv, const Usage& usage);
+
+// The option list without cxxopts' artefacts (`[=arg(=)]`, `(default: "")`), then the examples
+// and the notes. `groups` empty = every group.
+std::string help_text(cxxopts::Options& opts, const Usage& usage, const std::vector<std::string>& groups = {});
+
+// --threads N, checked: 0 = the default (DG_THREADS, else every core); more than 4 threads per
+// core only slows the work down and is refused. Applied to the thread team when present.
+void apply_threads_option(const cxxopts::ParseResult& args, const std::string& option = "threads");
+// The largest --threads accepted on this machine.
+int max_threads();
 
 using Run = std::function<int(int argc, char** argv)>;
 
@@ -24,7 +76,14 @@ struct Register {
 // or the default subcommand with argv unchanged when argv[1] names none.
 int dispatch(const std::string& program, const std::string& about, int argc, char** argv);
 
-// Calls body() and maps exceptions to exit codes: dg::Error and parse errors -> message, 1.
+// Calls body() and maps exceptions to exit codes: Exit -> its code, UsageError -> message and
+// kExitUsage, any other error -> message and kExitError.
 int guarded(const std::string& program, const std::function<int()>& body);
 
 }  // namespace dg::cli
+
+// DG_USAGE_CHECK(cond, "message parts", ...) throws dg::cli::UsageError (exit code 2).
+#define DG_USAGE_CHECK(cond, ...)                                                          \
+  do {                                                                                     \
+    if (!(cond)) throw ::dg::cli::UsageError(::dg::detail::concat(__VA_ARGS__));           \
+  } while (0)

@@ -4,6 +4,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <limits>
@@ -258,6 +259,11 @@ Config parse_config(const std::string& yaml_text, const std::string& source, con
 }
 
 Config load_config(const std::string& path, const std::vector<std::string>& overrides) {
+  std::error_code ec;
+  DG_CHECK(!std::filesystem::is_directory(path, ec), path, " is a folder; give the YAML configuration file "
+           "(e.g. configs/quickstart.yaml)");
+  DG_CHECK(std::filesystem::exists(path, ec), path, ": no such configuration file (the configurations of the "
+           "repository are in configs/)");
   std::ifstream in(path);
   DG_CHECK(in, path, ": cannot read the configuration file");
   std::stringstream text;

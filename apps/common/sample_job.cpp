@@ -5,7 +5,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <unistd.h>
 
+#include "data/csv_matrix.hpp"
 #include "data/motion_inverse.hpp"
 #include "data/precomputed_features.hpp"
 #include "data/speech_feature.hpp"
@@ -19,8 +21,8 @@ namespace dg {
 
 namespace {
 
-constexpr double kMotionFps = 20;   // the model's frame rate (SPEC §4)
-constexpr int kUpsample = 3;        // 20 -> 60 fps (SPEC §6)
+constexpr double kMotionFps = 20;   // the model's frame rate
+constexpr int kUpsample = 3;        // 20 -> 60 fps BVH output
 constexpr double kWordSlackS = 0.05;  // aligners round the last word's end to their frame grid
 
 struct Speech {
@@ -39,24 +41,47 @@ bool is_feature_file(const std::string& path) {
   return e == ".npy" || e == ".h5" || e == ".hdf5";
 }
 
+// The frame rate of precomputed speech features: --audio-fps, else the rate the training set's
+// features had (recorded in the checkpoint), else 20 for built-in-feature models, 50 otherwise.
+double speech_feature_fps(const SamplingModel& m, const SampleSettings& s) {
+  if (s.audio_fps > 0) return s.audio_fps;
+  if (m.speech == SpeechSource::BuiltIn) return kMotionFps;
+  return m.audio_fps > 0 ? m.audio_fps : 50.0;
+}
+
+// An output path whose folder exists and can be written, with one of `extensions`.
+void check_output(const std::string& path, const std::string& option, const std::vector<std::string>& extensions) {
+  std::string list;
+  for (const std::string& e : extensions) list += (list.empty() ? "" : " or ") + e;
+  DG_CHECK(std::find(extensions.begin(), extensions.end(), extension(path)) != extensions.end(), option, " ", path,
+           ": the file name must end in ", list);
+  const std::filesystem::path dir = std::filesystem::path(path).parent_path().empty()
+                                        ? std::filesystem::path(".")
+                                        : std::filesystem::path(path).parent_path();
+  std::error_code ec;
+  DG_CHECK(std::filesystem::is_directory(dir, ec), option, " ", path, ": the folder ", dir.string(),
+           " does not exist (create it first)");
+  DG_CHECK(::access(dir.c_str(), W_OK) == 0, option, " ", path, ": the folder ", dir.string(), " is not writable");
+  DG_CHECK(!std::filesystem::is_directory(path, ec), option, " ", path, " is a folder; give a file name");
+}
+
 Speech read_speech(const SamplingModel& m, const std::string& path, const SampleSettings& s) {
   const int64_t A = m.config().audio_dim;
-  DG_CHECK(std::filesystem::exists(path), path, ": no such speech file");
   Speech sp;
   if (is_feature_file(path)) {
     // Built-in-feature models take (frames, 81) at 20 fps, as `dg-prepare audio` writes them;
     // precomputed features (WavLM) come at their own rate (50 fps by default).
-    const double fps = s.audio_fps > 0 ? s.audio_fps : (m.speech == SpeechSource::BuiltIn ? kMotionFps : 50.0);
+    const double fps = speech_feature_fps(m, s);
     const FeatureMatrix src = read_precomputed_features(path);
     DG_CHECK(src.cols() == A, path, ": speech features are ", src.cols(), "-d, but ", m.path, " takes ", A, "-d input");
     DG_CHECK(src.rows() >= 1, path, ": no speech feature frames");
     sp.seconds = src.rows() / fps;
+    DG_CHECK(sp.seconds * kMotionFps >= 1, path, ": ", src.rows(), " feature frames at ", fps, " fps (--audio-fps) are ",
+             sp.seconds, " s of speech, less than one motion frame; is --audio-fps the features' rate?");
     const int64_t n = std::max<int64_t>(1, static_cast<int64_t>(std::floor(sp.seconds * kMotionFps + 1e-9)));
     sp.features = fps == kMotionFps ? src : precomputed_to_motion_rate(src, fps, kMotionFps, n, path);
     return sp;
   }
-  DG_CHECK(m.speech == SpeechSource::BuiltIn, m.path, " was trained on precomputed '", m.audio_feature,
-           "' speech features (", A, "-d); pass them as .npy/.h5 with --audio instead of the sound file ", path);
   const Audio a = prepare_speech(path);  // mono, 16 kHz, static -23 LUFS gain: as in training
   sp.seconds = a.seconds();
   const int64_t n = frames_covered(static_cast<int64_t>(a.samples.size()), a.rate, kMotionFps);
@@ -114,11 +139,49 @@ double seconds_since(std::chrono::steady_clock::time_point t0) {
 
 }  // namespace
 
-JobResult run_sample_job(const SamplingModel& m, const SampleJob& job, const SampleSettings& s) {
+SampleSettings resolve_settings(const SamplingModel& m, SampleSettings s) {
+  if (s.sampler.steps == 0) s.sampler.steps = s.sampler.kind == SamplerKind::Ddim ? std::min<int64_t>(50, m.diffusion.steps)
+                                                                                  : m.diffusion.steps;
+  DG_CHECK(s.sampler.steps <= m.diffusion.steps, "--steps ", s.sampler.steps, ": ", m.path, " was trained for a ",
+           m.diffusion.steps, "-step diffusion; use at most ", m.diffusion.steps, " steps");
+  if (m.config().has_text() && s.word_vectors.empty()) s.word_vectors = m.word_vectors;
+  if (m.config().has_text() && !s.word_vectors.empty())
+    DG_CHECK(std::filesystem::is_regular_file(s.word_vectors), "--word-vectors ", s.word_vectors, ": no such file",
+             s.word_vectors == m.word_vectors ? " (the file the training set was built with, recorded in the checkpoint)" : "");
+  if (s.audio_fps > 0 && m.audio_fps > 0 && s.audio_fps != m.audio_fps && m.speech == SpeechSource::Precomputed)
+    std::fprintf(stderr, "dg-sample: note: --audio-fps %g, but the training set's speech features were at %g fps\n",
+                 s.audio_fps, m.audio_fps);
+  return s;
+}
+
+void check_job(const SamplingModel& m, const SampleJob& job, const SampleSettings& s) {
   DG_CHECK(!job.audio.empty(), "no speech given (--audio)");
   DG_CHECK(!job.emotion.empty(), "no emotion given (--emotion): it is never taken from the file name");
   DG_CHECK(!job.out.empty(), "no output given (--out)");
   DG_CHECK(std::isfinite(job.intensity) && job.intensity > 0, "--intensity must be > 0, got ", job.intensity);
+  DG_CHECK(std::isfinite(job.mix) && job.mix >= 0 && job.mix <= 1, "--mix must be in [0, 1] (1 = --emotion, 0 = --emotion2), got ",
+           job.mix);
+  DG_CHECK(std::filesystem::is_regular_file(job.audio), job.audio, ": no such speech file");
+  if (!is_feature_file(job.audio))
+    DG_CHECK(m.speech == SpeechSource::BuiltIn, m.path, " was trained on precomputed '", m.audio_feature, "' speech features (",
+             m.config().audio_dim, "-d); pass them as .npy/.h5 with --audio instead of the sound file ", job.audio);
+  if (!job.words.empty()) DG_CHECK(std::filesystem::is_regular_file(job.words), job.words, ": no such word-timing file (--words)");
+  if (m.config().has_text() && !job.words.empty())
+    DG_CHECK(!s.word_vectors.empty(), m.path, " takes word vectors: give --word-vectors (fastText .bin or .vec)");
+  m.emotion_index(job.emotion);
+  if (!job.emotion2.empty()) {
+    m.emotion_index(job.emotion2);
+    DG_CHECK(s.guidance == 1.0, "--emotion2 (interpolation) and --guidance are two different second passes; use one");
+  }
+  check_output(job.out, "--out", {".bvh"});
+  if (!job.features_out.empty()) check_output(job.features_out, "--features-out", {".npy", ".csv"});
+  DG_CHECK(job.features_out.empty() || std::filesystem::absolute(job.features_out).lexically_normal() !=
+                                           std::filesystem::absolute(job.out).lexically_normal(),
+           "--features-out and --out are the same file ", job.out);
+}
+
+JobResult run_sample_job(const SamplingModel& m, const SampleJob& job, const SampleSettings& s) {
+  check_job(m, job, s);
   const auto t0 = std::chrono::steady_clock::now();
   const DenoiserConfig& cfg = m.config();
 
@@ -157,13 +220,19 @@ JobResult run_sample_job(const SamplingModel& m, const SampleJob& job, const Sam
                                      steps);
   Generator gen(job.seed);
   const Tensor normalised = sample_sequence(
-      *m.model, cosine_schedule(1000), cond, r.frames_20, opts, gen,
+      *m.model, m.schedule, cond, r.frames_20, opts, gen,
       [&](int64_t clip, int64_t step, int64_t, int64_t clips) {
         if (bar) bar->update(clip * steps + step, "clip " + std::to_string(clip + 1) + "/" + std::to_string(clips));
       });  // (frames_20, D)
   if (bar) bar->finish();
 
-  if (!job.features_out.empty()) write_npy(job.features_out, normalised);
+  if (!job.features_out.empty()) {
+    if (extension(job.features_out) == ".csv")
+      write_csv_matrix(job.features_out, normalised.shape()[0], normalised.shape()[1],
+                       std::vector<double>(normalised.data(), normalised.data() + normalised.numel()));
+    else
+      write_npy(job.features_out, normalised);
+  }
 
   MotionFeatures f;
   f.frames = r.frames_20;

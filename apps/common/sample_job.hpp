@@ -15,20 +15,21 @@ struct SampleJob {
   std::string words;        // TextGrid or "start end word" lines; "" = none
   std::string emotion;      // required: never taken from the file name
   std::string emotion2;     // "" = no interpolation
-  double mix = 1.0;         // γ of the interpolation: 1 = emotion, 0 = emotion2
+  double mix = 0.5;         // γ of the interpolation, in [0, 1]: 1 = emotion, 0 = emotion2
   double intensity = 1.0;   // the one-hot is scaled by this
   uint64_t seed = 0;
   std::string out;          // .bvh
-  std::string features_out; // "" = none; else (frames, D) normalised 20 fps features, .npy
+  std::string where;        // "jobs.csv:3" for messages about a batch row; "" on the command line
+  std::string features_out; // "" = none; else (frames, D) normalised 20 fps features, .npy or .csv
 };
 
 struct SampleSettings {
-  SamplerOptions sampler;      // ddpm/ddim, steps, η
+  SamplerOptions sampler{SamplerKind::Ddim, 0, 0.0};  // ddpm/ddim, steps (0 = the default, see resolve_settings), η
   double guidance = 1.0;       // γ against the masked condition; 1 = one conditional pass
   Crossfade crossfade = Crossfade::Linear;
   bool smooth = true;          // Savitzky–Golay (15, 2) before decoding
-  std::string upsample = "repeat";  // 20 -> 60 fps: repeat | linear | slerp
-  double audio_fps = 50;       // frame rate of precomputed speech features
+  std::string upsample = "slerp";   // 20 -> 60 fps: repeat | linear | slerp
+  double audio_fps = 0;        // frame rate of precomputed speech features; 0 = as recorded in the checkpoint
   std::string word_vectors;    // fastText .bin / .vec for text models
   bool progress = true;
 };
@@ -41,8 +42,16 @@ struct JobResult {
   double compute_seconds = 0;  // sampling and decoding
 };
 
-// Reads the inputs, samples, decodes and writes the outputs atomically. Bad inputs are
-// dg::Errors naming the file.
+// The settings completed from the model and checked against it: --steps 0 becomes 50 for DDIM
+// and the model's T for DDPM, and may not exceed T; --word-vectors defaults to the file the
+// training set was built with; a --audio-fps unlike the training set's is noted.
+SampleSettings resolve_settings(const SamplingModel& model, SampleSettings settings);
+// Everything about one job that can be checked before sampling: value ranges, the inputs exist,
+// the emotions are the model's, the outputs' folders exist and are writable, their extensions.
+void check_job(const SamplingModel& model, const SampleJob& job, const SampleSettings& settings);
+
+// check_job, then reads the inputs, samples, decodes and writes the outputs atomically. Bad
+// inputs are dg::Errors naming the file.
 JobResult run_sample_job(const SamplingModel& model, const SampleJob& job, const SampleSettings& settings);
 
 // "wrote speech.bvh: 600 frames (10.00 s at 60 fps), 3 clips x 50 steps in 1.2 s = 0.12 s per

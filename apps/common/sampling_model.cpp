@@ -8,6 +8,8 @@
 #include "tensor/error.hpp"
 #include "tensor/h5.hpp"
 
+#include <yaml-cpp/yaml.h>
+
 namespace dg {
 
 namespace {
@@ -63,6 +65,19 @@ SamplingModel load_sampling_model(const std::string& checkpoint) {
     m.speech = cfg.audio_dim == 81 ? SpeechSource::BuiltIn : SpeechSource::Precomputed;
   else
     DG_FAIL(checkpoint, ": unknown audio_feature '", m.audio_feature, "'");
+  m.diffusion = read_diffusion_spec(f);
+  m.schedule = m.diffusion.make();
+  if (f.has_attr("/", "dataset_config")) {
+    // dg-prepare's record of the build (apps/dg-prepare/dataset.cpp); only read for defaults.
+    try {
+      const YAML::Node c = YAML::Load(f.attr_string("/", "dataset_config"));
+      if (c["audio_feature"] && c["audio_feature"]["fps"]) m.audio_fps = c["audio_feature"]["fps"].as<double>();
+      if (c["text"] && c["text"]["word_vectors"] && c["text"]["word_vectors"].as<std::string>() != "none")
+        m.word_vectors = c["text"]["word_vectors"].as<std::string>();
+    } catch (const YAML::Exception&) {
+      // An unreadable record only loses the defaults; the options still work.
+    }
+  }
   if (m.speech == SpeechSource::BuiltIn)
     DG_CHECK(cfg.audio_dim == 81, checkpoint, ": audio_feature '", m.audio_feature, "' is the built-in 81-d feature, "
              "but the model takes ", cfg.audio_dim, "-d speech input");

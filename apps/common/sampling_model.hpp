@@ -2,8 +2,11 @@
 // the motion normalisation statistics, the skeleton the data was built from, and which speech
 // feature the model was trained on.
 //
-// Read from the checkpoint (SPEC §8; dg-train copies the dataset's groups into it):
+// Read from the checkpoint (docs/checkpoint.md; dg-train copies the dataset's groups into it):
 //   /model, root attr config          the denoiser (nn/checkpoint)
+//   /diffusion attrs schedule, steps  the diffusion process it was trained for (absent: cosine, 1000)
+//   root attr dataset_config          how the dataset was built: the precomputed speech features'
+//                                     frame rate and the word-vector file, used as defaults
 //   /stats/motion/{mean,std}          motion statistics (dg-prepare's layout), or
 //   /stats/{mean,std}                 the same one level up (older files)
 //   /skeleton/{names,parents,offsets} the skeleton
@@ -15,6 +18,8 @@
 
 #include "data/norm_stats.hpp"
 #include "data/skeleton.hpp"
+#include "diffusion/schedule.hpp"
+#include "diffusion/train_checkpoint.hpp"
 #include "nn/denoiser.hpp"
 
 namespace dg {
@@ -31,6 +36,10 @@ struct SamplingModel {
   Skeleton skeleton;
   SpeechSource speech = SpeechSource::BuiltIn;
   std::string audio_feature;        // as stored ("" when absent)
+  DiffusionSpec diffusion;          // the trained process (T steps)
+  NoiseSchedule schedule;           // diffusion.make()
+  double audio_fps = 0;             // frame rate of the training set's precomputed speech features (0 = unknown)
+  std::string word_vectors;         // the word-vector file the training set was built with ("" = unknown/none)
 
   const DenoiserConfig& config() const { return model->config(); }
   // The index of an emotion in the model's one-hot order (case-insensitive), or a dg::Error

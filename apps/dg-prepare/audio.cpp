@@ -1,6 +1,7 @@
 // dg-prepare audio SPEECH -o OUT.npy|OUT.csv: the built-in 81-d speech feature of one file, so
 // the representation can be inspected and compared with other implementations.
 #include <cxxopts.hpp>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 #include <iomanip>
@@ -33,19 +34,20 @@ int run(int argc, char** argv) {
     ("fps", "output frame rate", cxxopts::value<double>()->default_value("20"))
     ("frames", "number of output frames (default: floor(seconds * fps))", cxxopts::value<int64_t>())
     ("no-static-gain", "skip our static EBU R128 gain to -23 LUFS")
-    ("no-zeggs-loudnorm", "skip ZeroEGGS' -20 LUFS normalisation before the log-mel")
-    ("h,help", "show this help");
+    ("no-zeggs-loudnorm", "skip ZeroEGGS' -20 LUFS normalisation before the log-mel");
   opts.parse_positional({"input"});
-  opts.positional_help("SPEECH");
-  auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::printf("%s\n", opts.help().c_str());
-    return 0;
-  }
-  DG_CHECK(args.count("input"), "no input file (see --help)");
-  DG_CHECK(args.count("output"), "no output file: give -o OUT.npy or OUT.csv");
+  const auto args = dg::cli::parse(opts, argc, argv,
+                                   {"SPEECH -o OUT.npy|OUT.csv [options]", {"dg-prepare audio speech.wav -o speech_features.npy"}, ""});
+  DG_USAGE_CHECK(args.count("input"), "no input file: dg-prepare audio SPEECH -o OUT.npy");
+  DG_USAGE_CHECK(args.count("output"), "no output file: give -o OUT.npy or OUT.csv");
   const std::string in = args["input"].as<std::string>(), out = args["output"].as<std::string>();
+  DG_USAGE_CHECK((out.size() >= 4 && out.compare(out.size() - 4, 4, ".csv") == 0) ||
+                     (out.size() >= 4 && out.compare(out.size() - 4, 4, ".npy") == 0),
+                 "the output '", out, "' must end in .npy or .csv");
   const double fps = args["fps"].as<double>();
+  DG_USAGE_CHECK(std::isfinite(fps) && fps > 0 && fps <= 1000, "--fps must be in (0, 1000], got ", fps);
+  DG_USAGE_CHECK(!args.count("frames") || (args["frames"].as<int64_t>() >= 1 && args["frames"].as<int64_t>() <= 100000000),
+                 "--frames must be in [1, 1e8], got ", args["frames"].as<int64_t>());
 
   dg::SpeechInputOptions input;
   input.normalise_loudness = !args.count("no-static-gain");

@@ -1,5 +1,7 @@
-// dg-prepare bvh FEATURES.npy [--smooth] [--upsample repeat|linear|slerp] -o OUT.bvh
-// Motion features back to a BVH file (SPEC §6) on the ZeroEGGS layout.
+// dg-prepare bvh FEATURES.npy [--stats CK.h5] [--smooth] [--upsample slerp|linear|repeat] -o OUT.bvh
+// Motion features back to a BVH file on the ZeroEGGS layout. Normalised features (the model's
+// output, as dg-sample --features-out writes them) are recognised and need --stats.
+#include <cmath>
 #include <cstdio>
 #include <cxxopts.hpp>
 #include <filesystem>
@@ -49,41 +51,80 @@ dg::Skeleton read_skeleton_from(const std::string& spec) {
   return dg::read_skeleton(h5, group);
 }
 
+// Raw features hold the root rotation as a unit quaternion (channels 3-6) in every frame;
+// normalised ones ((x - mean) / std) almost never do.
+bool looks_normalised(const dg::MotionFeatures& f) {
+  if (f.dim < dg::MotionLayout::root_vel || f.frames == 0) return false;
+  int64_t unit = 0;
+  for (int64_t t = 0; t < f.frames; ++t) {
+    double n2 = 0;
+    for (int c = dg::MotionLayout::root_rot; c < dg::MotionLayout::root_vel; ++c) n2 += f.at(t, c) * f.at(t, c);
+    unit += std::abs(std::sqrt(n2) - 1) < 1e-3;
+  }
+  return unit < f.frames * 9 / 10;
+}
+
+const dg::cli::Usage kUsage{
+    "FEATURES.npy|.csv -o OUT.bvh [options]",
+    {"dg-prepare bvh clip_features.npy -o clip.bvh",
+     "dg-prepare bvh sampled.npy --stats runs/quickstart/ckpt-00001000.h5 --smooth -o sampled.bvh"},
+    "Raw features (dg-prepare features) decode as they are. Normalised features (dg-sample --features-out,\n"
+    "dg-prepare features --stats) are recognised by their root rotation, which is a unit quaternion only in raw\n"
+    "features, and need the statistics they were normalised with: --stats CK.h5 (a checkpoint or a dataset:\n"
+    "its /stats/motion group), FILE.h5:/group, or a folder with mean.csv and std.csv. --assume overrides the\n"
+    "recognition."};
+
 int run(int argc, char** argv) {
   cxxopts::Options opts(argv[0], "motion features (.npy or .csv, frames × 1141) to a BVH file");
-  opts.positional_help("FEATURES.npy");
   opts.add_options()
       ("features", "input features", cxxopts::value<std::string>())
-      ("o,output", "output .bvh", cxxopts::value<std::string>())
+      ("o,output", "output .bvh", cxxopts::value<std::string>(), "OUT.bvh")
       ("fps", "frame rate of the features", cxxopts::value<double>()->default_value("20"))
       ("factor", "output frames per feature frame", cxxopts::value<int>()->default_value("3"))
       ("smooth", "Savitzky–Golay (15, 2) over every feature channel first")
-      ("upsample", "repeat (the reference), linear or slerp", cxxopts::value<std::string>()->default_value("repeat"))
-      ("stats", "the features are normalised: denormalise with these statistics (directory or FILE.h5[:/group])",
-       cxxopts::value<std::string>())
+      ("upsample", "slerp | linear | repeat (the reference: each pose held --factor frames)",
+       cxxopts::value<std::string>()->default_value("slerp"))
+      ("stats", "the statistics of normalised features: CK.h5 (checkpoint or dataset), FILE.h5:/group or a folder "
+                "with mean.csv/std.csv", cxxopts::value<std::string>(), "STATS")
+      ("assume", "raw | normalised: skip recognising which the features are", cxxopts::value<std::string>(), "KIND")
       ("skeleton", "offsets and hierarchy from a BVH file or FILE.h5[:/group]; default: the ZeroEGGS hierarchy "
-                   "with offsets from frame 0 of the features", cxxopts::value<std::string>())
-      ("reference", "reproduce DSG exactly: raw root quaternion, offsets from frame 0")
-      ("h,help", "show this help");
+                   "with offsets from frame 0 of the features", cxxopts::value<std::string>(), "SKELETON")
+      ("reference", "reproduce DSG exactly: raw root quaternion, offsets from frame 0");
   opts.parse_positional({"features"});
-  const auto args = opts.parse(argc, argv);
-  if (args.count("help") || !args.count("features")) {
-    std::printf("%s\n", opts.help().c_str());
-    return args.count("help") ? 0 : 2;
-  }
-  DG_CHECK(args.count("output"), "give the output file with -o OUT.bvh");
+  const auto args = dg::cli::parse(opts, argc, argv, kUsage);
+  DG_USAGE_CHECK(args.count("features"), "give the features: dg-prepare bvh FEATURES.npy -o OUT.bvh");
+  DG_USAGE_CHECK(args.count("output"), "give the output file with -o OUT.bvh");
   const std::string in = args["features"].as<std::string>(), out = args["output"].as<std::string>();
+  DG_USAGE_CHECK(ends_with(out, ".bvh"), "the output '", out, "' must end in .bvh");
+  const double fps = args["fps"].as<double>();
+  DG_USAGE_CHECK(std::isfinite(fps) && fps > 0 && fps <= 1000, "--fps must be in (0, 1000], got ", fps);
+  const int factor = args["factor"].as<int>();
+  DG_USAGE_CHECK(factor >= 1 && factor <= 100, "--factor must be in [1, 100], got ", factor);
+  const std::string upsample = args["upsample"].as<std::string>();
+  DG_USAGE_CHECK(upsample == "slerp" || upsample == "linear" || upsample == "repeat",
+                 "--upsample must be slerp, linear or repeat, got '", upsample, "'");
+  std::string assume = args.count("assume") ? args["assume"].as<std::string>() : "";
+  DG_USAGE_CHECK(assume.empty() || assume == "raw" || assume == "normalised", "--assume must be raw or normalised, got '",
+                 assume, "'");
 
-  dg::MotionFeatures f = read_features(in, args["fps"].as<double>());
-  if (args.count("stats")) {
+  dg::MotionFeatures f = read_features(in, fps);
+  const bool normalised = assume.empty() ? looks_normalised(f) : assume == "normalised";
+  if (normalised) {
+    DG_CHECK(args.count("stats"), in, " holds normalised features (its root rotation is not a unit quaternion: the "
+             "model's output, as dg-sample --features-out writes it); give the statistics they were normalised with, "
+             "--stats CK.h5 (the checkpoint), or --assume raw if they are raw");
     const dg::NormStats stats = dg::load_norm_stats(args["stats"].as<std::string>());
-    DG_CHECK(stats.dim() == f.dim, "the statistics have ", stats.dim(), " dimensions; ", in, " has ", f.dim);
+    DG_CHECK(stats.dim() == f.dim, args["stats"].as<std::string>(), ": the statistics have ", stats.dim(),
+             " dimensions; ", in, " has ", f.dim);
     stats.denormalize(f.values);
+  } else {
+    DG_CHECK(!args.count("stats"), in, " holds raw features (its root rotation is a unit quaternion in every frame); "
+             "--stats would denormalise them a second time. Drop --stats, or --assume normalised if they are");
   }
   dg::InverseOptions options = args.count("reference") ? dg::InverseOptions::reference(false) : dg::InverseOptions{};
   options.smooth = args.count("smooth") > 0;
-  options.upsample = dg::parse_upsample(args["upsample"].as<std::string>());
-  options.upsample_factor = args["factor"].as<int>();
+  options.upsample = dg::parse_upsample(upsample);
+  options.upsample_factor = factor;
   dg::Skeleton skeleton;
   if (args.count("skeleton")) {
     skeleton = read_skeleton_from(args["skeleton"].as<std::string>());
@@ -95,9 +136,9 @@ int run(int argc, char** argv) {
   }
   const dg::Bvh bvh = dg::features_to_bvh(f, skeleton, options);
   dg::write_bvh(out, bvh);
-  std::printf("%s: %lld frames x %d features at %g fps -> %s: %lld frames at %g fps%s\n", in.c_str(),
-              static_cast<long long>(f.frames), f.dim, f.fps, out.c_str(), static_cast<long long>(bvh.frames),
-              1.0 / bvh.frame_time, options.smooth ? " (smoothed)" : "");
+  std::printf("%s: %lld frames x %d %s features at %g fps -> %s: %lld frames at %g fps%s\n", in.c_str(),
+              static_cast<long long>(f.frames), f.dim, normalised ? "normalised" : "raw", f.fps, out.c_str(),
+              static_cast<long long>(bvh.frames), 1.0 / bvh.frame_time, options.smooth ? " (smoothed)" : "");
   return 0;
 }
 

@@ -9,6 +9,8 @@
 #include <cxxopts.hpp>
 #include <cstdio>
 #include <ctime>
+#include <algorithm>
+#include <map>
 #include <sstream>
 
 #include "cli.hpp"
@@ -73,73 +75,146 @@ std::string config_yaml(const cxxopts::ParseResult& args, const dg::DatasetBuild
   y << YAML::Key << "text" << YAML::Value << YAML::BeginMap << YAML::Key << "word_vectors" << YAML::Value
     << (o.word_vectors.empty() ? std::string("none") : o.word_vectors) << YAML::Key << "subwords" << YAML::Value
     << o.subword_vectors << YAML::Key << "tier" << YAML::Value << o.clip.textgrid_tier << YAML::EndMap;
-  if (args.count("ratios")) y << YAML::Key << "ratios" << YAML::Value << args["ratios"].as<std::string>();
+  if (mode == "zeggs-release") y << YAML::Key << "ratios" << YAML::Value << args["ratios"].as<std::string>();
   y << YAML::Key << "strict" << YAML::Value << o.strict;
   y << YAML::EndMap;
   return y.c_str();
 }
 
+const dg::cli::Usage kUsage{
+    "DIR -o data.h5 | --zeggs-release DIR -o data.h5 | --synthetic DIR [-o data.h5]  [options]",
+    {"dg-prepare takes/ -o data.h5",
+     "dg-prepare ZEGGS/trimmed --styles all --audio-features wavlm/ --audio-fps 50 -o zeggs.h5",
+     "dg-prepare --zeggs-release ZEGGS/ --word-vectors cc.en.300.bin -o zeggs_text.h5",
+     "dg-prepare --synthetic data/synthetic/takes -o data/synthetic/dataset.h5"},
+    "A folder of trimmed takes holds <stem>.bvh + <stem>.wav (+ <stem>.TextGrid or .words.tsv), directly or in\n"
+    "train/ and valid/ or test/ subfolders (other subfolders are skipped with a note). A folder without a\n"
+    "valid/ or test/ subfolder and without --valid gets a held-out split of --valid-fraction of each style.\n"
+    "The style is the --style-token'th '_' field of the file name (003_Happy_0 -> Happy). A clip that fails\n"
+    "is reported and skipped (--strict stops instead). The file layout is in docs/dataset.md.\n"
+    "Subcommands: dg-prepare features | bvh | audio (see dg-prepare --help)."};
+
+// Every problem found before the build, reported together.
+struct Problems {
+  std::vector<std::string> list;
+  void add(const std::string& p) { list.push_back(p); }
+  void raise() const {
+    if (list.empty()) return;
+    std::string all = list.size() == 1 ? list[0] : std::to_string(list.size()) + " problems:";
+    if (list.size() > 1)
+      for (const std::string& p : list) all += "\n  - " + p;
+    DG_FAIL(all);
+  }
+};
+
+std::string joined(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& i : items) out += (out.empty() ? "" : ", ") + i;
+  return out;
+}
+
+// The style filter's effect, before any work: the styles found, what is dropped, and why
+// nothing would be left.
+void check_styles(const std::vector<dg::ClipSource>& sources, const dg::StyleMapping& wanted, Problems& problems) {
+  dg::StyleMapping every = wanted;
+  every.styles.clear();
+  std::vector<dg::ClipSource> probe = sources;
+  dg::filter_by_style(probe, every);
+  std::map<std::string, int> found;
+  for (const dg::ClipSource& s : probe) ++found[s.style];
+  std::vector<std::string> found_list, dropped, missing;
+  int kept = 0;
+  for (const auto& [style, n] : found) {
+    found_list.push_back(style + " (" + std::to_string(n) + ")");
+    if (wanted.styles.empty() || wanted.index_of(style) >= 0) kept += n;
+    else dropped.push_back(style);
+  }
+  for (const std::string& st : wanted.styles)
+    if (!found.count(st)) missing.push_back(st);
+  const std::string where = "the style is field " + std::to_string(wanted.token) + " of the file name (--style-token)";
+  if (kept == 0) {
+    problems.add("no clip has one of the kept styles (--styles " + joined(wanted.styles) + "); the clips' styles are " +
+                 (found_list.empty() ? std::string("none: the names have too few '_' fields") : joined(found_list)) +
+                 ", where " + where + ". Keep them with --styles all" +
+                 (dropped.empty() ? std::string() : " or --styles " + joined(dropped)));
+    return;
+  }
+  if (!dropped.empty())
+    std::fprintf(stderr, "dg-prepare: note: the clips of styles %s are left out (not in --styles; --styles all keeps every style)\n",
+                 joined(dropped).c_str());
+  if (!missing.empty())
+    std::fprintf(stderr, "dg-prepare: note: no clip has style %s; its one-hot slot stays unused\n", joined(missing).c_str());
+}
+
+double parse_ratio(const std::string& text) {
+  size_t used = 0;
+  double v = 0;
+  try {
+    v = std::stod(text, &used);
+  } catch (const std::exception&) {
+    used = 0;
+  }
+  DG_USAGE_CHECK(used == text.size() && used > 0 && v > 0 && v < 10, "--ratios: '", text,
+                 "' is not a speed ratio (e.g. 0.9,1.0,1.1)");
+  return v;
+}
+
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-prepare", "build the HDF5 training dataset from BVH + speech (+ transcripts)");
   opts.add_options()
-    ("input", "folder of trimmed takes (<stem>.bvh + <stem>.wav, optionally in train/ and valid/)",
-     cxxopts::value<std::string>())
-    ("o,output", "output HDF5 file", cxxopts::value<std::string>())
-    ("zeggs-release", "the raw ZeroEGGS release folder (original/ + info.csv)", cxxopts::value<std::string>())
-    ("info", "info.csv of the release (default: <release>/info.csv)", cxxopts::value<std::string>())
+    ("input", "folder of trimmed takes", cxxopts::value<std::string>())
+    ("o,output", "output HDF5 file", cxxopts::value<std::string>(), "FILE")
+    ("zeggs-release", "the raw ZeroEGGS release folder (original/ + info.csv)", cxxopts::value<std::string>(), "DIR")
+    ("info", "info.csv of the release (default: <release>/info.csv)", cxxopts::value<std::string>(), "FILE")
     ("ratios", "release speed ratios", cxxopts::value<std::string>()->default_value("0.9,1.0,1.1"))
-    ("transcripts", "release: folder of <bvh stem>.TextGrid transcripts", cxxopts::value<std::string>())
+    ("transcripts", "release: folder of <bvh stem>.TextGrid transcripts", cxxopts::value<std::string>(), "DIR")
     ("synthetic", "write a synthetic dataset into this folder (then build it if -o is given)",
-     cxxopts::value<std::string>())
-    ("valid", "trimmed folder: comma-separated stems that go to valid", cxxopts::value<std::string>())
+     cxxopts::value<std::string>(), "DIR")
+    ("valid", "trimmed folder: comma-separated stems that go to valid", cxxopts::value<std::string>(), "STEMS")
+    ("valid-fraction", "trimmed folder without valid/ or test/ and without --valid: the share of each style's "
+                       "clips held out for valid (0 = none)", cxxopts::value<double>()->default_value("0.1"))
     ("styles", "styles kept, in one-hot order ('all' = every style found)",
      cxxopts::value<std::string>()->default_value("Happy,Sad,Neutral,Old,Angry,Relaxed"))
     ("style-token", "which '_' field of the file name is the style", cxxopts::value<int>()->default_value("1"))
-    ("style-alias", "renamings FROM=TO,... applied to the style field", cxxopts::value<std::string>())
+    ("style-alias", "renamings FROM=TO,... applied to the style field", cxxopts::value<std::string>(), "PAIRS")
     ("fps", "dataset frame rate", cxxopts::value<double>()->default_value("20"))
     ("window", "training window (frames)", cxxopts::value<int64_t>()->default_value("88"))
     ("stride", "window stride (frames)", cxxopts::value<int64_t>()->default_value("10"))
     ("no-static-gain", "skip the static EBU R128 gain to -23 LUFS")
     ("no-zeggs-loudnorm", "skip ZeroEGGS' -20 LUFS normalisation inside the built-in feature")
-    ("audio-features", "folder of precomputed speech features <clip>.npy|.h5 (e.g. WavLM)", cxxopts::value<std::string>())
+    ("audio-features", "folder of precomputed speech features <clip>.npy|.h5 (e.g. WavLM)", cxxopts::value<std::string>(), "DIR")
     ("audio-ext", "extension of the precomputed features", cxxopts::value<std::string>()->default_value(".npy"))
     ("audio-fps", "frame rate of the precomputed features", cxxopts::value<double>()->default_value("50"))
     ("audio-dataset", "HDF5 dataset inside precomputed .h5 files", cxxopts::value<std::string>()->default_value("/features"))
-    ("word-vectors", "fastText .bin or .vec: adds text features", cxxopts::value<std::string>())
+    ("word-vectors", "fastText .bin or .vec: adds text features", cxxopts::value<std::string>(), "FILE")
     ("subwords", "with a .bin model, give unknown words their subword vector (the reference uses zeros)")
     ("tier", "TextGrid tier with the words", cxxopts::value<std::string>()->default_value("words"))
     ("strict", "a failing clip stops the build (default: report and skip it)")
-    ("h,help", "show this help");
-  // The flags of --synthetic (read by synthetic.cpp), declared here so they parse as flags.
-  opts.add_options("synthetic")
-    ("seed", "synthetic: random seed", cxxopts::value<uint64_t>()->default_value("1"))
-    ("train-takes", "synthetic: train takes per style", cxxopts::value<int>()->default_value("3"))
-    ("valid-takes", "synthetic: valid takes per style", cxxopts::value<int>()->default_value("1"))
-    ("seconds", "synthetic: length of each take", cxxopts::value<double>()->default_value("12"))
-    ("skeleton", "synthetic: rest-pose BVH for the offsets", cxxopts::value<std::string>());
+    ("threads", "threads (default: DG_THREADS, else all cores)", cxxopts::value<int>(), "N");
+  dg::prepare::add_synthetic_flags(opts);
   opts.parse_positional({"input"});
-  opts.positional_help("DIR");
-  auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::printf("%s\n", opts.help().c_str());
-    return 0;
-  }
-  if (args.count("synthetic")) {
-    const int rc = dg::prepare::run_synthetic(argc, argv);
-    if (rc != 0 || !args.count("output")) return rc;
-  }
-  DG_CHECK(args.count("output"), "no output file: give -o data.h5");
+  const auto args = dg::cli::parse(opts, argc, argv, kUsage);
+  dg::cli::apply_threads_option(args);
+  const int sources_given = static_cast<int>(args.count("input") + args.count("zeggs-release") + args.count("synthetic"));
+  DG_USAGE_CHECK(sources_given == 1, sources_given == 0 ? "no input: give a folder, --zeggs-release DIR or --synthetic DIR"
+                                                        : "give one input: a folder, --zeggs-release DIR or --synthetic DIR");
+  DG_USAGE_CHECK(args.count("output") || args.count("synthetic"), "no output file: give -o data.h5");
 
   dg::DatasetBuildOptions o;
   o.clip.fps = args["fps"].as<double>();
+  DG_USAGE_CHECK(o.clip.fps > 0 && o.clip.fps <= 1000, "--fps must be in (0, 1000], got ", o.clip.fps);
   o.windows.window = args["window"].as<int64_t>();
   o.windows.stride = args["stride"].as<int64_t>();
+  DG_USAGE_CHECK(o.windows.window >= 2, "--window must be at least 2 frames, got ", o.windows.window);
+  DG_USAGE_CHECK(o.windows.stride >= 1, "--stride must be at least 1 frame, got ", o.windows.stride);
   o.clip.speech.normalise_loudness = !args.count("no-static-gain");
   o.clip.builtin.loudness_normalise = !args.count("no-zeggs-loudnorm");
   if (args.count("audio-features")) {
     o.clip.precomputed_dir = args["audio-features"].as<std::string>();
     o.clip.precomputed_ext = args["audio-ext"].as<std::string>();
     o.clip.precomputed_fps = args["audio-fps"].as<double>();
+    DG_USAGE_CHECK(o.clip.precomputed_fps > 0 && o.clip.precomputed_fps <= 1000, "--audio-fps must be in (0, 1000], got ",
+                   o.clip.precomputed_fps);
     o.clip.precomputed_h5_dataset = args["audio-dataset"].as<std::string>();
   }
   if (args.count("word-vectors")) o.word_vectors = args["word-vectors"].as<std::string>();
@@ -147,30 +222,68 @@ int run(int argc, char** argv) {
   o.clip.textgrid_tier = args["tier"].as<std::string>();
   o.strict = args.count("strict") > 0;
   o.styles.token = args["style-token"].as<int>();
+  DG_USAGE_CHECK(o.styles.token >= 0, "--style-token must be >= 0, got ", o.styles.token);
   const std::string styles = args["styles"].as<std::string>();
   if (styles != "all") o.styles.styles = split_list(styles);
+  DG_USAGE_CHECK(styles == "all" || !o.styles.styles.empty(), "--styles '", styles,
+                 "' lists no style; give a comma-separated list (e.g. Happy,Sad) or 'all'");
   if (args.count("style-alias"))
     for (const std::string& pair : split_list(args["style-alias"].as<std::string>())) {
       const size_t eq = pair.find('=');
-      DG_CHECK(eq != std::string::npos && eq > 0, "--style-alias: expected FROM=TO, got '", pair, "'");
+      DG_USAGE_CHECK(eq != std::string::npos && eq > 0, "--style-alias: expected FROM=TO, got '", pair, "'");
       o.styles.aliases[pair.substr(0, eq)] = pair.substr(eq + 1);
     }
+  const double valid_fraction = args["valid-fraction"].as<double>();
+  DG_USAGE_CHECK(valid_fraction >= 0 && valid_fraction < 1, "--valid-fraction must be in [0, 1), got ", valid_fraction);
+  std::vector<double> ratios;
+  for (const std::string& r : split_list(args["ratios"].as<std::string>())) ratios.push_back(parse_ratio(r));
+  DG_USAGE_CHECK(!ratios.empty(), "--ratios lists no ratio");
+
+  if (args.count("synthetic")) {
+    dg::prepare::run_synthetic(args);
+    if (!args.count("output")) return 0;
+  }
 
   std::vector<dg::ClipSource> sources;
   std::string input, mode;
+  dg::TrimmedScanNotes notes;
+  Problems problems;
+  const std::vector<std::string> valid_stems =
+      args.count("valid") ? split_list(args["valid"].as<std::string>()) : std::vector<std::string>{};
+  DG_USAGE_CHECK(!args.count("valid") || !valid_stems.empty(), "--valid lists no stem");
   if (args.count("zeggs-release")) {
     input = args["zeggs-release"].as<std::string>(), mode = "zeggs-release";
-    std::vector<double> ratios;
-    for (const std::string& r : split_list(args["ratios"].as<std::string>())) ratios.push_back(std::stod(r));
+    DG_USAGE_CHECK(!args.count("valid"), "--valid applies to a folder of trimmed takes; the release's info.csv gives the split");
     sources = dg::scan_zeggs_release(input, ratios, args.count("info") ? args["info"].as<std::string>() : "",
                                      args.count("transcripts") ? args["transcripts"].as<std::string>() : "");
   } else {
-    DG_CHECK(args.count("input") || args.count("synthetic"), "no input: give a folder, --zeggs-release or --synthetic");
     input = args.count("input") ? args["input"].as<std::string>() : args["synthetic"].as<std::string>();
     mode = "trimmed";
-    sources = dg::scan_trimmed_folder(input, args.count("valid") ? split_list(args["valid"].as<std::string>())
-                                                                  : std::vector<std::string>{});
+    sources = dg::scan_trimmed_folder(input, valid_stems, &notes);
+    for (const std::string& f : notes.skipped_folders)
+      std::fprintf(stderr, "dg-prepare: note: skipped the folder %s (only train/, valid/ and test/ are read)\n", f.c_str());
+    for (const std::string& stem : valid_stems) {
+      const bool known = std::any_of(sources.begin(), sources.end(), [&](const dg::ClipSource& c) { return c.name == stem; });
+      if (!known)
+        problems.add("--valid: no take is named '" + stem + "' (the names are the .bvh file stems, e.g. " +
+                     sources.front().name + ")");
+    }
   }
+  check_styles(sources, o.styles, problems);
+  if (problems.list.empty()) {
+    dg::filter_by_style(sources, o.styles);  // fills o.styles.styles for 'all'; build_dataset's pass is then a no-op
+    if (mode == "trimmed" && !notes.split_folders && valid_stems.empty()) {
+      const int64_t held = dg::hold_out_valid(sources, valid_fraction);
+      if (held > 0)
+        std::printf("dg-prepare: %s has no valid/ or test/ subfolder: %lld of %zu clips held out for valid "
+                    "(--valid-fraction %g, evenly over each style's names)\n",
+                    input.c_str(), static_cast<long long>(held), sources.size(), valid_fraction);
+    }
+    if (std::none_of(sources.begin(), sources.end(), [](const dg::ClipSource& c) { return c.split == "valid"; }))
+      std::fprintf(stderr, "dg-prepare: note: the valid split is empty; dg-train then needs train.val_every: 0 "
+                           "(give valid/ or test/ takes, --valid STEMS or --valid-fraction)\n");
+  }
+  problems.raise();
   o.config_yaml = config_yaml(args, o, input, mode);
   const std::string out = args["output"].as<std::string>();
   std::printf("dg-prepare: %zu candidate clips from %s (%s), %d threads\n", sources.size(), input.c_str(),

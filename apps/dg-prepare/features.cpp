@@ -1,5 +1,5 @@
 // dg-prepare features CLIP.bvh [--fps 20] [--stats STATS] -o OUT.npy|OUT.csv
-// One BVH file's 1141-d motion features (SPEC §5), optionally normalised, for inspection and for
+// One BVH file's 1141-d motion features (layout in docs/features.md), optionally normalised, for inspection and for
 // comparison with other implementations.
 #include <chrono>
 #include <cstdio>
@@ -19,9 +19,13 @@ bool ends_with(const std::string& s, const std::string& suffix) {
   return s.size() >= suffix.size() && s.compare(s.size() - suffix.size(), suffix.size(), suffix) == 0;
 }
 
+const dg::cli::Usage kUsage{"CLIP.bvh -o OUT.npy|OUT.csv [options]",
+                            {"dg-prepare features take.bvh -o take_features.npy",
+                             "dg-prepare features take.bvh --stats data.h5 -o take_normalised.csv"},
+                            "The columns are documented in docs/features.md."};
+
 int run(int argc, char** argv) {
   cxxopts::Options opts(argv[0], "one BVH file's motion features: (frames, 16 + 15·joints), float64");
-  opts.positional_help("CLIP.bvh");
   opts.add_options()
       ("bvh", "input BVH file", cxxopts::value<std::string>())
       ("o,output", "output .npy or .csv", cxxopts::value<std::string>())
@@ -32,17 +36,15 @@ int run(int argc, char** argv) {
        cxxopts::value<std::string>())
       ("ground-joint", "root_pos is this joint's ground projection", cxxopts::value<std::string>()->default_value("Spine2"))
       ("head-joint", "the gaze comes from this joint", cxxopts::value<std::string>()->default_value("Head"))
-      ("f32", "write float32 .npy instead of float64")
-      ("h,help", "show this help");
+      ("f32", "write float32 .npy instead of float64");
   opts.parse_positional({"bvh"});
-  const auto args = opts.parse(argc, argv);
-  if (args.count("help") || !args.count("bvh")) {
-    std::printf("%s\n", opts.help().c_str());
-    return args.count("help") ? 0 : 2;
-  }
-  DG_CHECK(args.count("output"), "give the output file with -o OUT.npy or -o OUT.csv");
+  const auto args = dg::cli::parse(opts, argc, argv, kUsage);
+  DG_USAGE_CHECK(args.count("bvh"), "give the BVH file: dg-prepare features CLIP.bvh -o OUT.npy");
+  DG_USAGE_CHECK(args.count("output"), "give the output file with -o OUT.npy or -o OUT.csv");
   const std::string out = args["output"].as<std::string>();
-  DG_CHECK(ends_with(out, ".npy") || ends_with(out, ".csv"), "the output '", out, "' must end in .npy or .csv");
+  DG_USAGE_CHECK(ends_with(out, ".npy") || ends_with(out, ".csv"), "the output '", out, "' must end in .npy or .csv");
+  DG_USAGE_CHECK(args["fps"].as<double>() >= 0 && args["fps"].as<double>() <= 1000,
+                 "--fps must be in [0, 1000] (0 = the file's own rate), got ", args["fps"].as<double>());
 
   const auto start = std::chrono::steady_clock::now();
   const dg::Bvh bvh = dg::read_bvh(args["bvh"].as<std::string>());
@@ -55,7 +57,8 @@ int run(int argc, char** argv) {
   dg::MotionFeatures f = dg::extract_motion_features(bvh, options);
   if (args.count("stats")) {
     const dg::NormStats stats = dg::load_norm_stats(args["stats"].as<std::string>());
-    DG_CHECK(stats.dim() == f.dim, "the statistics have ", stats.dim(), " dimensions; the features ", f.dim);
+    DG_CHECK(stats.dim() == f.dim, args["stats"].as<std::string>(), ": the statistics have ", stats.dim(),
+             " dimensions; the features of ", bvh.source, " have ", f.dim);
     stats.normalize(f.values);
   }
   if (ends_with(out, ".csv"))

@@ -13,24 +13,21 @@
 
 namespace dg::prepare {
 
-int run_synthetic(int argc, char** argv) {
-  cxxopts::Options opts("dg-prepare --synthetic", "write a synthetic dataset (BVH + WAV + word timings)");
-  opts.add_options()
-    ("synthetic", "output folder", cxxopts::value<std::string>())
-    ("seed", "random seed", cxxopts::value<uint64_t>()->default_value("1"))
-    ("train-takes", "train takes per style", cxxopts::value<int>()->default_value("3"))
-    ("valid-takes", "valid takes per style", cxxopts::value<int>()->default_value("1"))
-    ("seconds", "length of each take", cxxopts::value<double>()->default_value("12"))
-    ("skeleton", "rest-pose BVH for the offsets (default: ../shared/fixtures/skeleton/Geno_stance.bvh if present, "
-                 "else built-in)", cxxopts::value<std::string>())
-    ("h,help", "show this help");
-  opts.allow_unrecognised_options();  // the dataset flags that may follow (-o, --styles, ...)
-  auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::printf("%s\n", opts.help().c_str());
-    return 0;
-  }
-  DG_CHECK(args.count("synthetic"), "--synthetic needs a folder");
+void add_synthetic_flags(cxxopts::Options& opts) {
+  opts.add_options("synthetic")
+    ("seed", "synthetic: random seed", cxxopts::value<uint64_t>()->default_value("1"))
+    ("train-takes", "synthetic: train takes per style (>= 1)", cxxopts::value<int>()->default_value("3"))
+    ("valid-takes", "synthetic: valid takes per style (>= 0)", cxxopts::value<int>()->default_value("1"))
+    ("seconds", "synthetic: length of each take", cxxopts::value<double>()->default_value("12"))
+    ("skeleton", "synthetic: rest-pose BVH for the offsets (default: ../shared/fixtures/skeleton/Geno_stance.bvh "
+                 "if present, else built-in)", cxxopts::value<std::string>());
+}
+
+void run_synthetic(const cxxopts::ParseResult& args) {
+  DG_USAGE_CHECK(args["train-takes"].as<int>() >= 1, "--train-takes must be >= 1, got ", args["train-takes"].as<int>());
+  DG_USAGE_CHECK(args["valid-takes"].as<int>() >= 0, "--valid-takes must be >= 0, got ", args["valid-takes"].as<int>());
+  DG_USAGE_CHECK(args["seconds"].as<double>() >= 1 && args["seconds"].as<double>() <= 3600,
+                 "--seconds must be in [1, 3600], got ", args["seconds"].as<double>());
   SyntheticOptions o;
   o.seed = args["seed"].as<uint64_t>();
   o.train_takes_per_style = args["train-takes"].as<int>();
@@ -55,7 +52,6 @@ int run_synthetic(int argc, char** argv) {
   std::printf("wrote %d synthetic takes (%.1f min, 6 styles, seed %llu, skeleton: %s) to %s in %.1f s\n", n,
               n * o.seconds / 60.0, static_cast<unsigned long long>(o.seed),
               o.skeleton_bvh.empty() ? "built-in" : o.skeleton_bvh.c_str(), dir.c_str(), s);
-  return 0;
 }
 
 }  // namespace dg::prepare

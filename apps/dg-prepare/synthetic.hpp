@@ -1,11 +1,13 @@
 // `dg-prepare --synthetic DIR` lives in synthetic.cpp; the default subcommand (dataset.cpp)
 // hands the flag to it.
 #pragma once
-#include <string>
+#include <cxxopts.hpp>
 
 namespace dg::prepare {
 
-// Parses the synthetic-data flags from argv and writes DIR/{train,valid}/…; returns the exit code.
-int run_synthetic(int argc, char** argv);
+// The synthetic-data flags (added to the dataset command's options, group "synthetic").
+void add_synthetic_flags(cxxopts::Options& opts);
+// Checks the flags (usage errors name them) and writes DIR/{train,valid}/….
+void run_synthetic(const cxxopts::ParseResult& args);
 
 }  // namespace dg::prepare

@@ -1,6 +1,7 @@
 // dg-sample batch JOBS.csv: many files with one model load. The sampler flags apply to every
 // job; the CSV gives each job's speech, emotion(s), seed and outputs (see jobs_csv.hpp).
-// A failing job is reported and the rest still run; the exit code is 1 if any failed.
+// Every row is checked before the first job runs, and every bad row is reported; a job that
+// fails while running is reported and the rest still run; the exit code is 1 if any failed.
 #include <cstdio>
 #include <cxxopts.hpp>
 
@@ -12,25 +13,50 @@
 namespace {
 using namespace dg;
 
+const cli::Usage kUsage{
+    "JOBS.csv --checkpoint CK.h5 [options]",
+    {"dg-sample batch jobs.csv --checkpoint runs/zeroeggs/ckpt-00450000.h5"},
+    "JOBS.csv has a header row naming its columns, then one job per row:\n"
+    "  audio         speech file or precomputed features (required)\n"
+    "  emotion       one of the checkpoint's styles (required)\n"
+    "  out           output .bvh (required)\n"
+    "  words         word timings (TextGrid or 'start end word' lines)\n"
+    "  emotion2      second emotion to interpolate with\n"
+    "  mix           interpolation gamma in [0, 1], only with emotion2 (default 0.5)\n"
+    "  intensity     scale of the emotion one-hot (default 1)\n"
+    "  seed          the job's seed (default: --seed)\n"
+    "  features_out  also write the normalised features (.npy or .csv)\n"
+    "Relative paths are relative to the CSV's folder. Fields may be double-quoted; blank lines and lines\n"
+    "starting with # are skipped. For example:\n"
+    "  audio,emotion,out,seed\n"
+    "  speech/a.wav,Happy,out/a_happy.bvh,1\n"
+    "  speech/a.wav,Sad,out/a_sad.bvh,1\n"
+    "Every row is checked before the first job runs."};
+
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-sample batch", "run a CSV of sampling jobs with one model load");
   opts.add_options()
-    ("jobs", "CSV: audio,emotion,out[,words,emotion2,mix,intensity,seed,features_out]", cxxopts::value<std::string>())
-    ("seed", "seed for rows without one", cxxopts::value<uint64_t>()->default_value("0"))
-    ("h,help", "show this help");
+    ("jobs", "the job list (CSV, columns below)", cxxopts::value<std::string>())
+    ("seed", "seed for rows without one", cxxopts::value<uint64_t>()->default_value("0"));
   add_settings_flags(opts);
   opts.parse_positional({"jobs"});
-  opts.positional_help("JOBS.csv");
-  auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::puts(opts.help({"", "model"}).c_str());
-    return 0;
-  }
-  DG_CHECK(args.count("jobs"), "give the job list: dg-sample batch JOBS.csv --checkpoint ck.h5");
-  const SampleSettings settings = read_settings_flags(args);
+  const auto args = cli::parse(opts, argc, argv, kUsage);
+  DG_USAGE_CHECK(args.count("jobs"), "give the job list: dg-sample batch JOBS.csv --checkpoint CK.h5");
+  const SampleSettings flags = read_settings_flags(args);
   const std::vector<SampleJob> jobs = read_jobs_csv(args["jobs"].as<std::string>(), args["seed"].as<uint64_t>());
-  apply_threads_flag(args);
   const SamplingModel model = load_sampling_model(args["checkpoint"].as<std::string>());
+  const SampleSettings settings = resolve_settings(model, flags);
+  std::string problems;
+  size_t bad = 0;
+  for (size_t i = 0; i < jobs.size(); ++i) {
+    try {
+      check_job(model, jobs[i], settings);
+    } catch (const Error& e) {
+      ++bad;
+      problems += "\n  " + jobs[i].where + ": " + e.what();
+    }
+  }
+  DG_CHECK(bad == 0, bad, " of ", jobs.size(), " jobs cannot run; nothing was sampled:", problems);
   int failed = 0;
   double compute = 0, motion = 0;
   for (size_t i = 0; i < jobs.size(); ++i) {
@@ -41,7 +67,7 @@ int run(int argc, char** argv) {
       std::printf("[%zu/%zu] %s\n", i + 1, jobs.size(), job_summary(jobs[i], r, settings).c_str());
     } catch (const Error& e) {
       ++failed;
-      std::fprintf(stderr, "dg-sample batch: job %zu (%s) failed: %s\n", i + 1, jobs[i].audio.c_str(), e.what());
+      std::fprintf(stderr, "dg-sample batch: job %zu (%s) failed: %s\n", i + 1, jobs[i].where.c_str(), e.what());
     }
     std::fflush(stdout);
   }

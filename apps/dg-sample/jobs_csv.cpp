@@ -95,7 +95,10 @@ std::vector<SampleJob> read_jobs_csv(const std::string& path, uint64_t default_s
     j.words = resolve(get("words"));
     j.emotion2 = get("emotion2");
     j.features_out = resolve(get("features_out"));
+    j.where = where;
+    DG_CHECK(get("mix").empty() || !j.emotion2.empty(), where, ": 'mix' needs an 'emotion2' to mix with");
     j.mix = get("mix").empty() ? 0.5 : parse_number(get("mix"), where, "mix");
+    DG_CHECK(j.mix >= 0 && j.mix <= 1, where, ": 'mix' must be in [0, 1], got ", j.mix);
     j.intensity = get("intensity").empty() ? 1.0 : parse_number(get("intensity"), where, "intensity");
     if (get("seed").empty()) {
       j.seed = default_seed;

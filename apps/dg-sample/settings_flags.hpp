@@ -8,9 +8,7 @@
 namespace dg {
 
 void add_settings_flags(cxxopts::Options& opts);
-// Checks ranges; errors name the flag.
+// Checks ranges (errors are usage errors naming the flag) and applies --threads.
 SampleSettings read_settings_flags(const cxxopts::ParseResult& args);
-// --threads (0 = the default) applied to the thread pool.
-void apply_threads_flag(const cxxopts::ParseResult& args);
 
 }  // namespace dg

@@ -1,16 +1,17 @@
-// dg-train [--config FILE] [--set section.key=value ...] [--resume[=CKPT]] [--threads N]
+// dg-train CONFIG.yaml [--set section.key=value ...] [--resume[=CKPT] | --overwrite] [--threads N]
 //
 // The training run: reads the dataset's train and valid splits, then loops over shuffled
 // drop-last batches (trainer.hpp does the step), with a progress display, a JSONL log
 // (train.output_dir/train_log.jsonl), validation every train.val_every steps, checkpoints
 // every train.checkpoint_every steps and on SIGINT/SIGTERM (keeping the last train.keep_last),
-// and an exact --resume.
+// and an exact --resume. A run folder that holds another run is never reused silently.
 #include <cxxopts.hpp>
 
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <iostream>
 
 #include "cli.hpp"
@@ -21,6 +22,7 @@
 #include "jsonl.hpp"
 #include "progress.hpp"
 #include "stop_signal.hpp"
+#include "tensor/atomic_file.hpp"
 #include "tensor/threads.hpp"
 #include "window_dataset.hpp"
 
@@ -54,6 +56,7 @@ std::vector<std::string> take_overrides(int& argc, char** argv) {
 
 // The sampler needs these to turn outputs back into motion; they travel in every checkpoint.
 void write_run_metadata(H5File& ck, const Config& config, const std::string& dataset_path) {
+  // The diffusion process is written by save_training_checkpoint (/diffusion).
   ck.set_attr("/", "run_config", to_yaml(config));
   ck.set_attr("/", "audio_feature", config.data.audio_feature);
   H5File data(dataset_path, H5File::Mode::Read);
@@ -84,32 +87,84 @@ std::string fixed(double v, int digits) {
   return buf;
 }
 
+// The files of an earlier run in `dir`: its checkpoints and its log ("" when there are none).
+std::string earlier_run(const std::string& dir) {
+  const auto checkpoints = list_checkpoints(dir);
+  std::string found;
+  if (!checkpoints.empty())
+    found = std::to_string(checkpoints.size()) + " checkpoint" + (checkpoints.size() > 1 ? "s" : "") + " (newest " +
+            fs::path(checkpoints.back().path).filename().string() + ")";
+  if (fs::exists(fs::path(dir) / "train_log.jsonl")) found += (found.empty() ? "" : " and ") + std::string("train_log.jsonl");
+  return found;
+}
+
+// --overwrite: the earlier run's checkpoints and log go, nothing else in the folder.
+void remove_earlier_run(const std::string& dir) {
+  for (const CheckpointFile& c : list_checkpoints(dir)) fs::remove(c.path);
+  fs::remove(fs::path(dir) / "train_log.jsonl");
+}
+
+const cli::Usage kUsage{
+    "CONFIG.yaml [--set section.key=value ...] [--resume[=CKPT] | --overwrite] [--threads N]",
+    {"dg-train configs/quickstart.yaml --set data.dataset=data/synthetic/dataset.h5",
+     "dg-train configs/zeroeggs.yaml --set data.dataset=zeggs.h5 --set train.output_dir=runs/zeggs",
+     "dg-train configs/zeroeggs.yaml --set train.output_dir=runs/zeggs --resume",
+     "dg-train configs/zeroeggs.yaml --print-config"},
+    "The configuration has the sections model, diffusion, data and train; every key, its default and its range\n"
+    "are listed in docs/configuration.md, and --print-config prints the keys with their effective values.\n"
+    "The run folder (train.output_dir) gets config.yaml (the effective configuration), train_log.jsonl\n"
+    "and ckpt-<step>.h5. A folder that already holds a run is refused unless --resume continues it or\n"
+    "--overwrite replaces it."};
+
 int run(int argc, char** argv) {
   std::cout << std::unitbuf;  // progress goes to stderr: keep both streams in order in a log
   const std::vector<std::string> overrides = take_overrides(argc, argv);
-  cxxopts::Options opts("dg-train", "train the gesture diffusion model (SPEC §2-§3)");
-  opts.add_options()("c,config", "YAML run configuration (e.g. configs/quickstart.yaml)", cxxopts::value<std::string>())(
+  cxxopts::Options opts("dg-train", "train the gesture diffusion model on a dg-prepare dataset");
+  opts.add_options()("c,config", "YAML run configuration (or give it as the first argument)",
+                     cxxopts::value<std::string>())(
       "set", "override one key, e.g. --set train.batch_size=16 (repeatable)")(
-      "resume", "continue exactly from the newest checkpoint in train.output_dir, or --resume=CKPT",
-      cxxopts::value<std::string>()->implicit_value(""))(
-      "threads", "worker threads (overrides train.threads; 0 = all cores)", cxxopts::value<int>())(
-      "print-config", "print the effective configuration and exit")("h,help", "this help");
-  auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::cout << opts.help() << "\n";
-    return 0;
-  }
-  DG_CHECK(args.count("config"), "missing --config FILE (see --help)");
+      "resume", "continue exactly from the newest checkpoint in train.output_dir, or from --resume=CKPT",
+      cxxopts::value<std::string>()->implicit_value(""), "CKPT")(
+      "overwrite", "replace the run in train.output_dir (its checkpoints and log are deleted)")(
+      "threads", "worker threads (overrides train.threads; 0 = all cores)", cxxopts::value<int>(), "N")(
+      "print-config", "print the effective configuration (every key) and exit");
+  opts.parse_positional({"config"});
+  auto args = cli::parse(opts, argc, argv, kUsage);
+  DG_USAGE_CHECK(args.count("config"), "give the configuration: dg-train CONFIG.yaml (e.g. configs/quickstart.yaml)");
+  DG_USAGE_CHECK(!(args.count("resume") && args.count("overwrite")), "--resume and --overwrite exclude each other");
   std::vector<std::string> all_overrides = overrides;
-  if (args.count("threads")) all_overrides.push_back("train.threads=" + std::to_string(args["threads"].as<int>()));
+  if (args.count("threads")) {
+    cli::apply_threads_option(args);
+    all_overrides.push_back("train.threads=" + std::to_string(args["threads"].as<int>()));
+  }
   const Config config = load_config(args["config"].as<std::string>(), all_overrides);
   const TrainConfig& tc = config.train;
-  std::cout << "# effective configuration (" << config.source << ")\n" << to_yaml(config) << std::flush;
-  if (args.count("print-config")) return 0;
+  if (args.count("print-config")) {
+    std::cout << "# effective configuration (" << config.source << ")\n" << to_yaml(config) << std::flush;
+    return 0;
+  }
+  DG_USAGE_CHECK(tc.threads <= cli::max_threads(), config.source, ": train.threads = ", tc.threads,
+                 " is more than 4 threads per core on this machine; use at most ", cli::max_threads(), " (0 = all cores)");
   if (tc.threads > 0) set_num_threads(static_cast<int>(tc.threads));
+
+  // ---- the run folder: never reuse another run's silently ----
+  const std::string earlier = earlier_run(tc.output_dir);
+  DG_CHECK(earlier.empty() || args.count("resume") || args.count("overwrite"), tc.output_dir, " already holds a run (",
+           earlier, "): continue it with --resume, replace it with --overwrite, or set another train.output_dir");
+  std::string resume_from;
+  if (args.count("resume")) {
+    resume_from = args["resume"].as<std::string>();
+    if (resume_from.empty()) resume_from = latest_checkpoint(tc.output_dir);
+    DG_CHECK(!resume_from.empty(), "--resume: no checkpoint in ", tc.output_dir);
+    DG_CHECK(fs::is_regular_file(resume_from), "--resume=", resume_from, ": no such checkpoint file");
+  }
 
   // ---- data ----
   DG_CHECK(!config.data.dataset.empty(), config.source, ": data.dataset is not set");
+  DG_CHECK(fs::exists(config.data.dataset), config.data.dataset, ": no such dataset (data.dataset in ", config.source,
+           "). Make it with `dg-prepare TAKES_DIR -o ", config.data.dataset, "` from BVH + WAV takes, or for the "
+           "synthetic quick-start set with `dg-prepare --synthetic data/synthetic/takes -o ", config.data.dataset,
+           "` (scripts/quickstart.sh does both the data and the training)");
   const DenoiserConfig mc = config.denoiser();
   const DatasetHeader info = WindowDataset::read_header(config.data.dataset);
   DG_CHECK(info.motion_dim == mc.motion_dim, config.data.dataset, ": motion features are ", info.motion_dim,
@@ -140,43 +195,56 @@ int run(int argc, char** argv) {
   AdamW optim(model.named_parameters(), AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay});
   const uint64_t order_seed = derive_seed(seed, SeedStream::DataOrder);
   WindowSampler sampler(train_set.size(), tc.batch_size, order_seed);
-  Trainer trainer(model, optim, rng, cosine_schedule(config.diffusion.steps),
-                  TrainerOptions{tc.p_style_mask, tc.p_seed_mask});
+  const DiffusionSpec diffusion{config.diffusion.schedule, config.diffusion.steps};
+  Trainer trainer(model, optim, rng, diffusion.make(), TrainerOptions{tc.p_style_mask, tc.p_seed_mask});
   std::cout << "model: " << model.parameter_count() << " parameters; " << num_threads() << " threads; "
             << sampler.batches_per_epoch() << " batches of " << tc.batch_size << " per epoch\n";
 
   fs::create_directories(tc.output_dir);
+  if (args.count("overwrite") && !earlier.empty()) {
+    remove_earlier_run(tc.output_dir);
+    std::cout << "--overwrite: removed the earlier run in " << tc.output_dir << " (" << earlier << ")\n";
+  }
   int64_t start = 0;
-  if (args.count("resume")) {
-    std::string path = args["resume"].as<std::string>();
-    if (path.empty()) path = latest_checkpoint(tc.output_dir);
-    DG_CHECK(!path.empty(), "--resume: no checkpoint in ", tc.output_dir);
-    H5File f(path, H5File::Mode::Read);
+  if (!resume_from.empty()) {
+    H5File f(resume_from, H5File::Mode::Read);
     const DataOrderState s = load_training_checkpoint(
-        f, model, optim, rng, {train_set.size(), tc.batch_size, order_seed, 0, 0});
+        f, model, optim, rng, diffusion, {train_set.size(), tc.batch_size, order_seed, 0, 0});
     sampler.set_state(s.epoch, s.cursor);
     // A resumed run uses this run's hyper-parameters (e.g. a longer train.steps).
     optim.options() = AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay};
     start = optim.step_count();
-    std::cout << "resumed from " << path << " at step " << start << "\n";
+    const auto all = list_checkpoints(tc.output_dir);
+    DG_CHECK(all.empty() || all.back().step <= start, "--resume=", resume_from, ": ", tc.output_dir,
+             " has a later checkpoint (", fs::path(all.back().path).filename().string(), ") that this run would "
+             "overwrite; resume from the newest (--resume) or set another train.output_dir");
+    std::cout << "resumed from " << resume_from << " at step " << start << "\n";
   }
+  const std::string config_file = (fs::path(tc.output_dir) / "config.yaml").string();
+  write_atomically(config_file, [&](const std::string& tmp) {
+    std::ofstream out(tmp);
+    out << "# the effective configuration of this run (" << config.source << " with the command line's --set)\n"
+        << to_yaml(config);
+    DG_CHECK(out.good(), "cannot write ", config_file);
+  });
+  std::cout << "configuration: " << config_file << "\n";
   DG_CHECK(start <= tc.steps, "the checkpoint is at step ", start, ", beyond train.steps = ", tc.steps);
 
   const auto save = [&](int64_t step) {
     const std::string path = (fs::path(tc.output_dir) / checkpoint_file_name(step)).string();
-    save_training_checkpoint(path, model, optim, rng,
+    save_training_checkpoint(path, model, optim, rng, diffusion,
                              {train_set.size(), tc.batch_size, order_seed, sampler.epoch(), sampler.cursor()},
                              [&](H5File& f) { write_run_metadata(f, config, config.data.dataset); });
-    prune_checkpoints(tc.output_dir, tc.keep_last);
+    prune_checkpoints(tc.output_dir, tc.keep_last, step);
     return path;
   };
 
   // ---- the loop ----
-  JsonlLog log((fs::path(tc.output_dir) / "train_log.jsonl").string(), args.count("resume") ? start : -1);
+  JsonlLog log((fs::path(tc.output_dir) / "train_log.jsonl").string(), !resume_from.empty() ? start : -1);
   StopSignal stop;
   Progress progress("train", tc.steps, start, tc.log_every);
   double loss_sum = 0, data_seconds = 0, step_seconds = 0, window_seconds = 0;
-  int64_t loss_count = 0, last_saved = args.count("resume") ? start : -1;
+  int64_t loss_count = 0, last_saved = !resume_from.empty() ? start : -1;
   double first_loss = -1, last_mean = -1;
   int64_t last_mean_steps = 0;
   const auto t_run = Clock::now();
@@ -239,7 +307,7 @@ int run(int argc, char** argv) {
     if (last_mean >= 0) std::cout << "loss " << fixed(first_loss, 4) << " (first step) -> " << fixed(last_mean, 4)
                                   << " (mean of the last " << last_mean_steps << " steps)\n";
   }
-  return stop.requested() ? 130 : 0;
+  return stop.requested() ? cli::kExitInterrupted : 0;
 }
 
 cli::Register reg("", "train (the default command; see --help)", run);

@@ -65,6 +65,8 @@ PreparedClip prepare_clip(const ClipSource& s, const ClipPipelineOptions& o, con
     motion_seconds = motion.frames * motion.frame_time;
   } else {
     // From the BVH directly: 60 → 20 fps keeps every third frame before any conversion.
+    DG_CHECK(std::filesystem::is_regular_file(s.wav), s.bvh, " has no speech file beside it (",
+             std::filesystem::path(s.wav).stem().string(), ".wav, .flac or .ogg)");
     const Bvh bvh = read_bvh(s.bvh);
     mf = extract_motion_features(bvh, mo);
     skeleton = bvh.skeleton();

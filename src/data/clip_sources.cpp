@@ -1,6 +1,8 @@
 #include "data/clip_sources.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <map>
 #include <cstdio>
 #include <filesystem>
 #include <set>
@@ -40,12 +42,13 @@ int StyleMapping::index_of(const std::string& style) const {
   return it == styles.end() ? -1 : static_cast<int>(it - styles.begin());
 }
 
-std::vector<ClipSource> scan_trimmed_folder(const std::string& dir, const std::vector<std::string>& valid_stems) {
+std::vector<ClipSource> scan_trimmed_folder(const std::string& dir, const std::vector<std::string>& valid_stems,
+                                            TrimmedScanNotes* notes) {
   DG_CHECK(fs::is_directory(dir), "'", dir, "' is not a folder");
   std::vector<ClipSource> out;
   const std::set<std::string> valid(valid_stems.begin(), valid_stems.end());
   auto scan = [&](const fs::path& folder, const std::string& split) {
-    if (!fs::is_directory(folder)) return;
+    if (!fs::is_directory(folder)) return false;
     std::vector<fs::path> bvhs;
     for (const auto& e : fs::directory_iterator(folder))
       if (e.is_regular_file() && e.path().extension() == ".bvh") bvhs.push_back(e.path());
@@ -56,22 +59,52 @@ std::vector<ClipSource> scan_trimmed_folder(const std::string& dir, const std::v
       s.name = stem;
       s.split = valid.count(stem) ? "valid" : split;
       s.bvh = bvh.string();
-      s.wav = "";
+      s.wav = (folder / (stem + ".wav")).string();  // reported as missing when none of these exists
       for (const char* ext : {".wav", ".flac", ".ogg"})
         if (fs::is_regular_file(folder / (stem + ext))) {
           s.wav = (folder / (stem + ext)).string();
           break;
         }
-      DG_CHECK(!s.wav.empty(), "'", bvh.string(), "' has no speech file (", stem, ".wav/.flac/.ogg) beside it");
       s.words = words_file_for(folder, stem);
       out.push_back(std::move(s));
     }
+    return true;
   };
   scan(dir, "train");
   scan(fs::path(dir) / "train", "train");
-  scan(fs::path(dir) / "valid", "valid");
-  DG_CHECK(!out.empty(), "'", dir, "' holds no .bvh files (nor train/ or valid/ subfolders with them)");
+  const bool valid_folder = scan(fs::path(dir) / "valid", "valid");
+  const bool test_folder = scan(fs::path(dir) / "test", "valid");
+  if (notes) {
+    notes->split_folders = valid_folder || test_folder;
+    std::vector<std::string> skipped;
+    for (const auto& e : fs::directory_iterator(dir)) {
+      const std::string name = e.path().filename().string();
+      if (e.is_directory() && name != "train" && name != "valid" && name != "test") skipped.push_back(e.path().string());
+    }
+    std::sort(skipped.begin(), skipped.end());
+    notes->skipped_folders = skipped;
+  }
+  DG_CHECK(!out.empty(), "'", dir, "' holds no .bvh files (nor train/, valid/ or test/ subfolders with them)");
   return out;
+}
+
+int64_t hold_out_valid(std::vector<ClipSource>& sources, double fraction) {
+  DG_CHECK(fraction >= 0 && fraction < 1, "the held-out fraction must be in [0, 1), got ", fraction);
+  std::map<std::string, std::vector<ClipSource*>> by_style;
+  for (ClipSource& s : sources) by_style[s.style].push_back(&s);
+  int64_t moved = 0;
+  for (auto& [style, clips] : by_style) {
+    std::sort(clips.begin(), clips.end(), [](const ClipSource* a, const ClipSource* b) { return a->name < b->name; });
+    const int64_t n = static_cast<int64_t>(clips.size());
+    if (fraction == 0 || n < 2) continue;
+    const int64_t k = std::clamp<int64_t>(static_cast<int64_t>(std::llround(fraction * n)), 1, n - 1);
+    // Clip i*n/k + n/(2k) for i < k: evenly spread, never the first and last together.
+    for (int64_t i = 0; i < k; ++i) {
+      ClipSource& c = *clips[static_cast<size_t>((2 * i + 1) * n / (2 * k))];
+      if (c.split != "valid") c.split = "valid", ++moved;
+    }
+  }
+  return moved;
 }
 
 std::string ratio_suffix(double ratio) {

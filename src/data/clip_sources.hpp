@@ -1,9 +1,9 @@
 // Where the clips of a dataset come from, and their style and split:
 //  - a folder of trimmed takes: <stem>.bvh + <stem>.wav [+ <stem>.TextGrid | <stem>.words.tsv],
-//    directly in the folder or in train/ and valid/ subfolders (ZeroEGGS `clean/`,
-//    DSG's `trimmed/{train,valid}`);
+//    directly in the folder or in train/ and valid/ (or test/) subfolders (ZeroEGGS `clean/`,
+//    DSG's `trimmed/{train,valid}`, ZeroEGGS' own `trimmed/{train,test}`);
 //  - the raw ZeroEGGS release: original/ + info.csv (+ <wav stem>.csv speaker timings), each
-//    take giving one clip per speed ratio (SPEC §9).
+//    take giving one clip per speed ratio (docs/datasets.md).
 #pragma once
 #include <map>
 #include <string>
@@ -37,9 +37,22 @@ struct ClipSource {
   double ratio = 1.0;
 };
 
-// Trimmed folder. Stems listed in `valid_stems` go to valid (besides a valid/ subfolder).
-// A .bvh without its .wav is a dg::Error naming it.
-std::vector<ClipSource> scan_trimmed_folder(const std::string& dir, const std::vector<std::string>& valid_stems = {});
+// What a scan of a trimmed folder did not read, for the user to see.
+struct TrimmedScanNotes {
+  std::vector<std::string> skipped_folders;  // subfolders other than train/, valid/, test/
+  bool split_folders = false;                // a valid/ or test/ subfolder gave the valid split
+};
+
+// Trimmed folder: the folder itself and train/ are train, valid/ and test/ are valid. Stems
+// listed in `valid_stems` go to valid too. A .bvh without a speech file beside it is a source
+// whose speech file does not exist, so it fails (is reported and skipped) like any bad clip.
+std::vector<ClipSource> scan_trimmed_folder(const std::string& dir, const std::vector<std::string>& valid_stems = {},
+                                            TrimmedScanNotes* notes = nullptr);
+
+// A deterministic held-out split for a folder without one: within each style (after
+// filter_by_style), `fraction` of its clips, evenly spread over the name order and at least
+// one for a style with two or more clips, move to valid. Returns how many moved.
+int64_t hold_out_valid(std::vector<ClipSource>& sources, double fraction);
 
 // The release: info.csv rows × ratios, named <bvh stem>_x_0_9 | _x_1_0 | _x_1_1. Transcripts,
 // if `transcripts_dir` is given, are <bvh stem>.TextGrid (or .words.tsv) in it.

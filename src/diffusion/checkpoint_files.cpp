@@ -51,9 +51,11 @@ std::string latest_checkpoint(const std::string& dir) {
   return all.empty() ? std::string() : all.back().path;
 }
 
-std::vector<std::string> prune_checkpoints(const std::string& dir, int64_t keep_last) {
+std::vector<std::string> prune_checkpoints(const std::string& dir, int64_t keep_last, int64_t up_to_step) {
   DG_CHECK(keep_last >= 1, "keep_last must be at least 1, got ", keep_last);
-  const auto all = list_checkpoints(dir);
+  auto all = list_checkpoints(dir);
+  all.erase(std::remove_if(all.begin(), all.end(), [&](const CheckpointFile& c) { return c.step > up_to_step; }),
+            all.end());
   std::vector<std::string> removed;
   for (size_t i = 0; i + static_cast<size_t>(keep_last) < all.size(); ++i) {
     std::error_code ec;

@@ -22,7 +22,9 @@ std::string checkpoint_file_name(int64_t step);
 std::vector<CheckpointFile> list_checkpoints(const std::string& dir);
 // The newest checkpoint's path, or "" when there is none.
 std::string latest_checkpoint(const std::string& dir);
-// Deletes all but the newest `keep_last` checkpoints; returns the paths removed.
-std::vector<std::string> prune_checkpoints(const std::string& dir, int64_t keep_last);
+// Deletes all but the newest `keep_last` checkpoints of the steps up to `up_to_step` (the
+// current step of the run that writes them) and returns the paths removed. Checkpoints of
+// later steps are never this run's, so they are never deleted.
+std::vector<std::string> prune_checkpoints(const std::string& dir, int64_t keep_last, int64_t up_to_step);
 
 DG_NAMESPACE_END

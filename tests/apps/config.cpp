@@ -107,5 +107,5 @@ TEST_CASE("config: the shipped configs load", "[config]") {
   CHECK(q.model.latent_dim <= 128);
   CHECK(q.model.layers <= 4);
   CHECK(q.train.lr > z.train.lr);
-  CHECK_THROWS_WITH(load_config(dir + "missing.yaml"), Contains("missing.yaml") && Contains("cannot read"));
+  CHECK_THROWS_WITH(load_config(dir + "missing.yaml"), Contains("missing.yaml") && Contains("no such configuration file"));
 }

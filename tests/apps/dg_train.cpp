@@ -11,7 +11,10 @@
 #include <fstream>
 #include <thread>
 
+#include "config.hpp"
 #include "run_program.hpp"
+#include "sample_job.hpp"
+#include "tensor/threads.hpp"
 #include "tiny_dataset.hpp"
 #include "data/dataset_file.hpp"
 #include "tensor/h5.hpp"
@@ -56,7 +59,9 @@ TEST_CASE("dg-train: 20 steps straight equal 10 + --resume + 10 (losses and weig
   const auto a = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "a"));
   INFO(a.output);
   REQUIRE(a.exit_code == 0);
-  CHECK_THAT(a.output, Catch::Contains("batch_size: 8"));  // the effective configuration is printed
+  // The effective configuration goes into the run folder, not onto the terminal.
+  CHECK_THAT(a.output, Catch::Contains("configuration: " + (dir / "a/config.yaml")) && !Catch::Contains("batch_size: 8"));
+  CHECK(load_config(dir / "a/config.yaml").train.batch_size == 8);
   const auto b1 = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "b") + " --set train.steps=10");
   INFO(b1.output);
   REQUIRE(b1.exit_code == 0);
@@ -129,8 +134,8 @@ TEST_CASE("dg-train: configuration errors name the key and the file", "[dg-train
   const auto s = dgtest::run_program("dg-train", "--config " + (dir / "bad.yaml") + " --set train.batch_size=-1");
   CHECK(s.exit_code == 1);
   const auto m = dgtest::run_program("dg-train", "");
-  CHECK(m.exit_code == 1);
-  CHECK_THAT(m.output, Catch::Contains("--config"));
+  CHECK(m.exit_code == 2);  // a usage error
+  CHECK_THAT(m.output, Catch::Contains("dg-train CONFIG.yaml"));
 }
 
 TEST_CASE("dg-train: the quick-start configuration learns on the synthetic dataset", "[dg-train]") {
@@ -156,4 +161,112 @@ TEST_CASE("dg-train: the quick-start configuration learns on the synthetic datas
   REQUIRE(losses.size() == 6);
   INFO("loss " << losses.front() << " -> " << losses.back());
   CHECK(losses.back() <= 0.5 * losses.front());
+}
+
+TEST_CASE("dg-train: a folder holding a run is refused unless --resume or --overwrite", "[dg-train]") {
+  const Dir dir("dg_train_reuse");
+  write_tiny_dataset(dir / "data.h5");
+  std::ofstream(dir / "tiny.yaml") << tiny_config(dir / "data.h5");
+  const std::string cfg = (dir / "tiny.yaml") + " --set train.output_dir=" + (dir / "run");  // the config as argument
+  const auto first = dgtest::run_program("dg-train", cfg + " --set train.steps=20 --set train.checkpoint_every=10");
+  INFO(first.output);
+  REQUIRE(first.exit_code == 0);
+  const auto log_before = losses_of(dir / "run/train_log.jsonl");
+  REQUIRE(fs::exists(dir / "run/ckpt-00000020.h5"));
+
+  // A fresh run of 5 steps into the same folder: refused, the old run untouched.
+  const auto again = dgtest::run_program("dg-train", cfg + " --set train.steps=5");
+  INFO(again.output);
+  CHECK(again.exit_code == 1);
+  CHECK_THAT(again.output, Catch::Contains("already holds a run") && Catch::Contains("ckpt-00000020.h5") &&
+                               Catch::Contains("--resume") && Catch::Contains("--overwrite"));
+  CHECK(fs::exists(dir / "run/ckpt-00000020.h5"));
+  CHECK(losses_of(dir / "run/train_log.jsonl") == log_before);
+
+  // --overwrite replaces it: its own checkpoint survives the rotation, the old ones are gone.
+  const auto over = dgtest::run_program("dg-train", cfg + " --set train.steps=5 --overwrite");
+  INFO(over.output);
+  REQUIRE(over.exit_code == 0);
+  CHECK(fs::exists(dir / "run/ckpt-00000005.h5"));
+  CHECK_FALSE(fs::exists(dir / "run/ckpt-00000020.h5"));
+  CHECK_FALSE(fs::exists(dir / "run/ckpt-00000010.h5"));
+  CHECK(losses_of(dir / "run/train_log.jsonl").size() == 5);  // the new run's 5 steps only
+
+  // Resuming from an older checkpoint while a newer one exists would overwrite it: refused.
+  REQUIRE(dgtest::run_program("dg-train", cfg + " --set train.steps=8 --resume").exit_code == 0);
+  REQUIRE(fs::exists(dir / "run/ckpt-00000008.h5"));
+  const auto branch = dgtest::run_program("dg-train", cfg + " --set train.steps=12 --resume=" + (dir / "run/ckpt-00000005.h5"));
+  CHECK(branch.exit_code == 1);
+  CHECK_THAT(branch.output, Catch::Contains("later checkpoint (ckpt-00000008.h5)"));
+  CHECK(fs::exists(dir / "run/ckpt-00000008.h5"));
+
+  // Not a configuration file: a folder.
+  const auto folder = dgtest::run_program("dg-train", "--config " + dir.path.string());
+  CHECK(folder.exit_code == 1);
+  CHECK_THAT(folder.output, Catch::Contains("is a folder; give the YAML configuration file"));
+}
+
+TEST_CASE("dg-train: a missing dataset says how to make it", "[dg-train]") {
+  const Dir dir("dg_train_nodata");
+  std::ofstream(dir / "tiny.yaml") << tiny_config(dir / "absent.h5");
+  const auto r = dgtest::run_program("dg-train", (dir / "tiny.yaml") + " --set train.output_dir=" + (dir / "run"));
+  CHECK(r.exit_code == 1);
+  CHECK_THAT(r.output, Catch::Contains("absent.h5: no such dataset") && Catch::Contains("dg-prepare --synthetic") &&
+                           Catch::Contains("scripts/quickstart.sh"));
+}
+
+TEST_CASE("dg-train -> dg-sample: a 100-step model is sampled with its own schedule", "[dg-train][dg-sample]") {
+  const Dir dir("dg_train_schedule");
+  const auto prep = dgtest::run_program("dg-prepare", "--synthetic " + (dir / "takes") +
+                                                          " --train-takes 1 --valid-takes 1 --seconds 5 -o " + (dir / "data.h5"));
+  INFO(prep.output);
+  REQUIRE(prep.exit_code == 0);
+  const auto train = dgtest::run_program(
+      "dg-train", std::string(DG_SOURCE_DIR) + "/configs/quickstart.yaml --set data.dataset=" + (dir / "data.h5") +
+                      " --set train.output_dir=" + (dir / "run") + " --set diffusion.steps=100 --set train.steps=2" +
+                      " --set train.batch_size=4 --set train.val_every=0 --set train.log_every=1");
+  INFO(train.output);
+  REQUIRE(train.exit_code == 0);
+  const std::string ck = dir / "run/ckpt-00000002.h5";
+  {
+    H5File f(ck, H5File::Mode::Read);
+    CHECK(f.attr_int("/diffusion", "steps") == 100);
+    CHECK(f.attr_string("/diffusion", "schedule") == "cosine");
+  }
+  const std::string speech = dir / "takes/valid/042_Neutral_1.wav";
+  const std::string common = "--checkpoint " + ck + " --audio " + speech + " --emotion Neutral --seed 3 --threads 2 --no-progress";
+  const auto a = dgtest::run_program("dg-sample", common + " --sampler ddpm --out " + (dir / "a.bvh"));
+  INFO(a.output);
+  REQUIRE(a.exit_code == 0);
+  CHECK_THAT(a.output, Catch::Contains("x 100 ddpm steps"));  // ddpm walks the model's whole T = 100
+  const auto too_many = dgtest::run_program("dg-sample", common + " --sampler ddpm --steps 101 --out " + (dir / "x.bvh"));
+  CHECK(too_many.exit_code == 1);
+  CHECK_THAT(too_many.output, Catch::Contains("trained for a 100-step diffusion; use at most 100 steps"));
+  const auto ddim = dgtest::run_program("dg-sample", common + " --out " + (dir / "d.bvh"));
+  CHECK_THAT(ddim.output, Catch::Contains("x 50 ddim steps"));  // the default sampler
+
+  // The same job in-process with the stored schedule gives the same bytes; with the 1000-step
+  // schedule dg-sample used to assume, other bytes.
+  set_num_threads(2);
+  SamplingModel m = load_sampling_model(ck);
+  REQUIRE(m.schedule.steps() == 100);
+  SampleJob job;
+  job.audio = speech;
+  job.emotion = "Neutral";
+  job.seed = 3;
+  job.out = dir / "b.bvh";
+  SampleSettings settings;
+  settings.sampler = {SamplerKind::Ddpm, 100, 0.0};
+  settings.progress = false;
+  run_sample_job(m, job, settings);
+  const auto bytes = [](const std::string& p) {
+    std::ifstream in(p, std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  };
+  CHECK(bytes(dir / "b.bvh") == bytes(dir / "a.bvh"));
+  m.diffusion.steps = 1000;
+  m.schedule = cosine_schedule(1000);
+  job.out = dir / "c.bvh";
+  run_sample_job(m, job, settings);
+  CHECK(bytes(dir / "c.bvh") != bytes(dir / "a.bvh"));
 }

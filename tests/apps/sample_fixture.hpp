@@ -5,6 +5,7 @@
 #pragma once
 #include <cmath>
 #include <filesystem>
+#include <functional>
 #include <string>
 
 #include "common/test_configs.hpp"
@@ -52,8 +53,9 @@ inline SamplingFixture make_sampling_fixture() {
 
 // with_stats = false writes a checkpoint that lacks them (an error case).
 // text_dim > 0 gives a model with the DeepGesture text path.
+// `extra` adds or replaces attributes (e.g. a precomputed speech feature and its dataset_config).
 inline void write_sampling_checkpoint(const std::string& path, bool with_stats = true, uint64_t seed = 5,
-                                      int64_t text_dim = 0) {
+                                      int64_t text_dim = 0, const std::function<void(dg::H5File&)>& extra = {}) {
   dg::Generator init(seed);
   dg::DenoiserConfig cfg = tiny_sampling_config();
   cfg.text_dim = text_dim;
@@ -63,6 +65,7 @@ inline void write_sampling_checkpoint(const std::string& path, bool with_stats =
     f.set_attr("/", "audio_feature", std::string("zeggs-logmel81"));
     if (with_stats) dg::write_norm_stats(f, "/stats/motion", fx.stats);
     dg::write_skeleton(f, "/skeleton", fx.skeleton);
+    if (extra) extra(f);
   });
 }
 

@@ -7,6 +7,7 @@
 #include <sstream>
 
 #include "data/bvh.hpp"
+#include "data/csv_matrix.hpp"
 #include "run_program.hpp"
 #include "sample_fixture.hpp"
 #include "tensor/npy.hpp"
@@ -130,7 +131,7 @@ TEST_CASE("dg-sample: bad inputs give clear errors and leave no output", "[dg-sa
       {"--checkpoint " + s.ck + " --audio " + s.path("speech.wav") + " --words " + s.path("words.tsv") + " --emotion Happy",
        "the word 'world' ends at 3.4 s, beyond the 2 s of speech"},
       {"--checkpoint " + s.ck + " --audio " + s.path("speech.wav"), "--emotion is required"},
-      {"--checkpoint " + s.ck + " --audio " + s.path("speech.wav") + " --emotion Happy --sampler plms", "unknown sampler"},
+      {"--checkpoint " + s.ck + " --audio " + s.path("speech.wav") + " --emotion Happy --sampler plms", "--sampler must be ddim or ddpm"},
       {"--checkpoint " + s.ck + " --audio " + s.path("speech.wav") + " --emotion Happy --emotion2 Sad --guidance 2",
        "two different second passes"},
   };
@@ -219,21 +220,93 @@ TEST_CASE("dg-sample batch: a CSV of jobs with one model load", "[dg-sample]") {
         << "\"b.wav\",Neutral,b.bvh,,Sad,0.7\n"
         << "missing.wav,Happy,c.bvh,2,,\n";
   }
+  // Every row is checked before the first job runs: a bad row stops the batch before any work.
+  const auto refused = dgtest::run_program("dg-sample", "batch " + s.path("jobs.csv") + " --checkpoint " + s.ck + kFast);
+  INFO(refused.output);
+  CHECK(refused.exit_code == 1);
+  CHECK_FALSE(fs::exists(s.path("a.bvh")));
+  CHECK(refused.output.find("1 of 3 jobs cannot run; nothing was sampled") != std::string::npos);
+  CHECK(refused.output.find("jobs.csv:5: " + s.path("missing.wav") + ": no such speech file") != std::string::npos);
+  dgtest::write_speech(s.path("missing.wav"), 0.5);
   const auto r = dgtest::run_program("dg-sample", "batch " + s.path("jobs.csv") + " --checkpoint " + s.ck + kFast);
   INFO(r.output);
-  CHECK(r.exit_code == 1);  // the third job fails, the others are written
+  CHECK(r.exit_code == 0);
   CHECK(dg::read_bvh(s.path("a.bvh")).frames == 60);
   CHECK(dg::read_bvh(s.path("b.bvh")).frames == 276);
-  CHECK_FALSE(fs::exists(s.path("c.bvh")));
-  CHECK(r.output.find("job 3 (" + s.path("missing.wav") + ") failed") != std::string::npos);
-  CHECK(r.output.find("2 of 3 jobs done") != std::string::npos);
+  CHECK(dg::read_bvh(s.path("c.bvh")).frames == 30);
+  CHECK(r.output.find("3 of 3 jobs done") != std::string::npos);
 
   // Malformed lists are rejected before any work, naming the line.
   { std::ofstream(s.path("bad.csv")) << "audio,emotion,out,colour\n"; }
   auto bad = dgtest::run_program("dg-sample", "batch " + s.path("bad.csv") + " --checkpoint " + s.ck);
   CHECK(bad.exit_code != 0);
   CHECK(bad.output.find("bad.csv:1: unknown column 'colour'") != std::string::npos);
-  { std::ofstream(s.path("bad2.csv")) << "audio,emotion,out,mix\na.wav,Happy,x.bvh,lots\n"; }
+  { std::ofstream(s.path("bad2.csv")) << "audio,emotion,out,emotion2,mix\na.wav,Happy,x.bvh,Sad,lots\n"; }
   bad = dgtest::run_program("dg-sample", "batch " + s.path("bad2.csv") + " --checkpoint " + s.ck);
   CHECK(bad.output.find("bad2.csv:2: column 'mix' must be a number, got 'lots'") != std::string::npos);
+}
+
+TEST_CASE("dg-sample: outputs and options are checked before the first step", "[dg-sample]") {
+  const Setup s("sample_preflight");
+  dgtest::write_speech(s.path("speech.wav"), 1.0);
+  const std::string base = "--checkpoint " + s.ck + " --audio " + s.path("speech.wav") + " --emotion Happy" + kFast;
+  struct Case {
+    std::string args, message;
+  };
+  const Case cases[] = {
+      {" --out " + s.path("missing_dir/x.bvh"), "missing_dir does not exist"},
+      {" --out " + s.path("x.txt"), "--out " + s.path("x.txt") + ": the file name must end in .bvh"},
+      {" --out " + s.path("x.bvh") + " --features-out " + s.path("nowhere/f.npy"), "nowhere does not exist"},
+      {" --out " + s.path("x.bvh") + " --features-out " + s.path("f.json"), "must end in .npy or .csv"},
+      {" --out " + s.path("x.bvh") + " --emotion2 Joyful", "unknown emotion 'Joyful'"},
+      {" --out " + s.path("x.bvh") + " --words " + s.path("absent.TextGrid"), "absent.TextGrid: no such word-timing file"},
+  };
+  for (const Case& c : cases) {
+    INFO(c.args);
+    const auto r = dgtest::run_program("dg-sample", base + c.args);
+    INFO(r.output);
+    CHECK(r.exit_code == 1);
+    CHECK(r.output.find(c.message) != std::string::npos);
+    CHECK(r.output.find("clip 1/") == std::string::npos);  // no sampling step ran
+    CHECK_FALSE(fs::exists(s.path("x.bvh")));
+  }
+}
+
+TEST_CASE("dg-sample: --features-out .csv writes CSV, .npy writes NPY, the same values", "[dg-sample]") {
+  const Setup s("sample_features_out");
+  dgtest::write_speech(s.path("speech.wav"), 1.0);
+  const std::string base = "--checkpoint " + s.ck + " --audio " + s.path("speech.wav") + " --emotion Happy --seed 4" + kFast;
+  REQUIRE(dgtest::run_program("dg-sample", base + " --out " + s.path("a.bvh") + " --features-out " + s.path("f.csv")).exit_code == 0);
+  REQUIRE(dgtest::run_program("dg-sample", base + " --out " + s.path("b.bvh") + " --features-out " + s.path("f.npy")).exit_code == 0);
+  const std::string csv = read_all(s.path("f.csv"));
+  CHECK(csv.find("\x93NUMPY") == std::string::npos);
+  const dg::CsvMatrix m = dg::read_csv_matrix(s.path("f.csv"));
+  const dg::NpyArray n = dg::read_npy(s.path("f.npy"));
+  REQUIRE(n.shape == dg::Shape({m.rows, m.cols}));
+  CHECK(m.cols == dg::kZeggsMotionDim);
+  for (size_t i = 0; i < m.values.size(); ++i) REQUIRE(m.values[i] == Approx(n.values[i]).margin(1e-6));
+}
+
+TEST_CASE("dg-sample: precomputed features default to the frame rate recorded in the checkpoint", "[dg-sample]") {
+  const Setup s("sample_recorded_fps");
+  dgtest::write_sampling_checkpoint(s.path("pre.h5"), true, 5, 0, [](dg::H5File& f) {
+    f.set_attr("/", "audio_feature", std::string("precomputed"));
+    f.set_attr("/", "dataset_config", std::string("audio_feature: {kind: precomputed, fps: 25}\n"));
+  });
+  dg::write_npy(s.path("speech.npy"), dg::Shape({50, 81}), std::vector<double>(50 * 81, 0.1), false);  // 2 s at 25 fps
+  const std::string base = "--checkpoint " + s.path("pre.h5") + " --audio " + s.path("speech.npy") + " --emotion Sad" + kFast;
+  auto r = dgtest::run_program("dg-sample", base + " --out " + s.path("a.bvh"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(dg::read_bvh(s.path("a.bvh")).frames == 120);
+  r = dgtest::run_program("dg-sample", base + " --audio-fps 50 --out " + s.path("b.bvh"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(dg::read_bvh(s.path("b.bvh")).frames == 60);
+  CHECK(r.output.find("note: --audio-fps 50, but the training set's speech features were at 25 fps") != std::string::npos);
+  dg::write_npy(s.path("short.npy"), dg::Shape({10, 81}), std::vector<double>(10 * 81, 0.1), false);
+  r = dgtest::run_program("dg-sample", "--checkpoint " + s.path("pre.h5") + " --audio " + s.path("short.npy") +
+                                           " --emotion Sad --audio-fps 1000 --out " + s.path("c.bvh") + kFast);
+  CHECK(r.exit_code == 1);
+  CHECK(r.output.find("less than one motion frame; is --audio-fps the features' rate?") != std::string::npos);
 }

@@ -7,7 +7,10 @@
 #include <filesystem>
 #include <string>
 
+#include <algorithm>
+
 #include "data/bvh.hpp"
+#include "run_program.hpp"
 #include "data/csv_matrix.hpp"
 #include "data/motion.hpp"
 #include "tensor/npy.hpp"
@@ -75,7 +78,7 @@ TEST_CASE("dg-prepare features writes the reference features (.csv and .npy) and
 
   // Errors: a missing file, a bad extension, a rate that may not be resampled.
   CHECK(run("features " + scratch("absent.bvh") + " -o " + scratch("x.npy")) == 1);
-  CHECK(run("features " + bvh + " -o " + scratch("x.txt")) == 1);
+  CHECK(run("features " + bvh + " -o " + scratch("x.txt")) == 2);  // a usage error
   CHECK(run("features " + kFixtures + "/zeggs_take/067_Speech_2_x_1_0.bvh --no-resample -o " + scratch("x.npy")) == 1);
   CHECK(run("features " + kFixtures + "/zeggs_take/067_Speech_2_x_1_0.bvh --fps 0 -o " + scratch("take.npy")) == 0);
   CHECK(dg::read_npy(scratch("take.npy")).shape == dg::Shape({2065, 1141}));
@@ -84,8 +87,8 @@ TEST_CASE("dg-prepare features writes the reference features (.csv and .npy) and
 TEST_CASE("dg-prepare bvh reproduces the reference inverse BVHs and accepts normalised input") {
   if (!ready()) return;
   const std::string features = kFixtures + "/golden/expected_features_20fps.csv";
-  for (const auto& [flags, expected] : {std::pair<std::string, std::string>{"--reference", "expected_inverse_nosmooth.bvh"},
-                                        {"--reference --smooth", "expected_inverse_savgol15.bvh"}}) {
+  for (const auto& [flags, expected] : {std::pair<std::string, std::string>{"--reference --upsample repeat", "expected_inverse_nosmooth.bvh"},
+                                        {"--reference --upsample repeat --smooth", "expected_inverse_savgol15.bvh"}}) {
     REQUIRE(run("bvh " + features + " " + flags + " -o " + scratch("inv.bvh")) == 0);
     const dg::Motion ours = dg::motion_from_bvh(dg::read_bvh(scratch("inv.bvh")));
     const dg::Motion ref = dg::motion_from_bvh(dg::read_bvh(kFixtures + "/golden/" + expected));
@@ -106,6 +109,35 @@ TEST_CASE("dg-prepare bvh reproduces the reference inverse BVHs and accepts norm
   const dg::Bvh b = dg::read_bvh(scratch("inv_norm.bvh"));
   CHECK(b.frames == 123);
   CHECK(b.joints[1].offset == dg::read_bvh(kFixtures + "/golden/synthetic_zeggs_60fps.bvh").joints[1].offset);
-  CHECK(run("bvh " + features + " --upsample cubic -o " + scratch("x.bvh")) == 1);
+  CHECK(run("bvh " + features + " --upsample cubic -o " + scratch("x.bvh")) == 2);
   fs::remove_all(fs::path(DG_BINARY_DIR) / "test_prepare_motion_tools");
+}
+
+TEST_CASE("dg-prepare bvh recognises normalised features and asks for their statistics") {
+  if (!ready()) return;
+  const std::string raw = kFixtures + "/golden/expected_features_20fps.csv";
+  const std::string normalised = kFixtures + "/golden/expected_features_20fps_normalized.csv";
+  const auto a = dgtest::run_program("dg-prepare", "bvh " + normalised + " -o " + scratch("a.bvh"));
+  CHECK(a.exit_code == 1);
+  CHECK(a.output.find("holds normalised features") != std::string::npos);
+  CHECK(a.output.find("--stats CK.h5") != std::string::npos);
+  CHECK_FALSE(fs::exists(scratch("a.bvh")));
+  const auto b = dgtest::run_program("dg-prepare", "bvh " + raw + " --stats " + kFixtures + "/stats -o " + scratch("b.bvh"));
+  CHECK(b.exit_code == 1);
+  CHECK(b.output.find("holds raw features") != std::string::npos);
+  // --assume overrides the recognition; the default upsampling interpolates (no repeated poses).
+  REQUIRE(run("bvh " + raw + " --assume raw -o " + scratch("c.bvh")) == 0);
+  const dg::Bvh c = dg::read_bvh(scratch("c.bvh"));
+  int64_t repeated = 0;
+  for (int64_t t = 1; t < c.frames; ++t)
+    repeated += std::equal(c.motion.begin() + t * c.channels, c.motion.begin() + (t + 1) * c.channels,
+                           c.motion.begin() + (t - 1) * c.channels);
+  CHECK(repeated < c.frames / 10);
+  REQUIRE(run("bvh " + raw + " --upsample repeat -o " + scratch("d.bvh")) == 0);
+  const dg::Bvh d = dg::read_bvh(scratch("d.bvh"));
+  repeated = 0;
+  for (int64_t t = 1; t < d.frames; ++t)
+    repeated += std::equal(d.motion.begin() + t * d.channels, d.motion.begin() + (t + 1) * d.channels,
+                           d.motion.begin() + (t - 1) * d.channels);
+  CHECK(repeated >= 2 * d.frames / 3 - 2);  // the reference holds each pose for 3 frames
 }

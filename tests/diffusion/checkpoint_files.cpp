@@ -26,13 +26,17 @@ TEST_CASE("checkpoint files: names, latest, and keep-last-K", "[diffusion]") {
   CHECK(all[1].step == 1000);
   CHECK(all[3].step == 100000000);
   CHECK(fs::path(latest_checkpoint(dir.string())).filename() == "ckpt-100000000.h5");
-  const auto removed = prune_checkpoints(dir.string(), 2);
+  // A run at step 1000 keeping 1: the later checkpoints are not its own and stay.
+  CHECK(prune_checkpoints(dir.string(), 1, 1000) == std::vector<std::string>{(dir / "ckpt-00000500.h5").string()});
+  REQUIRE(list_checkpoints(dir.string()).size() == 3);
+  std::ofstream(dir / checkpoint_file_name(500)) << "x";
+  const auto removed = prune_checkpoints(dir.string(), 2, 100000000);
   CHECK(removed.size() == 2);
   const auto left = list_checkpoints(dir.string());
   REQUIRE(left.size() == 2);
   CHECK(left[0].step == 1500);
   CHECK(fs::exists(dir / "log.jsonl"));
-  CHECK(prune_checkpoints(dir.string(), 5).empty());
-  CHECK_THROWS(prune_checkpoints(dir.string(), 0));
+  CHECK(prune_checkpoints(dir.string(), 5, 100000000).empty());
+  CHECK_THROWS(prune_checkpoints(dir.string(), 0, 100000000));
   fs::remove_all(dir);
 }

@@ -88,20 +88,23 @@ TEST_CASE("trainer: 20 steps straight equal 10 + checkpoint + resume + 10, bit f
   {
     Run b(c, 40, 8, 1e-3, 7);
     for (int i = 0; i < 10; ++i) resumed.push_back(b.step(data));
-    save_training_checkpoint(path, b.model, b.optim, b.rng, b.order());
+    save_training_checkpoint(path, b.model, b.optim, b.rng, DiffusionSpec{}, b.order());
   }
   // A fresh process: a different initialisation and generator, overwritten by the checkpoint.
   Run r(c, 40, 8, 1e-3, 99);
   {
     H5File f(path, H5File::Mode::Read);
-    const DataOrderState s = load_training_checkpoint(f, r.model, r.optim, r.rng, {40, 8, 2007, 0, 0});
+    CHECK(read_diffusion_spec(f) == DiffusionSpec{"cosine", 1000});
+    const DataOrderState s = load_training_checkpoint(f, r.model, r.optim, r.rng, DiffusionSpec{}, {40, 8, 2007, 0, 0});
     r.sampler = WindowSampler(40, 8, 2007);
     r.sampler.set_state(s.epoch, s.cursor);
     CHECK(r.optim.step_count() == 10);
-    CHECK_THROWS_WITH(load_training_checkpoint(f, r.model, r.optim, r.rng, {41, 8, 2007, 0, 0}),
+    CHECK_THROWS_WITH(load_training_checkpoint(f, r.model, r.optim, r.rng, DiffusionSpec{}, {41, 8, 2007, 0, 0}),
                       Catch::Contains("n_windows = 40"));
+    CHECK_THROWS_WITH(load_training_checkpoint(f, r.model, r.optim, r.rng, DiffusionSpec{"cosine", 100}, {40, 8, 2007, 0, 0}),
+                      Catch::Contains("1000-step cosine") && Catch::Contains("diffusion.steps = 100"));
     // The failed attempt restored the same state again before checking; reload to be sure.
-    load_training_checkpoint(f, r.model, r.optim, r.rng, {40, 8, 2007, 0, 0});
+    load_training_checkpoint(f, r.model, r.optim, r.rng, DiffusionSpec{}, {40, 8, 2007, 0, 0});
   }
   for (int i = 0; i < 10; ++i) resumed.push_back(r.step(data));
   REQUIRE(resumed.size() == straight.size());
