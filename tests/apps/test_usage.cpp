@@ -3,6 +3,8 @@
 // an absurd --threads), and no cxxopts leftovers in the help texts.
 #include <catch2/catch.hpp>
 
+#include <cstdio>
+
 #include <string>
 #include <vector>
 
@@ -93,4 +95,26 @@ TEST_CASE("usage errors exit 2 and name the option or the argument", "[usage]") 
     CHECK(r.output.find(c.message) != std::string::npos);
     CHECK(r.output.find("usage error") != std::string::npos);
   }
+}
+
+TEST_CASE("the programs' OpenMP threads sleep while they wait, unless the user sets OMP_WAIT_POLICY", "[usage]") {
+  // libgomp prints its settings with OMP_DISPLAY_ENV=verbose; spin count 0 = passive waiting.
+  const auto settings = [](const std::string& env) {
+    const std::string cmd = "env -u OMP_WAIT_POLICY " + env + " OMP_DISPLAY_ENV=verbose " + std::string(DG_BINARY_DIR) +
+                            "/dg-demo --version 2>&1";
+    std::string out;
+    FILE* p = popen(cmd.c_str(), "r");
+    REQUIRE(p);
+    char buf[4096];
+    for (size_t n; (n = fread(buf, 1, sizeof buf, p)) > 0;) out.append(buf, n);
+    pclose(p);
+    return out;
+  };
+  const std::string by_default = settings("");
+  INFO(by_default);
+  CHECK(by_default.find("GOMP_SPINCOUNT = '0'") != std::string::npos);
+  CHECK(by_default.find("dg-demo " + std::string(DG_VERSION_STRING)) != std::string::npos);
+  const std::string active = settings("OMP_WAIT_POLICY=ACTIVE");
+  INFO(active);
+  CHECK(active.find("OMP_WAIT_POLICY = 'ACTIVE'") != std::string::npos);
 }
