@@ -1,5 +1,5 @@
-// dg-sample: speech (+ transcript) + emotion -> BVH motion with a trained checkpoint (SPEC §4,
-// §6). The default subcommand samples one file; `batch` runs a CSV of jobs with one model load.
+// dg-sample: speech (+ transcript) + emotion -> BVH motion with a trained checkpoint. The
+// default subcommand samples one file; `batch` runs a CSV of jobs with one model load.
 #include "cli.hpp"
 
 int main(int argc, char** argv) {

@@ -1,4 +1,4 @@
-// dg-train: trains the denoiser on a dg-prepare dataset (SPEC §2–§3). The training run is the
+// dg-train: trains the denoiser on a dg-prepare dataset (docs/configuration.md). The training run is the
 // default subcommand (apps/dg-train/train.cpp).
 #include "cli.hpp"
 

@@ -3,7 +3,7 @@
 //
 // Parsing is strict: an unknown section or key, a value of the wrong type and a value out of
 // range are errors that name the key and where it came from (file and line, or the --set
-// argument). Omitted keys keep the defaults below, which are the reference values of SPEC §3.
+// argument). Omitted keys keep the defaults below, which are the reference values (docs/configuration.md lists them).
 #pragma once
 #include <cstdint>
 #include <string>

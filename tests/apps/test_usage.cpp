@@ -4,6 +4,8 @@
 #include <catch2/catch.hpp>
 
 #include <cstdio>
+#include <filesystem>
+#include <fstream>
 
 #include <string>
 #include <vector>
@@ -117,4 +119,21 @@ TEST_CASE("the programs' OpenMP threads sleep while they wait, unless the user s
   const std::string active = settings("OMP_WAIT_POLICY=ACTIVE");
   INFO(active);
   CHECK(active.find("OMP_WAIT_POLICY = 'ACTIVE'") != std::string::npos);
+}
+
+TEST_CASE("the README and docs/ document the formats without citing the unpublished spec", "[usage]") {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> files = {fs::path(DG_SOURCE_DIR) / "README.md"};
+  for (const char* doc : {"dataset.md", "checkpoint.md", "features.md", "configuration.md"}) {
+    INFO(doc);
+    REQUIRE(fs::exists(fs::path(DG_SOURCE_DIR) / "docs" / doc));
+    files.push_back(fs::path(DG_SOURCE_DIR) / "docs" / doc);
+  }
+  for (const fs::path& f : files) {
+    INFO(f);
+    std::ifstream in(f);
+    const std::string text((std::istreambuf_iterator<char>(in)), {});
+    CHECK(text.find("SPEC \xc2\xa7") == std::string::npos);
+    CHECK(text.find("SPEC.md") == std::string::npos);
+  }
 }
