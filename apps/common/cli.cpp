@@ -93,6 +93,16 @@ cxxopts::ParseResult parse(cxxopts::Options& opts, int argc, char** argv, const 
 
 int max_threads() { return 4 * omp_get_num_procs(); }
 
+bool parse_number(const std::string& text, double& value) {
+  size_t used = 0;
+  try {
+    value = std::stod(text, &used);
+  } catch (const std::exception&) {
+    return false;
+  }
+  return used == text.size() && used > 0;
+}
+
 void apply_threads_option(const cxxopts::ParseResult& args, const std::string& option) {
   if (!args.count(option)) return;
   const int n = args[option].as<int>();

@@ -59,6 +59,9 @@ void apply_threads_option(const cxxopts::ParseResult& args, const std::string& o
 // The largest --threads accepted on this machine.
 int max_threads();
 
+// `text` as a number if all of it is one ("0.9", "1e-3"), for list options and CSV fields.
+bool parse_number(const std::string& text, double& value);
+
 using Run = std::function<int(int argc, char** argv)>;
 
 struct Subcommand {

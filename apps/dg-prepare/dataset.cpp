@@ -147,14 +147,8 @@ void check_styles(const std::vector<dg::ClipSource>& sources, const dg::StyleMap
 }
 
 double parse_ratio(const std::string& text) {
-  size_t used = 0;
   double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  DG_USAGE_CHECK(used == text.size() && used > 0 && v > 0 && v < 10, "--ratios: '", text,
+  DG_USAGE_CHECK(dg::cli::parse_number(text, v) && v > 0 && v < 10, "--ratios: '", text,
                  "' is not a speed ratio (e.g. 0.9,1.0,1.1)");
   return v;
 }

@@ -5,6 +5,7 @@
 #include <fstream>
 #include <map>
 
+#include "cli.hpp"
 #include "tensor/error.hpp"
 
 namespace dg {
@@ -43,14 +44,8 @@ std::vector<std::string> split_csv_line(const std::string& line, const std::stri
 }
 
 double parse_number(const std::string& text, const std::string& where, const std::string& column) {
-  size_t used = 0;
   double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  DG_CHECK(used == text.size() && used > 0, where, ": column '", column, "' must be a number, got '", text, "'");
+  DG_CHECK(cli::parse_number(text, v), where, ": column '", column, "' must be a number, got '", text, "'");
   return v;
 }
 

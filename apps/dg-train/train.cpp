@@ -167,16 +167,27 @@ int run(int argc, char** argv) {
            "` (scripts/quickstart.sh does both the data and the training)");
   const DenoiserConfig mc = config.denoiser();
   const DatasetHeader info = WindowDataset::read_header(config.data.dataset);
-  DG_CHECK(info.motion_dim == mc.motion_dim, config.data.dataset, ": motion features are ", info.motion_dim,
-           "-d but model.motion_dim is ", mc.motion_dim, " (", config.source, ")");
-  DG_CHECK(info.audio_dim == mc.audio_dim, config.data.dataset, ": speech features are ", info.audio_dim,
-           "-d but data.audio_dim is ", mc.audio_dim, " (", config.source, ")");
-  DG_CHECK(!mc.has_text() || info.text_dim == mc.text_dim, config.data.dataset, ": text features are ", info.text_dim,
-           "-d but data.text_dim is ", mc.text_dim, " (", config.source, ")");
-  DG_CHECK(info.windows.window >= mc.n_poses, config.data.dataset, ": windows of ", info.windows.window,
-           " frames are shorter than model.n_poses = ", mc.n_poses);
-  DG_CHECK(info.audio_feature == config.data.audio_feature, config.data.dataset, ": speech feature '",
-           info.audio_feature, "' but data.audio_feature is '", config.data.audio_feature, "' (", config.source, ")");
+  // Every mismatch between the configuration and the dataset at once, each with its key.
+  std::vector<std::string> problems;
+  const auto expect = [&](bool ok, const std::string& message) {
+    if (!ok) problems.push_back(message);
+  };
+  const std::string& ds = config.data.dataset;
+  expect(info.motion_dim == mc.motion_dim, ds + ": motion features are " + std::to_string(info.motion_dim) +
+                                               "-d but model.motion_dim is " + std::to_string(mc.motion_dim));
+  expect(info.audio_dim == mc.audio_dim, ds + ": speech features are " + std::to_string(info.audio_dim) +
+                                             "-d but data.audio_dim is " + std::to_string(mc.audio_dim));
+  expect(!mc.has_text() || info.text_dim == mc.text_dim, ds + ": text features are " + std::to_string(info.text_dim) +
+                                                             "-d but data.text_dim is " + std::to_string(mc.text_dim));
+  expect(info.windows.window >= mc.n_poses, ds + ": windows of " + std::to_string(info.windows.window) +
+                                                " frames are shorter than model.n_poses = " + std::to_string(mc.n_poses));
+  expect(info.audio_feature == config.data.audio_feature, ds + ": speech feature '" + info.audio_feature +
+                                                              "' but data.audio_feature is '" + config.data.audio_feature + "'");
+  if (!problems.empty()) {
+    std::string all = "the configuration does not fit the dataset (" + config.source + "):";
+    for (const std::string& p : problems) all += "\n  - " + p;
+    DG_FAIL(all);
+  }
   const auto t_load = Clock::now();
   const DataLoading loading = parse_data_loading(config.data.load);
   const WindowDataset train_set(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text(), loading);
@@ -186,7 +197,18 @@ int run(int argc, char** argv) {
             << (valid_set ? ", " + std::to_string(valid_set->size()) + " valid" : std::string())
             << (train_set.streaming() ? " (streamed per batch, " : " (in memory, ") << train_set.clip_bytes() / 1048576
             << " MiB of clips; opened in " << fixed(seconds_since(t_load), 1) << " s)\n";
-  DG_CHECK(!valid_set || valid_set->size() > 0, config.data.dataset, ": the valid split is empty (set train.val_every: 0)");
+  expect(!valid_set || valid_set->size() > 0,
+         ds + ": the valid split is empty (set train.val_every: 0, or rebuild with a valid split: dg-prepare --help)");
+  expect(train_set.size() >= tc.batch_size, ds + ": " + std::to_string(train_set.size()) +
+                                                " train windows, fewer than train.batch_size = " +
+                                                std::to_string(tc.batch_size) + " (lower it, e.g. --set train.batch_size=" +
+                                                std::to_string(std::max<int64_t>(1, train_set.size())) + ")");
+  if (!problems.empty()) {
+    std::string all = problems.size() == 1 ? problems[0] : std::to_string(problems.size()) + " problems:";
+    if (problems.size() > 1)
+      for (const std::string& p : problems) all += "\n  - " + p;
+    DG_FAIL(all);
+  }
 
   // ---- model, optimizer, generators, data order ----
   const uint64_t seed = static_cast<uint64_t>(tc.seed);

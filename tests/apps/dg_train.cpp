@@ -17,6 +17,7 @@
 #include "tensor/threads.hpp"
 #include "tiny_dataset.hpp"
 #include "data/dataset_file.hpp"
+#include "nn/checkpoint.hpp"
 #include "tensor/h5.hpp"
 
 using namespace dg;
@@ -269,4 +270,37 @@ TEST_CASE("dg-train -> dg-sample: a 100-step model is sampled with its own sched
   job.out = dir / "c.bvh";
   run_sample_job(m, job, settings);
   CHECK(bytes(dir / "c.bvh") != bytes(dir / "a.bvh"));
+}
+
+TEST_CASE("dg-train: a batch larger than the train split is refused with the key to change", "[dg-train]") {
+  const Dir dir("dg_train_batch");
+  write_tiny_dataset(dir / "data.h5");
+  std::ofstream(dir / "tiny.yaml") << tiny_config(dir / "data.h5");
+  const auto r = dgtest::run_program("dg-train", (dir / "tiny.yaml") + " --set train.output_dir=" + (dir / "run") +
+                                                     " --set train.batch_size=100 --set data.audio_dim=7");
+  INFO(r.output);
+  CHECK(r.exit_code == 1);
+  // The configuration's mismatch is reported before the data is read; the batch after.
+  CHECK_THAT(r.output, Catch::Contains("speech features are 5-d but data.audio_dim is 7"));
+  const auto b = dgtest::run_program("dg-train", (dir / "tiny.yaml") + " --set train.output_dir=" + (dir / "run") +
+                                                     " --set train.batch_size=100");
+  INFO(b.output);
+  CHECK(b.exit_code == 1);
+  CHECK_THAT(b.output, Catch::Contains("45 train windows, fewer than train.batch_size = 100") &&
+                           Catch::Contains("--set train.batch_size=45"));
+  CHECK_FALSE(fs::exists(dir / "run/train_log.jsonl"));
+}
+
+TEST_CASE("dg-forward --init takes a dg-train YAML configuration", "[dg-train]") {
+  const Dir dir("dg_forward_yaml");
+  std::ofstream(dir / "tiny.yaml") << tiny_config(dir / "data.h5");
+  const auto r = dgtest::run_program("dg-forward", "--init " + (dir / "fresh.h5") + " --config " + (dir / "tiny.yaml"));
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  H5File f(dir / "fresh.h5", H5File::Mode::Read);
+  const DenoiserConfig c = read_checkpoint_config(f);
+  CHECK(c.latent_dim == 32);
+  CHECK(c.motion_dim == 12);
+  CHECK(c.audio_dim == 5);
+  CHECK(c.styles == std::vector<std::string>{"A", "B", "C"});
 }
