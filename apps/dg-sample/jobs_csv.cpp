@@ -5,6 +5,7 @@
 #include <fstream>
 #include <map>
 
+#include "cli.hpp"
 #include "tensor/error.hpp"
 
 namespace dg {
@@ -43,14 +44,8 @@ std::vector<std::string> split_csv_line(const std::string& line, const std::stri
 }
 
 double parse_number(const std::string& text, const std::string& where, const std::string& column) {
-  size_t used = 0;
   double v = 0;
-  try {
-    v = std::stod(text, &used);
-  } catch (const std::exception&) {
-    used = 0;
-  }
-  DG_CHECK(used == text.size() && used > 0, where, ": column '", column, "' must be a number, got '", text, "'");
+  DG_CHECK(cli::parse_number(text, v), where, ": column '", column, "' must be a number, got '", text, "'");
   return v;
 }
 
@@ -95,7 +90,10 @@ std::vector<SampleJob> read_jobs_csv(const std::string& path, uint64_t default_s
     j.words = resolve(get("words"));
     j.emotion2 = get("emotion2");
     j.features_out = resolve(get("features_out"));
+    j.where = where;
+    DG_CHECK(get("mix").empty() || !j.emotion2.empty(), where, ": 'mix' needs an 'emotion2' to mix with");
     j.mix = get("mix").empty() ? 0.5 : parse_number(get("mix"), where, "mix");
+    DG_CHECK(j.mix >= 0 && j.mix <= 1, where, ": 'mix' must be in [0, 1], got ", j.mix);
     j.intensity = get("intensity").empty() ? 1.0 : parse_number(get("intensity"), where, "intensity");
     if (get("seed").empty()) {
       j.seed = default_seed;
