@@ -3,6 +3,8 @@
 // that dataset's statistics and skeleton (random weights unless the caller trains one).
 #pragma once
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 #include <string>
 
 #include "../apps/sample_fixture.hpp"
@@ -38,6 +40,31 @@ inline void write_checkpoint_for(const std::string& dataset, const std::string& 
     dg::write_norm_stats(f, "/stats/motion", stats);
     dg::write_skeleton(f, "/skeleton", skeleton);
   });
+}
+
+struct LearningInputs {
+  std::string dir, dataset, checkpoint;  // dir/takes/{train,valid} hold the source BVH + WAV
+};
+
+// Built once per test program (building the dataset is the slow part): 6 s takes, one train and
+// one valid take per emotion, and a random checkpoint for it.
+inline const LearningInputs& learning_inputs() {
+  static const LearningInputs in = [] {
+    LearningInputs i;
+    i.dir = scratch_dir("eval_learning");
+    i.dataset = write_learning_dataset(i.dir, 6, 1);
+    i.checkpoint = i.dir + "/ck.h5";
+    write_checkpoint_for(i.dataset, i.checkpoint);
+    return i;
+  }();
+  return in;
+}
+
+inline std::string read_text(const std::string& path) {
+  std::ifstream in(path);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 }  // namespace dgtest

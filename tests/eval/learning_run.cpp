@@ -7,8 +7,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
-#include <fstream>
-#include <sstream>
 
 #include "../apps/run_program.hpp"
 #include "learning_eval.hpp"
@@ -18,22 +16,8 @@ namespace fs = std::filesystem;
 
 namespace {
 
-struct Inputs {
-  std::string dir, dataset, checkpoint;
-};
-
-// Built once for the file's test cases (dataset building is the slow part).
-const Inputs& inputs() {
-  static const Inputs in = [] {
-    Inputs i;
-    i.dir = dgtest::scratch_dir("eval_learning");
-    i.dataset = dgtest::write_learning_dataset(i.dir, 6, 1);
-    i.checkpoint = i.dir + "/ck.h5";
-    dgtest::write_checkpoint_for(i.dataset, i.checkpoint);
-    return i;
-  }();
-  return in;
-}
+using dgtest::LearningInputs;
+const LearningInputs& inputs() { return dgtest::learning_inputs(); }
 
 dg::LearningRunOptions quick_options() {
   dg::LearningRunOptions o;
@@ -43,17 +27,10 @@ dg::LearningRunOptions quick_options() {
   return o;
 }
 
-std::string read_file(const std::string& path) {
-  std::ifstream in(path);
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace
 
 TEST_CASE("run_learning_eval: every figure, in range; the recordings follow their speech and emotion", "[eval]") {
-  const Inputs& in = inputs();
+  const LearningInputs& in = inputs();
   const dg::SamplingModel model = dg::load_sampling_model(in.checkpoint);
   dg::LearningRunOptions o = quick_options();
   o.out_dir = in.dir + "/samples";
@@ -108,7 +85,7 @@ TEST_CASE("run_learning_eval: every figure, in range; the recordings follow thei
 }
 
 TEST_CASE("dg-eval learning: key=value table, atomic JSON, no temporary folder left, clear errors", "[eval]") {
-  const Inputs& in = inputs();
+  const LearningInputs& in = inputs();
   const std::string json = in.dir + "/learning.json";
   fs::remove(json);
   // The samples go to a temporary folder under TMPDIR (inherited by the program), removed after.
@@ -125,7 +102,7 @@ TEST_CASE("dg-eval learning: key=value table, atomic JSON, no temporary folder l
                         "jerk_wrist_ratio=", "confusion.Happy="})
     CHECK_THAT(r.output, Catch::Contains(std::string("\n") + k) || Catch::StartsWith(k));
   CHECK_THAT(r.output, Catch::Contains("samples=12"));
-  const std::string j = read_file(json);
+  const std::string j = dgtest::read_text(json);
   CHECK_THAT(j, Catch::StartsWith("{\"speech_r\": "));
   CHECK_THAT(j, Catch::Contains("\"confusion\": {\"emotions\": [\"Happy\""));
   CHECK_THAT(j, Catch::EndsWith("]]}}\n"));
