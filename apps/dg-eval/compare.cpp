@@ -10,6 +10,7 @@
 #include "data/norm_stats.hpp"
 #include "data/speech_input.hpp"
 #include "feature_sets.hpp"
+#include "gesture_encoder.hpp"
 #include "score_output.hpp"
 #include "tensor/error.hpp"
 #include "text_output.hpp"
@@ -50,6 +51,8 @@ int run(int argc, char** argv) {
     ("checkpoint", "take the statistics from this checkpoint (as --stats)", cxxopts::value<std::string>()->default_value(""))
     ("emotion-token", "the emotion is this '_'-separated token of the real file names (ZeroEGGS: 1); -1 = none",
      cxxopts::value<int>()->default_value("-1"))
+    ("encoder", "also FGD in this gesture autoencoder's embedding (dg-eval train-encoder)",
+     cxxopts::value<std::string>()->default_value(""))
     ("json", "also write the figures as JSON", cxxopts::value<std::string>()->default_value(""))
     ("h,help", "show this help");
   auto args = opts.parse(argc, argv);
@@ -71,6 +74,11 @@ int run(int argc, char** argv) {
     DG_CHECK(fs::exists(stats_path), stats_path, ": no such file or folder");
     stats = load_norm_stats(stats_path);
     o.stats = &stats;
+  }
+  GestureEncoderFile encoder;
+  if (!args["encoder"].as<std::string>().empty()) {
+    encoder = load_gesture_encoder(args["encoder"].as<std::string>());
+    o.embed = [&](const FeatureMatrix& raw) { return embed_motion(encoder, raw); };
   }
   const std::string audio = args["audio"].as<std::string>();
   DG_CHECK(audio.empty() || fs::is_directory(audio), "--audio ", audio, ": no such folder");

@@ -8,6 +8,7 @@
 #include "cli.hpp"
 #include "data/speech_input.hpp"
 #include "eval_dataset.hpp"
+#include "gesture_encoder.hpp"
 #include "score_output.hpp"
 #include "settings_flags.hpp"
 #include "tensor/error.hpp"
@@ -28,6 +29,8 @@ int run(int argc, char** argv) {
     ("seed", "the first seed", cxxopts::value<uint64_t>()->default_value("0"))
     ("max-clips", "sample only the first N held-out clips (0 = all)", cxxopts::value<int64_t>()->default_value("0"))
     ("out-dir", "keep the sampled BVHs here (<clip>.seed<k>.bvh); default: a temporary folder",
+     cxxopts::value<std::string>()->default_value(""))
+    ("encoder", "also FGD in this gesture autoencoder's embedding (dg-eval train-encoder)",
      cxxopts::value<std::string>()->default_value(""))
     ("json", "also write the figures as JSON", cxxopts::value<std::string>()->default_value(""))
     ("h,help", "show this help");
@@ -59,6 +62,11 @@ int run(int argc, char** argv) {
 
   ScoreOptions o;
   o.stats = &model.stats;
+  GestureEncoderFile encoder;
+  if (!args["encoder"].as<std::string>().empty()) {
+    encoder = load_gesture_encoder(args["encoder"].as<std::string>());
+    o.embed = [&](const FeatureMatrix& raw) { return embed_motion(encoder, raw); };
+  }
   ScratchFolder dir(args["out-dir"].as<std::string>());
   std::vector<ScoredMotion> real, gen;
   int skipped = 0;

@@ -60,6 +60,7 @@ ScoredMotion score_bvh(const Bvh& bvh, const std::string& name, const std::vecto
   MotionFeatureOptions fo;
   fo.fps = o.fps;
   MotionFeatures f = extract_motion_features(bvh, fo);
+  if (o.embed) s.embedding = o.embed(Eigen::Map<const FeatureMatrix>(f.values.data(), f.frames, f.dim));
   if (o.stats) {
     DG_CHECK(o.stats->dim() == f.dim, bvh.source, ": ", f.dim, "-d features but the statistics are ", o.stats->dim(),
              "-d");
@@ -90,6 +91,7 @@ ScoredMotion score_features(const FeatureMatrix& raw, const std::string& name, c
   ScoredMotion s;
   s.name = name;
   s.features = raw;
+  if (o.embed) s.embedding = o.embed(raw);
   if (o.stats) {
     DG_CHECK(o.stats->dim() == raw.cols(), name, ": ", raw.cols(), "-d features but the statistics are ",
              o.stats->dim(), "-d");
@@ -99,7 +101,7 @@ ScoredMotion score_features(const FeatureMatrix& raw, const std::string& name, c
 }
 
 ScoreReport score_sets(const std::vector<ScoredMotion>& real, const std::vector<ScoredMotion>& gen,
-                       const ScoreOptions& o, const FeatureMatrix* enc_real, const FeatureMatrix* enc_gen) {
+                       const ScoreOptions& o) {
   DG_CHECK(!real.empty(), "no real motions to compare with");
   DG_CHECK(!gen.empty(), "no generated motions to score");
   std::map<std::string, const ScoredMotion*> by_name;
@@ -122,9 +124,10 @@ ScoreReport score_sets(const std::vector<ScoredMotion>& real, const std::vector<
     out.emplace_back("fgd_rotations",
                      frechet_distance(fit_gaussian(stack(real, &ScoredMotion::rotations), "real rotations"),
                                       fit_gaussian(stack(gen, &ScoredMotion::rotations), "generated rotations")));
-  if (enc_real && enc_gen)
-    out.emplace_back("fgd_encoder", frechet_distance(fit_gaussian(*enc_real, "real embeddings"),
-                                                     fit_gaussian(*enc_gen, "generated embeddings")));
+  if (o.embed)
+    out.emplace_back("fgd_encoder",
+                     frechet_distance(fit_gaussian(stack(real, &ScoredMotion::embedding), "real embeddings (windows)"),
+                                      fit_gaussian(stack(gen, &ScoredMotion::embedding), "generated embeddings (windows)")));
 
   // MSE (eq. 9) against the real motion of the same speech, per emotion of the real motion.
   std::vector<double> mse;

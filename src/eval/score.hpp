@@ -9,6 +9,7 @@
 //              20 fps frame, as a BVH stores them
 //   encoder    the embedding of a gesture autoencoder (`dg-eval train-encoder`), per window
 #pragma once
+#include <functional>
 #include <limits>
 #include <map>
 #include <optional>
@@ -29,6 +30,7 @@ struct ScoredMotion {
   std::string emotion;   // "" = unknown (no per-emotion MSE)
   FeatureMatrix features;   // (frames at 20 fps, D) normalised when stats were given, else raw
   FeatureMatrix rotations;  // (frames at 20 fps, 3·joints) radians; empty for feature files
+  FeatureMatrix embedding;  // (windows, E) options.embed of the raw features; empty without one
   bool has_positions = false;
   GroupStats groups;             // BVH files only
   JointPositions positions_20;   // world positions at 20 fps (diversity), BVH files only
@@ -38,6 +40,9 @@ struct ScoredMotion {
 struct ScoreOptions {
   double fps = 20;
   const NormStats* stats = nullptr;  // normalise the 1141-d features (MSE, FGD) when set
+  // A learned embedding (e.g. the gesture autoencoder): raw (frames, D) 20 fps features ->
+  // (windows, E). Unset = no encoder space.
+  std::function<FeatureMatrix(const FeatureMatrix& raw)> embed;
 };
 
 // From a BVH: every field; `onsets` (seconds) give beat consistency when non-empty.
@@ -53,10 +58,9 @@ struct ScoreReport {
 };
 
 // `real` and `generated` are matched by name; several generated motions may share a name (the
-// same speech with different seeds: diversity). `encoder_real/generated` are optional embedding
-// sets (rows = windows). Empty sets and generated names without a real one are dg::Errors.
+// same speech with different seeds: diversity). Empty sets and generated names without a real
+// one are dg::Errors.
 ScoreReport score_sets(const std::vector<ScoredMotion>& real, const std::vector<ScoredMotion>& generated,
-                       const ScoreOptions& options, const FeatureMatrix* encoder_real = nullptr,
-                       const FeatureMatrix* encoder_generated = nullptr);
+                       const ScoreOptions& options);
 
 DG_NAMESPACE_END

@@ -145,3 +145,36 @@ TEST_CASE("dg-eval sample-and-score: samples with two seeds, scores in the norma
   for (const auto& e : fs::directory_iterator(out)) bvhs += e.path().extension() == ".bvh";
   CHECK(bvhs == 4);
 }
+
+TEST_CASE("dg-eval train-encoder: the reconstruction loss falls; its embedding is an FGD space; bad files are errors",
+          "[eval]") {
+  const dgtest::LearningInputs& in = dgtest::learning_inputs();
+  const std::string enc = in.dir + "/encoder.h5";
+  fs::remove(enc);
+  const auto t = dgtest::run_program("dg-eval", "train-encoder --dataset " + in.dataset + " -o " + enc +
+                                                    " --steps 40 --batch 8 --checkpoint-every 20");
+  INFO(t.output);
+  REQUIRE(t.exit_code == 0);
+  // "loss FIRST -> LAST; wrote ..."
+  const size_t at = t.output.rfind("loss ");
+  REQUIRE(at != std::string::npos);
+  const double first = std::stod(t.output.substr(at + 5));
+  const double last = std::stod(t.output.substr(t.output.find("-> ", at) + 3));
+  CHECK(last < 0.8 * first);
+  CHECK_THAT(t.output, Catch::Contains("validation loss"));
+  REQUIRE(fs::exists(enc));
+
+  // Real takes against copies of themselves: the embeddings agree.
+  const std::string real = in.dir + "/takes/valid";
+  const auto r = dgtest::run_program("dg-eval", "--real " + real + " --generated " + real + " --encoder " + enc);
+  INFO(r.output);
+  REQUIRE(r.exit_code == 0);
+  CHECK(value_of(r.output, "fgd_encoder") == Approx(0).margin(1e-6));
+  const auto bad = dgtest::run_program("dg-eval", "--real " + real + " --generated " + real + " --encoder " + in.dataset);
+  CHECK(bad.exit_code != 0);
+  CHECK_THAT(bad.output, Catch::Contains("not a gesture encoder"));
+  const auto no_data = dgtest::run_program("dg-eval", "train-encoder --dataset " + in.dir + "/nope.h5 -o " + in.dir + "/e2.h5");
+  CHECK(no_data.exit_code != 0);
+  CHECK_THAT(no_data.output, Catch::Contains("nope.h5"));
+  CHECK(!fs::exists(in.dir + "/e2.h5"));
+}
