@@ -9,6 +9,7 @@
 #include "data/speech_feature.hpp"
 #include "eval/signal.hpp"
 #include "eval_dataset.hpp"
+#include "figures.hpp"
 #include "jsonl.hpp"
 #include "tensor/error.hpp"
 
@@ -93,12 +94,7 @@ LearningReport run_learning_eval(const SamplingModel& m, const std::string& data
 }
 
 std::string format_learning_report(const LearningReport& r) {
-  std::string out;
-  char buf[128];
-  for (const auto& [k, v] : r.figures) {
-    std::snprintf(buf, sizeof buf, "%s=%.6g\n", k.c_str(), v);
-    out += buf;
-  }
+  std::string out = format_figures(r.figures);
   out += "envelope_source=" + r.envelope_source + "\n";
   for (size_t i = 0; i < r.confusion.size(); ++i) {
     out += "confusion." + r.emotions[i] + "=";
@@ -109,15 +105,7 @@ std::string format_learning_report(const LearningReport& r) {
 }
 
 std::string learning_report_json(const LearningReport& r) {
-  std::string out = "{";
-  char buf[64];
-  for (const auto& [k, v] : r.figures) {
-    if (std::isfinite(v))
-      std::snprintf(buf, sizeof buf, "%.9g", v);
-    else
-      std::snprintf(buf, sizeof buf, "null");
-    out += json_escape(k) + ": " + buf + ", ";
-  }
+  std::string out = "{" + figures_json_members(r.figures);
   out += "\"envelope_source\": " + json_escape(r.envelope_source) + ", \"confusion\": {\"emotions\": [";
   for (size_t i = 0; i < r.emotions.size(); ++i) out += (i ? ", " : "") + json_escape(r.emotions[i]);
   out += "], \"counts\": [";

@@ -3,17 +3,13 @@
 #include <cmath>
 #include <cstdio>
 
+#include "figures.hpp"
 #include "jsonl.hpp"
 
 namespace dg {
 
 std::string format_score(const ScoreReport& r) {
-  std::string out;
-  char buf[160];
-  for (const auto& [k, v] : r.figures) {
-    std::snprintf(buf, sizeof buf, "%s=%.6g\n", k.c_str(), v);
-    out += buf;
-  }
+  std::string out = format_figures(r.figures);
   for (const auto& [k, v] : r.notes) out += k + "=" + v + "\n";
   return out;
 }
