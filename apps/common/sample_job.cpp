@@ -1,4 +1,4 @@
-#include "job.hpp"
+#include "sample_job.hpp"
 
 #include <algorithm>
 #include <chrono>

@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "job.hpp"
+#include "sample_job.hpp"
 
 namespace dg {
 

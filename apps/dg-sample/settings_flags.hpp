@@ -3,7 +3,7 @@
 #pragma once
 #include <cxxopts.hpp>
 
-#include "job.hpp"
+#include "sample_job.hpp"
 
 namespace dg {
 
