@@ -32,6 +32,20 @@ pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SOXR REQUIRED IMPORTED_TARGET soxr)
 pkg_check_modules(EBUR128 REQUIRED IMPORTED_TARGET libebur128)
 pkg_check_modules(FASTTEXT REQUIRED IMPORTED_TARGET fasttext)
+# Automatic transcripts (src/data/transcribe.*): PocketSphinx and its US-English model.
+# Debian's pocketsphinx.pc names /usr/include/sphinxbase, which does not exist, and CMake refuses
+# an imported target with a missing include folder: the target is made from the existing ones.
+pkg_check_modules(POCKETSPHINX REQUIRED pocketsphinx)
+pkg_get_variable(POCKETSPHINX_MODELDIR pocketsphinx modeldir)
+set(_ps_includes)
+foreach(dir ${POCKETSPHINX_INCLUDE_DIRS})
+  if(EXISTS ${dir})
+    list(APPEND _ps_includes ${dir})
+  endif()
+endforeach()
+add_library(dg_pocketsphinx INTERFACE)
+target_include_directories(dg_pocketsphinx SYSTEM INTERFACE ${_ps_includes})
+target_link_libraries(dg_pocketsphinx INTERFACE ${POCKETSPHINX_LINK_LIBRARIES})
 
 # ---- the library -------------------------------------------------------------
 # Layers depend one way: tensor <- autograd <- nn <- diffusion; data needs only tensor.
@@ -46,11 +60,16 @@ endforeach()
 # _mm512_undefined_epi32(); silenced for that file only.
 set_source_files_properties(${CMAKE_SOURCE_DIR}/src/tensor/rng.cpp PROPERTIES COMPILE_OPTIONS -Wno-uninitialized)
 file(GLOB DG_DATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/data/*.cpp)
+if(POCKETSPHINX_MODELDIR)
+  set_source_files_properties(${CMAKE_SOURCE_DIR}/src/data/transcribe.cpp PROPERTIES
+                              COMPILE_DEFINITIONS DG_POCKETSPHINX_MODELDIR="${POCKETSPHINX_MODELDIR}")
+endif()
 
 function(dg_configure_library target)
   target_include_directories(${target} PUBLIC ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
   target_link_libraries(${target} PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES}
-                        yaml-cpp PkgConfig::SNDFILE PkgConfig::SOXR PkgConfig::EBUR128 PkgConfig::FASTTEXT)
+                        yaml-cpp PkgConfig::SNDFILE PkgConfig::SOXR PkgConfig::EBUR128 PkgConfig::FASTTEXT
+                        dg_pocketsphinx)
 endfunction()
 
 # The one library the programs and tests link (float32).

@@ -6,6 +6,11 @@ target_link_libraries(dg_catch_main PUBLIC Catch2::Catch2)
 
 # The shared fixtures live beside the project (../shared/fixtures); tests skip when absent.
 get_filename_component(DG_FIXTURES ${CMAKE_SOURCE_DIR}/../shared/fixtures ABSOLUTE)
+# A checkout elsewhere (a git worktree) can point to them: -DDG_FIXTURES_OVERRIDE=/path/to/fixtures.
+set(DG_FIXTURES_OVERRIDE "" CACHE PATH "the shared test fixtures (default: ../shared/fixtures beside the source)")
+if(DG_FIXTURES_OVERRIDE)
+  set(DG_FIXTURES ${DG_FIXTURES_OVERRIDE})
+endif()
 
 # One executable per area: tests/<area>/*.cpp.
 #   lib     - `deepgesture` (float) or `deepgesture_f64` (double, for gradient checks)

@@ -4,11 +4,13 @@
 #include <cctype>
 #include <charconv>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
+#include "tensor/atomic_file.hpp"
 #include "tensor/error.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -221,6 +223,17 @@ std::vector<TimedWord> read_word_lines(const std::string& path) {
     words.push_back(std::move(w));
   }
   return words;
+}
+
+void write_word_lines(const std::string& path, const std::vector<TimedWord>& words,
+                      const std::vector<std::string>& comments) {
+  write_atomically(path, [&](const std::string& tmp) {
+    std::FILE* f = std::fopen(tmp.c_str(), "w");
+    DG_CHECK(f, "cannot write '", path, "'");
+    for (const std::string& c : comments) std::fprintf(f, "# %s\n", c.c_str());
+    for (const TimedWord& w : words) std::fprintf(f, "%.3f\t%.3f\t%s\n", w.start, w.end, w.text.c_str());
+    DG_CHECK(std::fclose(f) == 0, "writing '", path, "' failed");
+  });
 }
 
 std::vector<TimedWord> read_word_timings(const std::string& path, const std::string& tier) {

@@ -23,6 +23,11 @@ std::vector<TimedWord> read_textgrid(const std::string& path, const std::string&
 // blank lines skipped; errors name the file and line.
 std::vector<TimedWord> read_word_lines(const std::string& path);
 
+// What read_word_lines reads: "start<TAB>end<TAB>word" per line, times in seconds to the
+// millisecond, after a '#' line per entry of `comments`; written atomically.
+void write_word_lines(const std::string& path, const std::vector<TimedWord>& words,
+                      const std::vector<std::string>& comments = {});
+
 // By extension: .TextGrid / .textgrid → read_textgrid, anything else → read_word_lines.
 std::vector<TimedWord> read_word_timings(const std::string& path, const std::string& tier = "words");
 
