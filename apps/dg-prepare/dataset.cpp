@@ -16,6 +16,8 @@
 #include "synthetic.hpp"
 #include "tensor/error.hpp"
 #include "tensor/threads.hpp"
+#include "transcript_flags.hpp"
+#include "words.hpp"
 
 namespace {
 
@@ -109,6 +111,7 @@ int run(int argc, char** argv) {
     ("subwords", "with a .bin model, give unknown words their subword vector (the reference uses zeros)")
     ("tier", "TextGrid tier with the words", cxxopts::value<std::string>()->default_value("words"))
     ("strict", "a failing clip stops the build (default: report and skip it)")
+    ("transcribe", "transcribe takes without a TextGrid/.words.tsv (PocketSphinx) into <output>.words/")
     ("h,help", "show this help");
   // The flags of --synthetic (read by synthetic.cpp), declared here so they parse as flags.
   opts.add_options("synthetic")
@@ -117,6 +120,7 @@ int run(int argc, char** argv) {
     ("valid-takes", "synthetic: valid takes per style", cxxopts::value<int>()->default_value("1"))
     ("seconds", "synthetic: length of each take", cxxopts::value<double>()->default_value("12"))
     ("skeleton", "synthetic: rest-pose BVH for the offsets", cxxopts::value<std::string>());
+  dg::add_transcript_flags(opts);
   opts.parse_positional({"input"});
   opts.positional_help("DIR");
   auto args = opts.parse(argc, argv);
@@ -171,8 +175,12 @@ int run(int argc, char** argv) {
     sources = dg::scan_trimmed_folder(input, args.count("valid") ? split_list(args["valid"].as<std::string>())
                                                                   : std::vector<std::string>{});
   }
-  o.config_yaml = config_yaml(args, o, input, mode);
   const std::string out = args["output"].as<std::string>();
+  if (args.count("transcribe")) {
+    if (o.word_vectors.empty()) std::printf("dg-prepare: note: --transcribe without --word-vectors: the transcripts are written but not used\n");
+    dg::prepare::transcribe_takes_without_words(sources, out, dg::read_transcript_flags(args));
+  }
+  o.config_yaml = config_yaml(args, o, input, mode);
   std::printf("dg-prepare: %zu candidate clips from %s (%s), %d threads\n", sources.size(), input.c_str(),
               mode.c_str(), dg::num_threads());
   const std::clock_t cpu0 = std::clock();

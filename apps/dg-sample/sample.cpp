@@ -4,6 +4,8 @@
 #include <cxxopts.hpp>
 
 #include "cli.hpp"
+#include "job_transcript.hpp"
+#include "transcript_flags.hpp"
 #include "settings_flags.hpp"
 #include "tensor/error.hpp"
 
@@ -15,6 +17,7 @@ int run(int argc, char** argv) {
   opts.add_options()
     ("audio", "speech (wav, flac, ...) or precomputed features (.npy, .h5)", cxxopts::value<std::string>())
     ("words", "word timings: TextGrid or 'start end word' lines", cxxopts::value<std::string>()->default_value(""))
+    ("transcribe", "no --words: transcribe the speech (PocketSphinx; automatic for text models) into <out>.words.tsv")
     ("emotion", "the emotion (one of the checkpoint's styles)", cxxopts::value<std::string>())
     ("emotion2", "second emotion to interpolate with", cxxopts::value<std::string>()->default_value(""))
     ("mix", "interpolation gamma: 1 = --emotion, 0 = --emotion2", cxxopts::value<double>()->default_value("0.5"))
@@ -24,9 +27,10 @@ int run(int argc, char** argv) {
     ("features-out", "also write the normalised 20 fps features (.npy)", cxxopts::value<std::string>()->default_value(""))
     ("h,help", "show this help");
   add_settings_flags(opts);
+  add_transcript_flags(opts);
   auto args = opts.parse(argc, argv);
   if (args.count("help")) {
-    std::puts(opts.help({"", "model"}).c_str());
+    std::puts(opts.help({"", "model", "transcript"}).c_str());
     std::puts("Subcommands: dg-sample batch JOBS.csv [flags] (see dg-sample batch --help)");
     return 0;
   }
@@ -46,7 +50,9 @@ int run(int argc, char** argv) {
   job.features_out = args["features-out"].as<std::string>();
   apply_threads_flag(args);
 
+  JobTranscriber transcriber(read_transcript_flags(args), args.count("transcribe") > 0, settings.progress);
   const SamplingModel model = load_sampling_model(args["checkpoint"].as<std::string>());
+  job.words = transcriber.words_for(model, job);
   const JobResult r = run_sample_job(model, job, settings);
   std::printf("%s\n", job_summary(job, r, settings).c_str());
   return 0;

@@ -38,7 +38,8 @@ void sphinx_log(void*, err_lvl_t level, const char* fmt, ...) {
   va_end(ap);
   std::string m = msg;
   while (!m.empty() && (m.back() == '\n' || m.back() == ' ')) m.pop_back();
-  last_sphinx_error = m;
+  // A failure logs its cause first and then its consequence: keep both.
+  last_sphinx_error += (last_sphinx_error.empty() ? "" : "; ") + m;
 }
 
 void quiet_pocketsphinx() {
