@@ -2,6 +2,7 @@
 // (PocketSphinx, US English), in the "start end word" format every program reads as --words or
 // beside a take. Also transcribe_takes_without_words(), behind `dg-prepare DIR --transcribe`.
 #include <cxxopts.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <ctime>
 #include <filesystem>
@@ -42,11 +43,17 @@ std::string transcribe_takes_without_words(std::vector<ClipSource>& sources, con
   for (size_t k = 0; k < todo.size(); ++k) {
     ClipSource& s = *todo[k];
     double seconds = 0;
-    const std::vector<TimedWord> words = transcribe_file(transcriber, s.wav, [&](double, double total) { seconds = total; });
+    try {
+      const std::vector<TimedWord> words =
+          transcribe_file(transcriber, s.wav, [&](double, double total) { seconds = total; });
+      const std::string tsv = (dir / (s.name + ".words.tsv")).string();
+      write_transcript(tsv, words, s.wav, transcriber);
+      s.words = tsv;
+    } catch (const Error& e) {
+      // The take stays without words; the build reports (or, with --strict, stops at) it.
+      bar.message("dg-prepare: could not transcribe " + s.name + ": " + e.what());
+    }
     speech_s += seconds;
-    const std::string tsv = (dir / (s.name + ".words.tsv")).string();
-    write_transcript(tsv, words, s.wav, transcriber);
-    s.words = tsv;
     const double cpu = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
     char fields[96];
     std::snprintf(fields, sizeof fields, "%.0f s of speech, %.2f s CPU per s", speech_s, cpu / std::max(speech_s, 1e-9));
