@@ -64,6 +64,8 @@ if(POCKETSPHINX_MODELDIR)
   set_source_files_properties(${CMAKE_SOURCE_DIR}/src/data/transcribe.cpp PROPERTIES
                               COMPILE_DEFINITIONS DG_POCKETSPHINX_MODELDIR="${POCKETSPHINX_MODELDIR}")
 endif()
+# eval: the metrics of dg-eval (needs only tensor and data).
+file(GLOB DG_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/eval/*.cpp)
 
 function(dg_configure_library target)
   target_include_directories(${target} PUBLIC ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
@@ -73,7 +75,7 @@ function(dg_configure_library target)
 endfunction()
 
 # The one library the programs and tests link (float32).
-add_library(deepgesture STATIC ${DG_MODEL_SOURCES} ${DG_DATA_SOURCES})
+add_library(deepgesture STATIC ${DG_MODEL_SOURCES} ${DG_DATA_SOURCES} ${DG_EVAL_SOURCES})
 dg_configure_library(deepgesture)
 
 # The same model code compiled with real = double, for central-difference gradient checks.
