@@ -18,8 +18,8 @@ bool is_sound_file(const std::string& path) {
 
 }  // namespace
 
-JobTranscriber::JobTranscriber(TranscriberOptions options, bool requested, bool progress)
-    : options_(std::move(options)), requested_(requested), progress_(progress) {}
+JobTranscriber::JobTranscriber(TranscriberOptions options, bool requested, bool progress, bool have_word_vectors)
+    : options_(std::move(options)), requested_(requested), progress_(progress), have_word_vectors_(have_word_vectors) {}
 
 JobTranscriber::~JobTranscriber() = default;
 
@@ -28,6 +28,10 @@ std::string JobTranscriber::words_for(const SamplingModel& model, const SampleJo
   if (!model.config().has_text()) {
     if (requested_)
       std::fprintf(stderr, "dg-sample: note: %s has no text input; --transcribe is not needed\n", model.path.c_str());
+    return "";
+  }
+  if (!have_word_vectors_) {
+    DG_CHECK(!requested_, "--transcribe: give --word-vectors too (", model.path, " takes the words as fastText vectors)");
     return "";
   }
   if (!is_sound_file(job.audio)) {

@@ -12,8 +12,10 @@ namespace dg {
 
 class JobTranscriber {
  public:
-  // requested: --transcribe was given (then a missing model or a feature-file input is an error).
-  JobTranscriber(TranscriberOptions options, bool requested, bool progress);
+  // requested: --transcribe was given (then a missing model, a feature-file input or missing
+  // word vectors is an error). Without word vectors the words could not be used, so nothing
+  // is transcribed automatically.
+  JobTranscriber(TranscriberOptions options, bool requested, bool progress, bool have_word_vectors);
   ~JobTranscriber();
 
   // The words file the job should use: its own --words, a fresh transcript, or "" (none).
@@ -21,7 +23,7 @@ class JobTranscriber {
 
  private:
   TranscriberOptions options_;
-  bool requested_, progress_;
+  bool requested_, progress_, have_word_vectors_;
   std::unique_ptr<Transcriber> transcriber_;  // loaded at the first job that needs it
 };
 

@@ -34,7 +34,8 @@ int run(int argc, char** argv) {
   const SampleSettings settings = read_settings_flags(args);
   const std::vector<SampleJob> jobs = read_jobs_csv(args["jobs"].as<std::string>(), args["seed"].as<uint64_t>());
   apply_threads_flag(args);
-  JobTranscriber transcriber(read_transcript_flags(args), args.count("transcribe") > 0, settings.progress);
+  JobTranscriber transcriber(read_transcript_flags(args), args.count("transcribe") > 0, settings.progress,
+                             !settings.word_vectors.empty());
   const SamplingModel model = load_sampling_model(args["checkpoint"].as<std::string>());
   int failed = 0;
   double compute = 0, motion = 0;

@@ -50,7 +50,8 @@ int run(int argc, char** argv) {
   job.features_out = args["features-out"].as<std::string>();
   apply_threads_flag(args);
 
-  JobTranscriber transcriber(read_transcript_flags(args), args.count("transcribe") > 0, settings.progress);
+  JobTranscriber transcriber(read_transcript_flags(args), args.count("transcribe") > 0, settings.progress,
+                             !settings.word_vectors.empty());
   const SamplingModel model = load_sampling_model(args["checkpoint"].as<std::string>());
   job.words = transcriber.words_for(model, job);
   const JobResult r = run_sample_job(model, job, settings);

@@ -121,4 +121,13 @@ TEST_CASE("dg-sample transcribes speech for a text model given no --words", "[as
                                            (d / "c.bvh").string() + fast);
   CHECK(r.exit_code != 0);
   CHECK(r.output.find("needs the speech as a sound file") != std::string::npos);
+  // Without word vectors the words could not be used: no automatic transcript, and --transcribe says why.
+  r = dgtest::run_program("dg-sample", "--checkpoint " + text_ck + " --audio " + kSpeech + " --out " +
+                                           (d / "e.bvh").string() + fast);
+  CHECK(r.exit_code == 0);
+  CHECK(!fs::exists(d / "e.words.tsv"));
+  r = dgtest::run_program("dg-sample", "--checkpoint " + text_ck + " --audio " + kSpeech + " --transcribe --out " +
+                                           (d / "g.bvh").string() + fast);
+  CHECK(r.exit_code != 0);
+  CHECK(r.output.find("give --word-vectors too") != std::string::npos);
 }
