@@ -8,6 +8,8 @@ PACKAGES=(
   build-essential cmake pkg-config git
   libeigen3-dev libhdf5-dev libsndfile1-dev libsoxr-dev libebur128-dev
   libfasttext-dev libcxxopts-dev catch2 libyaml-cpp-dev
+  # Automatic transcripts: the PocketSphinx decoder and its US-English model.
+  libpocketsphinx-dev pocketsphinx-en-us
   # dg-render: drawing (Cairo) and video (FFmpeg's libraries; Debian's libavcodec has libx264).
   libcairo2-dev libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
   # Test reference only (PyTorch parity tests and the side-by-side benchmarks).

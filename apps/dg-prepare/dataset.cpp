@@ -18,6 +18,8 @@
 #include "synthetic.hpp"
 #include "tensor/error.hpp"
 #include "tensor/threads.hpp"
+#include "transcript_flags.hpp"
+#include "words.hpp"
 
 namespace {
 
@@ -184,8 +186,10 @@ int run(int argc, char** argv) {
     ("subwords", "with a .bin model, give unknown words their subword vector (the reference uses zeros)")
     ("tier", "TextGrid tier with the words", cxxopts::value<std::string>()->default_value("words"))
     ("strict", "a failing clip stops the build (default: report and skip it)")
-    ("threads", "threads (default: DG_THREADS, else all cores)", cxxopts::value<int>(), "N");
+    ("threads", "threads (default: DG_THREADS, else all cores)", cxxopts::value<int>(), "N")
+    ("transcribe", "transcribe takes without a TextGrid/.words.tsv (PocketSphinx) into <output>.words/");
   dg::prepare::add_synthetic_flags(opts);
+  dg::add_transcript_flags(opts);
   opts.parse_positional({"input"});
   const auto args = dg::cli::parse(opts, argc, argv, kUsage);
   dg::cli::apply_threads_option(args);
@@ -278,8 +282,12 @@ int run(int argc, char** argv) {
                            "(give valid/ or test/ takes, --valid STEMS or --valid-fraction)\n");
   }
   problems.raise();
-  o.config_yaml = config_yaml(args, o, input, mode);
   const std::string out = args["output"].as<std::string>();
+  if (args.count("transcribe")) {
+    if (o.word_vectors.empty()) std::printf("dg-prepare: note: --transcribe without --word-vectors: the transcripts are written but not used\n");
+    dg::prepare::transcribe_takes_without_words(sources, out, dg::read_transcript_flags(args));
+  }
+  o.config_yaml = config_yaml(args, o, input, mode);
   std::printf("dg-prepare: %zu candidate clips from %s (%s), %d threads\n", sources.size(), input.c_str(),
               mode.c_str(), dg::num_threads());
   const std::clock_t cpu0 = std::clock();

@@ -6,9 +6,11 @@
 #include <cxxopts.hpp>
 
 #include "cli.hpp"
+#include "job_transcript.hpp"
 #include "jobs_csv.hpp"
 #include "settings_flags.hpp"
 #include "tensor/error.hpp"
+#include "transcript_flags.hpp"
 
 namespace {
 using namespace dg;
@@ -37,8 +39,10 @@ int run(int argc, char** argv) {
   cxxopts::Options opts("dg-sample batch", "run a CSV of sampling jobs with one model load");
   opts.add_options()
     ("jobs", "the job list (CSV, columns below)", cxxopts::value<std::string>())
-    ("seed", "seed for rows without one", cxxopts::value<uint64_t>()->default_value("0"));
+    ("seed", "seed for rows without one", cxxopts::value<uint64_t>()->default_value("0"))
+    ("transcribe", "rows without words: transcribe the speech (PocketSphinx; automatic for text models)");
   add_settings_flags(opts);
+  add_transcript_flags(opts);
   opts.parse_positional({"jobs"});
   const auto args = cli::parse(opts, argc, argv, kUsage);
   DG_USAGE_CHECK(args.count("jobs"), "give the job list: dg-sample batch JOBS.csv --checkpoint CK.h5");
@@ -46,6 +50,8 @@ int run(int argc, char** argv) {
   const std::vector<SampleJob> jobs = read_jobs_csv(args["jobs"].as<std::string>(), args["seed"].as<uint64_t>());
   const SamplingModel model = load_sampling_model(args["checkpoint"].as<std::string>());
   const SampleSettings settings = resolve_settings(model, flags);
+  JobTranscriber transcriber(read_transcript_flags(args), args.count("transcribe") > 0, settings.progress,
+                             !settings.word_vectors.empty());
   std::string problems;
   size_t bad = 0;
   for (size_t i = 0; i < jobs.size(); ++i) {
@@ -61,7 +67,9 @@ int run(int argc, char** argv) {
   double compute = 0, motion = 0;
   for (size_t i = 0; i < jobs.size(); ++i) {
     try {
-      const JobResult r = run_sample_job(model, jobs[i], settings);
+      SampleJob job = jobs[i];
+      job.words = transcriber.words_for(model, job);
+      const JobResult r = run_sample_job(model, job, settings);
       compute += r.compute_seconds;
       motion += r.frames_60 / 60.0;
       std::printf("[%zu/%zu] %s\n", i + 1, jobs.size(), job_summary(jobs[i], r, settings).c_str());

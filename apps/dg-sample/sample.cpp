@@ -4,6 +4,8 @@
 #include <cxxopts.hpp>
 
 #include "cli.hpp"
+#include "job_transcript.hpp"
+#include "transcript_flags.hpp"
 #include "settings_flags.hpp"
 #include "tensor/error.hpp"
 
@@ -23,6 +25,7 @@ int run(int argc, char** argv) {
   opts.add_options()
     ("audio", "speech (wav, flac, ...) or precomputed features (.npy, .h5)", cxxopts::value<std::string>(), "SPEECH")
     ("words", "word timings: TextGrid or 'start end word' lines", cxxopts::value<std::string>(), "FILE")
+    ("transcribe", "no --words: transcribe the speech (PocketSphinx; automatic for text models) into <out>.words.tsv")
     ("emotion", "the emotion (one of the checkpoint's styles)", cxxopts::value<std::string>(), "E")
     ("emotion2", "second emotion to interpolate with (see --mix)", cxxopts::value<std::string>(), "E")
     ("mix", "with --emotion2: interpolation gamma in [0, 1]; 1 = --emotion, 0 = --emotion2 (default: 0.5)",
@@ -33,6 +36,7 @@ int run(int argc, char** argv) {
     ("features-out", "also write the model's normalised 20 fps features (.npy or .csv; decode them with "
                      "dg-prepare bvh F --stats CK.h5)", cxxopts::value<std::string>(), "F");
   add_settings_flags(opts);
+  add_transcript_flags(opts);
   const auto args = cli::parse(opts, argc, argv, kUsage);
   DG_USAGE_CHECK(args.count("audio"), "--audio is required");
   DG_USAGE_CHECK(args.count("emotion"), "--emotion is required (it is never taken from the file name)");
@@ -55,6 +59,9 @@ int run(int argc, char** argv) {
   const SamplingModel model = load_sampling_model(args["checkpoint"].as<std::string>());
   const SampleSettings settings = resolve_settings(model, flags);
   check_job(model, job, settings);
+  JobTranscriber transcriber(read_transcript_flags(args), args.count("transcribe") > 0, settings.progress,
+                             !settings.word_vectors.empty());
+  job.words = transcriber.words_for(model, job);
   const JobResult r = run_sample_job(model, job, settings);
   std::printf("%s\n", job_summary(job, r, settings).c_str());
   return 0;
