@@ -48,6 +48,13 @@ dg_test_area(diffusion deepgesture     THREADS 2)
 dg_test_area(data      deepgesture     THREADS 2)
 dg_test_area(apps      dg_app_common   THREADS 2)
 
+# Malformed inputs, full disks and killed writers (tests/robust): library readers in-process,
+# the programs as programs.
+dg_test_area(robust    dg_app_common   THREADS 2)
+if(TARGET test_robust)
+  add_dependencies(test_robust dg-train dg-prepare dg-sample)
+endif()
+
 # Layering: nothing includes a layer above its own.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/src
          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)

@@ -1,5 +1,7 @@
 // dg-prepare bvh FEATURES.npy [--smooth] [--upsample repeat|linear|slerp] -o OUT.bvh
 // Motion features back to a BVH file (SPEC §6) on the ZeroEGGS layout.
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <cxxopts.hpp>
 #include <filesystem>
@@ -33,6 +35,9 @@ dg::MotionFeatures read_features(const std::string& path, double fps) {
     f.dim = static_cast<int>(a.shape[1]);
     f.values = std::move(a.values);
   }
+  for (size_t i = 0; i < f.values.size(); ++i)
+    DG_CHECK(std::isfinite(f.values[i]), path, ": value ", f.values[i], " at frame ", i / std::max(f.dim, 1),
+             ", feature ", i % std::max(f.dim, 1), " is not finite");
   f.fps = fps;
   f.dt = 1.0 / fps;
   return f;
@@ -76,8 +81,10 @@ int run(int argc, char** argv) {
 
   dg::MotionFeatures f = read_features(in, args["fps"].as<double>());
   if (args.count("stats")) {
-    const dg::NormStats stats = dg::load_norm_stats(args["stats"].as<std::string>());
-    DG_CHECK(stats.dim() == f.dim, "the statistics have ", stats.dim(), " dimensions; ", in, " has ", f.dim);
+    const std::string stats_file = args["stats"].as<std::string>();
+    const dg::NormStats stats = dg::load_norm_stats(stats_file);
+    DG_CHECK(stats.dim() == f.dim, "--stats ", stats_file, ": the statistics have ", stats.dim(), " dimensions; ", in,
+             " has ", f.dim);
     stats.denormalize(f.values);
   }
   dg::InverseOptions options = args.count("reference") ? dg::InverseOptions::reference(false) : dg::InverseOptions{};

@@ -54,8 +54,10 @@ int run(int argc, char** argv) {
   const dg::RatePlan plan = dg::plan_frame_rate(bvh.frame_time, options, bvh.source);
   dg::MotionFeatures f = dg::extract_motion_features(bvh, options);
   if (args.count("stats")) {
-    const dg::NormStats stats = dg::load_norm_stats(args["stats"].as<std::string>());
-    DG_CHECK(stats.dim() == f.dim, "the statistics have ", stats.dim(), " dimensions; the features ", f.dim);
+    const std::string stats_file = args["stats"].as<std::string>();
+    const dg::NormStats stats = dg::load_norm_stats(stats_file);
+    DG_CHECK(stats.dim() == f.dim, "--stats ", stats_file, ": the statistics have ", stats.dim(),
+             " dimensions; the features of ", bvh.source, " have ", f.dim);
     stats.normalize(f.values);
   }
   if (ends_with(out, ".csv"))

@@ -21,6 +21,7 @@
 #include "jsonl.hpp"
 #include "progress.hpp"
 #include "stop_signal.hpp"
+#include "tensor/atomic_file.hpp"
 #include "tensor/threads.hpp"
 #include "window_dataset.hpp"
 
@@ -146,6 +147,7 @@ int run(int argc, char** argv) {
             << sampler.batches_per_epoch() << " batches of " << tc.batch_size << " per epoch\n";
 
   fs::create_directories(tc.output_dir);
+  remove_stale_temporaries(tc.output_dir);  // of an earlier run killed mid-write
   int64_t start = 0;
   if (args.count("resume")) {
     std::string path = args["resume"].as<std::string>();
@@ -191,7 +193,8 @@ int run(int argc, char** argv) {
     ++step;
     data_seconds += std::chrono::duration<double>(t1 - t0).count();
     step_seconds += std::chrono::duration<double>(t2 - t1).count();
-    DG_CHECK(std::isfinite(loss), "the training loss became ", loss, " at step ", step);
+    DG_CHECK(std::isfinite(loss), "the training loss became ", loss, " at step ", step, " (", config.source,
+             "): lower train.lr (", tc.lr, "), or check ", config.data.dataset, " for NaN or extreme values");
     if (first_loss < 0) first_loss = loss;
     loss_sum += loss;
     ++loss_count;

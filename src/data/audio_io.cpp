@@ -9,6 +9,7 @@
 
 #include "tensor/atomic_file.hpp"
 #include "tensor/error.hpp"
+#include "tensor/memory_limit.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -27,6 +28,9 @@ Audio read_audio(const std::string& path) {
            info.channels, " channels, ", info.samplerate, " Hz)");
   DG_CHECK(info.frames > 0, "audio file '", path, "' has no samples");
   const int64_t channels = info.channels;
+  check_fits_in_memory(checked_bytes(static_cast<uint64_t>(info.frames), checked_bytes(static_cast<uint64_t>(channels) + 1, 4)),
+                       "audio file '" + path + "' (" + std::to_string(info.frames) + " frames of " +
+                           std::to_string(channels) + " channels)");
   std::vector<float> interleaved(static_cast<size_t>(info.frames * channels));  // (N, C)
   const sf_count_t got = sf_readf_float(file.get(), interleaved.data(), info.frames);
   DG_CHECK(got == info.frames, "audio file '", path, "' is truncated: read ", got, " of ", info.frames,
@@ -39,7 +43,9 @@ Audio read_audio(const std::string& path) {
     for (int64_t c = 0; c < channels; ++c) sum += interleaved[i * channels + c];
     a.samples[i] = static_cast<float>(sum / channels);
   }
-  for (float s : a.samples) DG_CHECK(std::isfinite(s), "audio file '", path, "' contains NaN or infinite samples");
+  for (size_t i = 0; i < a.samples.size(); ++i)
+    DG_CHECK(std::isfinite(a.samples[i]), "audio file '", path, "': sample ", i, " (", double(i) / a.rate,
+             " s) is NaN or infinite");
   return a;
 }
 
@@ -85,7 +91,9 @@ void write_wav(const std::string& path, const std::vector<float>& samples, int r
     sf_command(file.get(), SFC_SET_CLIPPING, nullptr, SF_TRUE);
     const sf_count_t n = static_cast<sf_count_t>(samples.size());
     DG_CHECK(sf_writef_float(file.get(), samples.data(), n) == n, "writing '", path, "' failed: ",
-             sf_strerror(file.get()));
+             sf_strerror(file.get()), " (is the disk full?)");
+    // sf_close writes the final header sizes: a failure there leaves a torn file.
+    DG_CHECK(sf_close(file.release()) == 0, "writing '", path, "' failed when closing it (is the disk full?)");
   });
 }
 

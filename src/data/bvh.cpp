@@ -6,6 +6,7 @@
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <unordered_set>
 
 #include "tensor/atomic_file.hpp"
 #include "tensor/error.hpp"
@@ -14,6 +15,8 @@
 DG_NAMESPACE_BEGIN
 
 namespace {
+
+constexpr double kMinFrameTime = 1e-3, kMaxFrameTime = 1.0;
 
 constexpr const char* kChannelNames[] = {"Xposition", "Yposition", "Zposition", "Xrotation", "Yrotation", "Zrotation"};
 
@@ -110,21 +113,32 @@ class Lexer {
   int64_t line_ = 1;
 };
 
-void parse_joint_body(Lexer& lx, Bvh& bvh, int self, int64_t joint_line);
+// Real skeletons nest a few dozen joints deep; the parser recurses once per level, so a
+// (corrupt or hostile) file nesting deeper is refused before the stack runs out.
+constexpr int kMaxJointDepth = 512;
 
-void parse_joint(Lexer& lx, Bvh& bvh, int parent) {
+struct JointNames {
+  std::unordered_set<std::string> seen;
+};
+
+void parse_joint_body(Lexer& lx, Bvh& bvh, JointNames& names, int self, int depth, int64_t joint_line);
+
+void parse_joint(Lexer& lx, Bvh& bvh, JointNames& names, int parent, int depth) {
   const Lexer::Token name = lx.next("a joint name");
   if (name.text == "{") lx.fail(name.line, "a joint has no name");
-  for (const BvhJoint& j : bvh.joints)
-    if (j.name == name.text) lx.fail(name.line, "the joint name '", name.text, "' appears twice");
+  if (depth > kMaxJointDepth)
+    lx.fail(name.line, "joint '", name.text, "' is nested ", depth, " levels deep (at most ", kMaxJointDepth,
+            " are supported: is a '}' missing?)");
+  if (!names.seen.insert(std::string(name.text)).second)
+    lx.fail(name.line, "the joint name '", name.text, "' appears twice");
   BvhJoint j;
   j.name = std::string(name.text);
   j.parent = parent;
   bvh.joints.push_back(std::move(j));
-  parse_joint_body(lx, bvh, static_cast<int>(bvh.joints.size()) - 1, name.line);
+  parse_joint_body(lx, bvh, names, static_cast<int>(bvh.joints.size()) - 1, depth, name.line);
 }
 
-void parse_joint_body(Lexer& lx, Bvh& bvh, int self, int64_t joint_line) {
+void parse_joint_body(Lexer& lx, Bvh& bvh, JointNames& names, int self, int depth, int64_t joint_line) {
   lx.expect("{");
   bool have_offset = false, have_channels = false;
   for (;;) {
@@ -156,7 +170,7 @@ void parse_joint_body(Lexer& lx, Bvh& bvh, int self, int64_t joint_line) {
       bvh.joints[self].channels = std::move(channels);
       have_channels = true;
     } else if (t.text == "JOINT") {
-      parse_joint(lx, bvh, self);
+      parse_joint(lx, bvh, names, self, depth + 1);
     } else if (t.text == "End") {
       lx.expect("Site");
       if (bvh.joints[self].end_site) lx.fail(t.line, "joint '", j.name, "' has a second End Site");
@@ -269,7 +283,8 @@ Bvh parse_bvh(std::string_view text, const std::string& source) {
   bvh.source = source;
   lx.expect("HIERARCHY");
   lx.expect("ROOT");
-  parse_joint(lx, bvh, -1);
+  JointNames names;
+  parse_joint(lx, bvh, names, -1, 1);
   {
     const Lexer::Token t = lx.next("MOTION");
     if (t.text == "ROOT") lx.fail(t.line, "a second ROOT: files with several skeletons are not supported");
@@ -308,6 +323,11 @@ Bvh parse_bvh(std::string_view text, const std::string& source) {
       lx.fail(t.line, "expected 'Time:', found '", t.text, "'");
     }
     if (!(ft > 0)) lx.fail(t.line, "the frame time must be positive, not ", ft);
+    // Motion capture runs at 1 to 1000 frames per second; a frame time beyond that range is a
+    // corrupt file, and resampling it would ask for absurd amounts of memory.
+    if (ft > kMaxFrameTime || ft < kMinFrameTime)
+      lx.fail(t.line, "the frame time ", ft, " s is out of range (", kMinFrameTime, " to ", kMaxFrameTime,
+              " s, i.e. 1000 to 1 frames per second)");
     bvh.frame_time = ft;
   }
   const int64_t frame_time_line = lx.line();

@@ -87,7 +87,11 @@ PreparedClip prepare_clip(const ClipSource& s, const ClipPipelineOptions& o, con
   DG_CHECK(std::abs(speech_frames - F) <= o.max_length_mismatch_s * o.fps, s.name, ": the speech (", s.wav, ", ",
            speech.seconds(), " s) and the motion (", s.bvh, ", ", F / o.fps, " s) differ in length");
   if (o.precomputed_dir.empty()) {
-    c.audio = zeggs_speech_feature(speech.samples, o.fps, F, o.builtin);
+    try {
+      c.audio = zeggs_speech_feature(speech.samples, o.fps, F, o.builtin);
+    } catch (const Error& e) {
+      DG_FAIL(s.wav, ": ", e.what());
+    }
   } else {
     const std::string path = (std::filesystem::path(o.precomputed_dir) / (s.name + o.precomputed_ext)).string();
     c.audio = precomputed_to_motion_rate(read_precomputed_features(path, o.precomputed_h5_dataset), o.precomputed_fps,

@@ -5,7 +5,6 @@
 #include <memory>
 #include <optional>
 
-#include "tensor/atomic_file.hpp"
 #include "tensor/error.hpp"
 #include "tensor/h5.hpp"
 #include "tensor/threads.hpp"
@@ -48,8 +47,7 @@ DatasetBuildReport build_dataset(std::vector<ClipSource> sources, DatasetBuildOp
   const std::unique_ptr<WordVectors> vectors = load_word_vectors(sources, o);
   o.clip.words = vectors.get();
 
-  write_atomically(output_path, [&](const std::string& tmp) {
-    H5File file(tmp, H5File::Mode::Create);
+  write_h5_atomically(output_path, [&](H5File& file) {
     std::unique_ptr<DatasetWriter> writer;  // created with the first clip (its audio width)
     const size_t batch = static_cast<size_t>(std::max(1, num_threads()));
     size_t done = 0;
@@ -86,12 +84,13 @@ DatasetBuildReport build_dataset(std::vector<ClipSource> sources, DatasetBuildOp
             writer = std::make_unique<DatasetWriter>(file, h);
           }
           try {
-            writer->add(c);
+            writer->check(c);
           } catch (const Error& e) {
             DG_CHECK(!o.strict, "clip ", s.name, " failed (--strict): ", e.what());
             report.failures.emplace_back(s.name, e.what());
             continue;
           }
+          writer->add(c);  // a failure here is the output's (a full disk): stop
           StyleSummary& st = report.styles[c.style_index];
           const int64_t w = o.windows.count(c.frames());
           (c.split == "train" ? st.train_clips : st.valid_clips) += 1;

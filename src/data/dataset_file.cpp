@@ -1,6 +1,7 @@
 #include "data/dataset_file.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <sstream>
 
 #include "tensor/error.hpp"
@@ -59,7 +60,7 @@ DatasetWriter::DatasetWriter(H5File& file, DatasetHeader header)
   f.create_group("/clips");
 }
 
-void DatasetWriter::add(const PreparedClip& clip) {
+void DatasetWriter::check(const PreparedClip& clip) const {
   const std::string where = "clip " + clip.name;
   const int64_t F = clip.frames();
   DG_CHECK(F > 0, where, ": no frames");
@@ -74,13 +75,18 @@ void DatasetWriter::add(const PreparedClip& clip) {
            ": style index ", clip.style_index, " outside the ", header_.styles.size(), " styles");
   DG_CHECK(clip.name.find('/') == std::string::npos && !clip.name.empty(), where, ": bad clip name");
   DG_CHECK(std::find(names_.begin(), names_.end(), clip.name) == names_.end(), where, ": duplicate clip name");
+  if (have_skeleton_)
+    DG_CHECK(clip.skeleton.names == skeleton_.names && clip.skeleton.parents == skeleton_.parents, where,
+             ": its skeleton differs from the first clip's");
+}
+
+void DatasetWriter::add(const PreparedClip& clip) {
+  check(clip);
   if (!have_skeleton_) {
     skeleton_ = clip.skeleton;
     have_skeleton_ = true;
-  } else {
-    DG_CHECK(clip.skeleton.names == skeleton_.names && clip.skeleton.parents == skeleton_.parents, where,
-             ": its skeleton differs from the first clip's");
   }
+  const int64_t F = clip.frames();
   const std::string g = "/clips/" + clip.name;
   file_.create_group(g);
   file_.write(g + "/motion", to_float_tensor(clip.motion, g + "/motion"));
@@ -107,7 +113,7 @@ int64_t DatasetWriter::windows(const std::string& split) const {
 }
 
 void DatasetWriter::finish() {
-  DG_CHECK(motion_stats_.frames() > 0, file_.filename(), ": no training clips: nothing to compute statistics from");
+  DG_CHECK(motion_stats_.frames() > 0, "no training clips: nothing to compute statistics from");
   file_.write_strings("/clip_names", names_);
   file_.write_i64("/windows/train", train_windows_, {windows("train"), 2});
   file_.write_i64("/windows/valid", valid_windows_, {windows("valid"), 2});
@@ -132,7 +138,20 @@ DatasetInfo read_dataset_info(const H5File& f) {
   h.audio_feature = f.attr_string("/", "audio_feature");
   h.styles = split_commas(f.attr_string("/", "styles"));
   h.config_yaml = f.attr_string("/", "config");
+  const auto attr = [&](const char* name) { return f.filename() + ": attribute '" + name + "'"; };
+  DG_CHECK(std::isfinite(h.fps) && h.fps > 0 && h.fps <= 1000, attr("fps"), " is ", h.fps,
+           " (expected a frame rate in (0, 1000])");
+  DG_CHECK(h.windows.window > 0 && h.windows.stride > 0, attr("window"), " and 'stride' must be positive (",
+           h.windows.window, ", ", h.windows.stride, ")");
+  DG_CHECK(h.motion_dim > 0 && h.motion_dim <= (1 << 20), attr("motion_dim"), " is ", h.motion_dim);
+  DG_CHECK(h.audio_dim > 0 && h.audio_dim <= (1 << 20), attr("audio_dim"), " is ", h.audio_dim);
+  DG_CHECK(h.text_dim >= 0 && h.text_dim <= (1 << 20), attr("text_dim"), " is ", h.text_dim);
+  DG_CHECK(!h.styles.empty(), attr("styles"), " is empty");
   info.clip_names = f.read_strings("/clip_names");
+  for (const char* split : {"/windows/train", "/windows/valid"}) {
+    const Shape s = f.shape_of(split);
+    DG_CHECK(s.ndim() == 2 && s[1] == 2, f.filename(), ":", split, " has shape ", s.str(), ", expected (n, 2)");
+  }
   info.train_windows = f.shape_of("/windows/train")[0];
   info.valid_windows = f.shape_of("/windows/valid")[0];
   return info;

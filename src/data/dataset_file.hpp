@@ -70,7 +70,10 @@ struct PreparedClip {
 class DatasetWriter {
  public:
   DatasetWriter(H5File& file, DatasetHeader header);
-  // Checks widths, the skeleton's joint names against the first clip, and duplicate names.
+  // Checks widths, the skeleton's joint names against the first clip, and duplicate names:
+  // a dg::Error saying what is wrong with the clip.
+  void check(const PreparedClip& clip) const;
+  // check(), then writes the clip. An error after check() is one of the file (a full disk).
   void add(const PreparedClip& clip);
   // Writes /clip_names, /windows, /stats, /skeleton. A dg::Error if no train clip was added.
   void finish();

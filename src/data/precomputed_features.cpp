@@ -26,7 +26,10 @@ FeatureMatrix read_precomputed_features(const std::string& path, const std::stri
   }
   DG_CHECK(shape.ndim() == 2 && shape[0] > 0 && shape[1] > 0, "'", path, "': expected a (frames, dims) array, got shape ",
            shape.str());
-  for (double v : values) DG_CHECK(std::isfinite(v), "'", path, "' contains NaN or infinite values");
+  const std::string where = ext == ".npy" ? "'" + path + "'" : "'" + path + "':" + h5_dataset;
+  for (size_t i = 0; i < values.size(); ++i)
+    DG_CHECK(std::isfinite(values[i]), where, ": value ", values[i], " at frame ", i / shape[1], ", dimension ",
+             i % shape[1], " is not finite (NaN or infinite)");
   FeatureMatrix m(shape[0], shape[1]);
   std::copy(values.begin(), values.end(), m.data());
   return m;

@@ -204,7 +204,8 @@ FeatureMatrix zeggs_speech_feature(const std::vector<float>& samples, double fps
 }
 
 int64_t frames_covered(int64_t n_samples, int rate, double fps) {
-  DG_CHECK(rate > 0 && fps > 0, "frames_covered: bad rates");
+  DG_CHECK(rate > 0 && fps > 0 && std::isfinite(fps), "the sample rate (", rate, " Hz) and the frame rate (", fps,
+           " fps) must be positive");
   return static_cast<int64_t>(std::floor(double(n_samples) * fps / rate + 1e-9));
 }
 

@@ -1,11 +1,11 @@
 #include "nn/checkpoint.hpp"
 
+#include <cmath>
 #include <cstring>
 #include <map>
 #include <set>
 
 #include "nn/config_json.hpp"
-#include "tensor/atomic_file.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -42,6 +42,9 @@ void read_named_tensors(const H5File& f, const std::string& group, const std::ve
   }
   for (const auto& [name, t] : targets) {
     Tensor v = f.read(group + "/" + name);
+    for (int64_t i = 0; i < v.numel(); ++i)
+      DG_CHECK(std::isfinite(static_cast<double>(v[i])), f.filename(), ":", group, "/", name, " holds ", v[i],
+               " at index ", i, ": the checkpoint is corrupt (or training diverged before it was saved)");
     Tensor dst = t;
     dst.copy_from(v);
   }
@@ -56,8 +59,7 @@ std::vector<std::pair<std::string, Tensor>> model_tensors(const Denoiser& model)
 
 void save_checkpoint(const std::string& path, const Denoiser& model, const AdamW* optim, const Generator* rng,
                      const std::function<void(H5File&)>& extra) {
-  write_atomically(path, [&](const std::string& tmp) {
-    H5File f(tmp, H5File::Mode::Create);
+  write_h5_atomically(path, [&](H5File& f) {
     f.set_attr("/", "format", std::string(kCheckpointFormat));
     f.set_attr("/", "version", kCheckpointVersion);
     f.set_attr("/", "config", config_to_json(model.config()));

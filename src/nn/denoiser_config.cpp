@@ -1,6 +1,7 @@
 #include "nn/denoiser_config.hpp"
 
 #include "tensor/error.hpp"
+#include "tensor/memory_limit.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -31,6 +32,30 @@ void DenoiserConfig::validate() const {
   DG_CHECK(dropout >= 0 && dropout < 1, "config: dropout must be in [0, 1), got ", dropout);
   DG_CHECK(cond_mask_prob >= 0 && cond_mask_prob <= 1, "config: cond_mask_prob must be in [0, 1], got ",
            cond_mask_prob);
+  // Sizes from a file: refuse a model that cannot be held before building it (a typo such as
+  // latent_dim: 1000000 would otherwise die in std::bad_alloc, or after a minute of work).
+  auto at_most = [](int64_t v, int64_t max, const char* name) {
+    DG_CHECK(v <= max, "config: ", name, " = ", v, " is too large (at most ", max, ")");
+  };
+  at_most(motion_dim, 1 << 20, "motion_dim");
+  at_most(audio_dim, 1 << 20, "audio_dim");
+  at_most(text_dim, 1 << 20, "text_dim");
+  at_most(n_poses, 1 << 20, "n_poses");
+  at_most(latent_dim, 1 << 16, "latent_dim");
+  at_most(audio_latent, 1 << 16, "audio_latent");
+  at_most(ff_size, 1 << 20, "ff_size");
+  at_most(layers, 4096, "layers");
+  at_most(heads, latent_dim, "heads");
+  at_most(max_timesteps, 1 << 24, "max_timesteps");
+  const double L = static_cast<double>(latent_dim);
+  const double params = static_cast<double>(layers) * (4 * L * L + 2 * L * static_cast<double>(ff_size)) +
+                        static_cast<double>(max_timesteps) * L + 4 * L * L +
+                        static_cast<double>(motion_dim + audio_dim + text_dim) * (L + audio_latent);
+  // float32 values, gradients and the two AdamW moments.
+  const double bytes = params * 4 * sizeof(float);
+  check_fits_in_memory(bytes >= 1.8e19 ? UINT64_MAX : static_cast<uint64_t>(bytes),
+                       detail::concat("config: the model (latent_dim ", latent_dim, ", ff_size ", ff_size, ", layers ",
+                                      layers, ", max_timesteps ", max_timesteps, ", about ", params, " parameters)"));
 }
 
 DG_NAMESPACE_END

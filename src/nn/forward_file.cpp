@@ -1,7 +1,6 @@
 #include "nn/forward_file.hpp"
 
 #include "nn/checkpoint.hpp"
-#include "tensor/atomic_file.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -91,8 +90,7 @@ void run_forward_file(const std::string& checkpoint, const std::string& input, c
     NoGradGuard no_grad;
     x0 = model->forward(in, unused);
   }
-  write_atomically(output, [&](const std::string& tmp) {
-    H5File out(tmp, H5File::Mode::Create);
+  write_h5_atomically(output, [&](H5File& out) {
     out.write("/x0_hat", x0.value());
     if (with_grad) {
       out.write("/loss", loss.value());

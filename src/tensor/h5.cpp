@@ -3,9 +3,13 @@
 #include <hdf5.h>
 
 #include <algorithm>
+#include <cerrno>
 #include <cstring>
 #include <filesystem>
 #include <type_traits>
+
+#include "tensor/atomic_file.hpp"
+#include "tensor/memory_limit.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -31,8 +35,14 @@ class Handle {
   Closer close_;
 };
 
-struct Silence {  // HDF5 prints its error stack by default; we report errors ourselves
-  Silence() { H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr); }
+struct Silence {
+  Silence() {
+    // No HDF5 clean-up at exit: every file is closed by its H5File, and HDF5 1.10's exit
+    // handler crashes (H5F__close_cb) on a file whose final flush failed on a full disk.
+    H5dont_atexit();
+    // HDF5 prints its error stack by default; we report errors ourselves.
+    H5Eset_auto2(H5E_DEFAULT, nullptr, nullptr);
+  }
 };
 const Silence g_silence;
 
@@ -40,8 +50,46 @@ hid_t native_real() { return std::is_same_v<real, double> ? H5T_NATIVE_DOUBLE : 
 
 Handle link_props() {
   Handle lcpl(H5Pcreate(H5P_LINK_CREATE), H5Pclose);
-  H5Pset_create_intermediate_group(lcpl.get(), 1);
+  DG_CHECK(lcpl.ok() && H5Pset_create_intermediate_group(lcpl.get(), 1) >= 0, "HDF5: cannot make link properties");
   return lcpl;
+}
+
+// A variable-length UTF-8 string type.
+Handle utf8_string_type() {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  DG_CHECK(type.ok() && H5Tset_size(type.get(), H5T_VARIABLE) >= 0 && H5Tset_cset(type.get(), H5T_CSET_UTF8) >= 0,
+           "HDF5: cannot make a string type");
+  return type;
+}
+
+// Closes every object of the file still open (datasets, groups, types, attributes), so that
+// H5Fclose really closes the file. An object left open would keep it open until HDF5's own
+// cleanup at exit, which crashes on a file whose last flush failed.
+void close_open_objects(hid_t file) {
+  const ssize_t n = H5Fget_obj_count(file, H5F_OBJ_LOCAL | H5F_OBJ_DATASET | H5F_OBJ_GROUP | H5F_OBJ_DATATYPE | H5F_OBJ_ATTR);
+  if (n <= 0) return;
+  std::vector<hid_t> ids(static_cast<size_t>(n));
+  const ssize_t got = H5Fget_obj_ids(file, H5F_OBJ_LOCAL | H5F_OBJ_DATASET | H5F_OBJ_GROUP | H5F_OBJ_DATATYPE | H5F_OBJ_ATTR,
+                                     ids.size(), ids.data());
+  for (ssize_t i = 0; i < got; ++i) {
+    switch (H5Iget_type(ids[i])) {
+      case H5I_DATASET: H5Dclose(ids[i]); break;
+      case H5I_GROUP: H5Gclose(ids[i]); break;
+      case H5I_DATATYPE: H5Tclose(ids[i]); break;
+      case H5I_ATTR: H5Aclose(ids[i]); break;
+      default: break;
+    }
+  }
+}
+
+// A variable-length string type for reading `file_type`'s strings in their own character set
+// (HDF5 will not convert ASCII <-> UTF-8).
+Handle variable_string_type(hid_t file_type) {
+  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
+  const H5T_cset_t cset = H5Tget_cset(file_type);
+  DG_CHECK(type.ok() && cset >= 0 && H5Tset_size(type.get(), H5T_VARIABLE) >= 0 && H5Tset_cset(type.get(), cset) >= 0,
+           "HDF5: cannot make a string type");
+  return type;
 }
 
 std::vector<hsize_t> to_dims(const Shape& s) { return std::vector<hsize_t>(s.dims().begin(), s.dims().end()); }
@@ -51,8 +99,10 @@ std::vector<hsize_t> to_dims(const Shape& s) { return std::vector<hsize_t>(s.dim
 H5File::H5File(const std::string& filename, Mode mode) : filename_(filename) {
   hid_t id = -1;
   if (mode == Mode::Create) {
+    errno = 0;
     id = H5Fcreate(filename.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
-    DG_CHECK(id >= 0, "cannot create HDF5 file ", filename);
+    DG_CHECK(id >= 0, "cannot create HDF5 file ", filename, ": ",
+             errno ? std::strerror(errno) : "does its directory exist, is it writable, is the disk full?");
   } else {
     DG_CHECK(std::filesystem::exists(filename), "no such file: ", filename);
     DG_CHECK(H5Fis_hdf5(filename.c_str()) > 0, filename, " is not an HDF5 file (or is truncated)");
@@ -63,7 +113,35 @@ H5File::H5File(const std::string& filename, Mode mode) : filename_(filename) {
 }
 
 H5File::~H5File() {
-  if (id_ >= 0) H5Fclose(static_cast<hid_t>(id_));
+  if (id_ < 0) return;
+  close_open_objects(static_cast<hid_t>(id_));
+  // A failure here (the final flush on a full disk) leaves HDF5 holding a half-destroyed file:
+  // never touch its id again (a second H5Fclose crashes), and see H5dont_atexit above. The
+  // file is garbage either way; write_h5_atomically removes it.
+  H5Fclose(static_cast<hid_t>(id_));
+}
+
+void H5File::close() {
+  if (id_ < 0) return;
+  const hid_t id = static_cast<hid_t>(id_);
+  id_ = -1;
+  close_open_objects(id);
+  const bool flushed = H5Fflush(id, H5F_SCOPE_LOCAL) >= 0;
+  const bool closed = H5Fclose(id) >= 0;  // once only, as in ~H5File
+  DG_CHECK(flushed && closed, "cannot finish writing ", filename_,
+           " (HDF5 could not flush it: is the disk full?)");
+}
+
+void write_h5_atomically(const std::string& path, const std::function<void(H5File&)>& write) {
+  try {
+    write_atomically(path, [&](const std::string& tmp) {
+      H5File f(tmp, H5File::Mode::Create);
+      write(f);
+      f.close();
+    });
+  } catch (const Error& e) {
+    DG_FAIL("cannot write ", path, " (nothing written): ", e.what());
+  }
 }
 
 bool H5File::exists(const std::string& path) const {
@@ -88,13 +166,14 @@ std::vector<std::string> H5File::children(const std::string& group) const {
   Handle g(H5Gopen2(id_, group.c_str(), H5P_DEFAULT), H5Gclose);
   DG_CHECK(g.ok(), where(group), " is not a group");
   std::vector<std::string> names;
-  H5Literate(
+  const herr_t rc = H5Literate(
       g.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr,
       [](hid_t, const char* name, const H5L_info_t*, void* out) -> herr_t {
         static_cast<std::vector<std::string>*>(out)->push_back(name);
         return 0;
       },
       &names);
+  DG_CHECK(rc >= 0, "cannot list group ", where(group), " (corrupt file?)");
   std::sort(names.begin(), names.end());
   return names;
 }
@@ -122,23 +201,17 @@ void H5File::create_group(const std::string& path) {
   DG_CHECK(g.ok(), "cannot create group ", where(path));
 }
 
-void H5File::copy_from(const H5File& src, const std::string& src_path, const std::string& dst_path) {
-  DG_CHECK(src.exists(src_path), "cannot copy ", src.where(src_path), ": it does not exist");
-  DG_CHECK(!exists(dst_path), "cannot copy to ", where(dst_path), ": it exists");
-  Handle lcpl = link_props();
-  DG_CHECK(H5Ocopy(static_cast<hid_t>(src.id_), src_path.c_str(), id_, dst_path.c_str(), H5P_DEFAULT, lcpl.get()) >= 0,
-           "cannot copy ", src.where(src_path), " to ", where(dst_path));
-}
-
 namespace {
 void write_raw(hid_t file, const std::string& where, const std::string& path, hid_t file_type, hid_t mem_type,
                const std::vector<hsize_t>& dims, const void* data) {
   Handle space(dims.empty() ? H5Screate(H5S_SCALAR) : H5Screate_simple(static_cast<int>(dims.size()), dims.data(), nullptr),
                H5Sclose);
+  DG_CHECK(space.ok(), "cannot write dataset ", where, ": bad shape");
   Handle lcpl = link_props();
   Handle ds(H5Dcreate2(file, path.c_str(), file_type, space.get(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
-  DG_CHECK(ds.ok(), "cannot create dataset ", where, " (does it exist already?)");
-  DG_CHECK(H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0, "cannot write dataset ", where);
+  DG_CHECK(ds.ok(), "cannot create dataset ", where, " (does it exist already? is the disk full?)");
+  DG_CHECK(H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0, "cannot write dataset ", where,
+           " (is the disk full?)");
 }
 
 struct Opened {
@@ -150,10 +223,17 @@ Opened open_dataset(hid_t file, const std::string& where, const std::string& pat
   Handle ds(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
   DG_CHECK(ds.ok(), "missing dataset ", where);
   Handle space(H5Dget_space(ds.get()), H5Sclose);
-  const int nd = H5Sget_simple_extent_ndims(space.get());
+  const int nd = space.ok() ? H5Sget_simple_extent_ndims(space.get()) : -1;
   DG_CHECK(nd >= 0, "cannot read the shape of ", where);
   std::vector<hsize_t> dims(nd);
-  H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr);
+  DG_CHECK(H5Sget_simple_extent_dims(space.get(), dims.data(), nullptr) >= 0, "cannot read the shape of ", where);
+  // A corrupt header can claim any shape: refuse one that cannot be held before allocating it.
+  uint64_t numel = 1;
+  for (hsize_t d : dims) {
+    DG_CHECK(d <= static_cast<hsize_t>(INT64_MAX) && (d == 0 || numel <= UINT64_MAX / d), where, ": absurd shape (corrupt file?)");
+    numel *= d;
+  }
+  check_fits_in_memory(checked_bytes(numel, 8), where);
   return Opened{std::move(ds), std::move(space), std::move(dims)};
 }
 
@@ -190,9 +270,7 @@ void H5File::write_i64(const std::string& path, const std::vector<int64_t>& v, c
 }
 
 void H5File::write_strings(const std::string& path, const std::vector<std::string>& v) {
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type.get(), H5T_VARIABLE);
-  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  Handle type = utf8_string_type();
   std::vector<const char*> ptrs;
   for (const auto& s : v) ptrs.push_back(s.c_str());
   write_raw(id_, where(path), path, type.get(), type.get(), {static_cast<hsize_t>(v.size())}, ptrs.data());
@@ -221,8 +299,10 @@ Tensor H5File::read_rows(const std::string& path, int64_t start, int64_t count) 
   std::vector<hsize_t> offset(o.dims.size(), 0), cnt = o.dims;
   offset[0] = static_cast<hsize_t>(start);
   cnt[0] = static_cast<hsize_t>(count);
-  H5Sselect_hyperslab(o.space.get(), H5S_SELECT_SET, offset.data(), nullptr, cnt.data(), nullptr);
+  DG_CHECK(H5Sselect_hyperslab(o.space.get(), H5S_SELECT_SET, offset.data(), nullptr, cnt.data(), nullptr) >= 0,
+           "cannot select rows of ", where(path));
   Handle mem(H5Screate_simple(static_cast<int>(cnt.size()), cnt.data(), nullptr), H5Sclose);
+  DG_CHECK(mem.ok(), "cannot select rows of ", where(path));
   Tensor t = Tensor::empty(to_shape(cnt), path);
   DG_CHECK(H5Dread(o.ds.get(), native_real(), mem.get(), o.space.get(), H5P_DEFAULT, t.data()) >= 0,
            "cannot read rows of ", where(path));
@@ -243,13 +323,12 @@ std::vector<std::string> H5File::read_strings(const std::string& path) const {
   DG_CHECK(exists(path), "missing dataset ", where(path));
   Opened o = open_dataset(id_, where(path), path);
   Handle ftype(H5Dget_type(o.ds.get()), H5Tclose);
-  DG_CHECK(H5Tget_class(ftype.get()) == H5T_STRING, where(path), " does not hold strings");
+  DG_CHECK(ftype.ok() && H5Tget_class(ftype.get()) == H5T_STRING, where(path), " does not hold strings");
+  DG_CHECK(o.dims.size() <= 1, where(path), " holds strings of shape ", to_shape(o.dims).str(), ", expected a list");
   const size_t n = o.dims.empty() ? 1 : o.dims[0];
   std::vector<std::string> out;
   if (H5Tis_variable_str(ftype.get()) > 0) {
-    Handle mtype(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(mtype.get(), H5T_VARIABLE);
-    H5Tset_cset(mtype.get(), H5Tget_cset(ftype.get()));  // HDF5 will not convert ASCII <-> UTF-8
+    Handle mtype = variable_string_type(ftype.get());
     std::vector<char*> ptrs(n, nullptr);
     DG_CHECK(H5Dread(o.ds.get(), mtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) >= 0, "cannot read ",
              where(path));
@@ -259,6 +338,8 @@ std::vector<std::string> H5File::read_strings(const std::string& path) const {
     }
   } else {
     const size_t len = H5Tget_size(ftype.get());
+    DG_CHECK(len > 0 && n <= SIZE_MAX / len, where(path), ": bad string size (corrupt file?)");
+    check_fits_in_memory(checked_bytes(n, len), where(path));
     std::vector<char> buf(n * len);
     DG_CHECK(H5Dread(o.ds.get(), ftype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, buf.data()) >= 0, "cannot read ",
              where(path));
@@ -272,7 +353,8 @@ void write_attr(hid_t file, const std::string& where, const std::string& path, c
                 const void* value) {
   Handle obj(H5Oopen(file, path.c_str(), H5P_DEFAULT), H5Oclose);
   DG_CHECK(obj.ok(), "cannot open ", where, " to set attribute ", name);
-  if (H5Aexists(obj.get(), name.c_str()) > 0) H5Adelete(obj.get(), name.c_str());
+  if (H5Aexists(obj.get(), name.c_str()) > 0)
+    DG_CHECK(H5Adelete(obj.get(), name.c_str()) >= 0, "cannot replace attribute ", name, " of ", where);
   Handle space(H5Screate(H5S_SCALAR), H5Sclose);
   Handle attr(H5Acreate2(obj.get(), name.c_str(), type, space.get(), H5P_DEFAULT, H5P_DEFAULT), H5Aclose);
   DG_CHECK(attr.ok() && H5Awrite(attr.get(), type, value) >= 0, "cannot write attribute ", name, " of ", where);
@@ -282,14 +364,14 @@ Handle open_attr(hid_t file, const std::string& where, const std::string& path, 
   Handle obj(H5Oopen(file, path.c_str(), H5P_DEFAULT), H5Oclose);
   DG_CHECK(obj.ok(), "cannot open ", where);
   DG_CHECK(H5Aexists(obj.get(), name.c_str()) > 0, "missing attribute '", name, "' on ", where);
-  return Handle(H5Aopen(obj.get(), name.c_str(), H5P_DEFAULT), H5Aclose);
+  Handle attr(H5Aopen(obj.get(), name.c_str(), H5P_DEFAULT), H5Aclose);
+  DG_CHECK(attr.ok(), "cannot open attribute '", name, "' on ", where);
+  return attr;
 }
 }  // namespace
 
 void H5File::set_attr(const std::string& path, const std::string& name, const std::string& value) {
-  Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
-  H5Tset_size(type.get(), H5T_VARIABLE);
-  H5Tset_cset(type.get(), H5T_CSET_UTF8);
+  Handle type = utf8_string_type();
   const char* p = value.c_str();
   write_attr(id_, where(path), path, name, type.get(), &p);
 }
@@ -311,11 +393,10 @@ bool H5File::has_attr(const std::string& path, const std::string& name) const {
 std::string H5File::attr_string(const std::string& path, const std::string& name) const {
   Handle attr = open_attr(id_, where(path), path, name);
   Handle ftype(H5Aget_type(attr.get()), H5Tclose);
-  DG_CHECK(H5Tget_class(ftype.get()) == H5T_STRING, "attribute '", name, "' of ", where(path), " is not a string");
+  DG_CHECK(ftype.ok() && H5Tget_class(ftype.get()) == H5T_STRING, "attribute '", name, "' of ", where(path),
+           " is not a string");
   if (H5Tis_variable_str(ftype.get()) > 0) {
-    Handle mtype(H5Tcopy(H5T_C_S1), H5Tclose);
-    H5Tset_size(mtype.get(), H5T_VARIABLE);
-    H5Tset_cset(mtype.get(), H5Tget_cset(ftype.get()));  // HDF5 will not convert ASCII <-> UTF-8
+    Handle mtype = variable_string_type(ftype.get());
     char* p = nullptr;
     DG_CHECK(H5Aread(attr.get(), mtype.get(), &p) >= 0, "cannot read attribute '", name, "' of ", where(path));
     std::string s = p ? p : "";
@@ -323,6 +404,7 @@ std::string H5File::attr_string(const std::string& path, const std::string& name
     return s;
   }
   const size_t len = H5Tget_size(ftype.get());
+  check_fits_in_memory(len, where(path) + " attribute " + name);
   std::string s(len, '\0');
   DG_CHECK(H5Aread(attr.get(), ftype.get(), s.data()) >= 0, "cannot read attribute '", name, "' of ", where(path));
   s.resize(strnlen(s.data(), len));
@@ -332,7 +414,7 @@ std::string H5File::attr_string(const std::string& path, const std::string& name
 int64_t H5File::attr_int(const std::string& path, const std::string& name) const {
   Handle attr = open_attr(id_, where(path), path, name);
   Handle ftype(H5Aget_type(attr.get()), H5Tclose);
-  DG_CHECK(H5Tget_class(ftype.get()) == H5T_INTEGER, "attribute '", name, "' of ", where(path), " is not an integer");
+  DG_CHECK(ftype.ok() && H5Tget_class(ftype.get()) == H5T_INTEGER, "attribute '", name, "' of ", where(path), " is not an integer");
   int64_t v = 0;
   DG_CHECK(H5Aread(attr.get(), H5T_NATIVE_INT64, &v) >= 0, "cannot read attribute '", name, "' of ", where(path));
   return v;
@@ -344,6 +426,73 @@ double H5File::attr_double(const std::string& path, const std::string& name) con
   DG_CHECK(H5Aread(attr.get(), H5T_NATIVE_DOUBLE, &v) >= 0, "cannot read attribute '", name, "' of ", where(path),
            " as a number");
   return v;
+}
+
+namespace {
+// The names of the attributes on an object, sorted.
+std::vector<std::string> attribute_names(hid_t file, const std::string& where, const std::string& path) {
+  Handle obj(H5Oopen(file, path.c_str(), H5P_DEFAULT), H5Oclose);
+  DG_CHECK(obj.ok(), "cannot open ", where);
+  std::vector<std::string> names;
+  hsize_t idx = 0;
+  const herr_t rc = H5Aiterate2(
+      obj.get(), H5_INDEX_NAME, H5_ITER_INC, &idx,
+      [](hid_t, const char* name, const H5A_info_t*, void* out) -> herr_t {
+        static_cast<std::vector<std::string>*>(out)->push_back(name);
+        return 0;
+      },
+      &names);
+  DG_CHECK(rc >= 0, "cannot list the attributes of ", where);
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
+// The class and size of a dataset's or attribute's element type.
+std::pair<H5T_class_t, size_t> element_type(hid_t type_id, const std::string& where) {
+  Handle type(type_id, H5Tclose);
+  DG_CHECK(type.ok(), "cannot read the element type of ", where);
+  return {H5Tget_class(type.get()), H5Tget_size(type.get())};
+}
+}  // namespace
+
+// A copy through the project's own reads and writes rather than H5Ocopy, which crashes
+// (HDF5 1.10.8) when the destination's disk fills up mid-copy. Handles what the project
+// stores: float32/float64/int64/string datasets and string/integer/float attributes.
+void H5File::copy_from(const H5File& src, const std::string& src_path, const std::string& dst_path) {
+  DG_CHECK(src.exists(src_path), "cannot copy ", src.where(src_path), ": it does not exist");
+  DG_CHECK(!exists(dst_path), "cannot copy to ", where(dst_path), ": it exists");
+  const hid_t sid = static_cast<hid_t>(src.id_);
+  if (src.is_dataset(src_path)) {
+    Handle ds(H5Dopen2(sid, src_path.c_str(), H5P_DEFAULT), H5Dclose);
+    DG_CHECK(ds.ok(), "cannot open ", src.where(src_path));
+    const auto [cls, size] = element_type(H5Dget_type(ds.get()), src.where(src_path));
+    Shape shape;
+    if (cls == H5T_FLOAT) {
+      const std::vector<double> v = src.read_f64(src_path, &shape);
+      write_raw(id_, where(dst_path), dst_path, size == 4 ? H5T_IEEE_F32LE : H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE,
+                to_dims(shape), v.data());
+    } else if (cls == H5T_INTEGER) {
+      const std::vector<int64_t> v = src.read_i64(src_path, &shape);
+      write_i64(dst_path, v, shape);
+    } else if (cls == H5T_STRING) {
+      write_strings(dst_path, src.read_strings(src_path));
+    } else {
+      DG_FAIL("cannot copy ", src.where(src_path), ": its element type is not a number or a string");
+    }
+  } else {
+    create_group(dst_path);
+    for (const std::string& c : src.children(src_path))
+      copy_from(src, (src_path == "/" ? "" : src_path) + "/" + c, (dst_path == "/" ? "" : dst_path) + "/" + c);
+  }
+  for (const std::string& name : attribute_names(sid, src.where(src_path), src_path)) {
+    Handle attr = open_attr(sid, src.where(src_path), src_path, name);
+    const auto [cls, size] = element_type(H5Aget_type(attr.get()), src.where(src_path) + " attribute " + name);
+    (void)size;
+    if (cls == H5T_STRING) set_attr(dst_path, name, src.attr_string(src_path, name));
+    else if (cls == H5T_INTEGER) set_attr(dst_path, name, src.attr_int(src_path, name));
+    else if (cls == H5T_FLOAT) set_attr(dst_path, name, src.attr_double(src_path, name));
+    else DG_FAIL("cannot copy attribute '", name, "' of ", src.where(src_path), ": not a number or a string");
+  }
 }
 
 DG_NAMESPACE_END

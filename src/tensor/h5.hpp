@@ -3,6 +3,7 @@
 // intermediate groups are created on write. Every failure is a dg::Error naming file and path.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -14,11 +15,16 @@ class H5File {
  public:
   enum class Mode { Read, ReadWrite, Create /* truncates */ };
   H5File(const std::string& filename, Mode mode);
+  // Closes the file if close() was not called, ignoring errors (a written file must be closed
+  // with close(), which reports them).
   ~H5File();
   H5File(const H5File&) = delete;
   H5File& operator=(const H5File&) = delete;
 
   const std::string& filename() const { return filename_; }
+  // Flushes and closes the file (and any object of it still open); a failure (a full disk) is
+  // a dg::Error naming the file. Any later call on this object fails.
+  void close();
   bool exists(const std::string& path) const;  // a group or dataset
   bool is_dataset(const std::string& path) const;
   // Names directly inside a group, sorted.
@@ -58,5 +64,9 @@ class H5File {
   int64_t id_ = -1;  // hid_t
   std::string filename_;
 };
+
+// Writes an HDF5 file with write_atomically: creates it under a temporary name, calls write,
+// closes it (checking the final flush) and renames it to `path` only if all of that succeeded.
+void write_h5_atomically(const std::string& path, const std::function<void(H5File&)>& write);
 
 DG_NAMESPACE_END

@@ -1,63 +1,140 @@
 #include "tensor/npy.hpp"
 
+#include <algorithm>
+#include <cctype>
+#include <charconv>
 #include <cstdint>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
-#include <regex>
 
 #include "tensor/atomic_file.hpp"
+#include "tensor/memory_limit.hpp"
 
 DG_NAMESPACE_BEGIN
+
+namespace {
+
+// Real headers are a few hundred bytes; a corrupt length must not make us allocate gigabytes.
+constexpr uint32_t kMaxHeaderBytes = 1u << 16;
+
+// The shape tuple's text "3, 4" / "5," / "" -> dims; every entry a non-negative integer.
+std::vector<int64_t> parse_shape(const std::string& text, const std::string& path) {
+  std::vector<int64_t> dims;
+  size_t pos = 0;
+  while (pos <= text.size()) {
+    const size_t comma = std::min(text.find(',', pos), text.size());
+    std::string item = text.substr(pos, comma - pos);
+    item.erase(0, item.find_first_not_of(" \t"));
+    item.erase(item.find_last_not_of(" \t") + 1);
+    if (item.empty()) {
+      // "(5,)" ends in a comma; "()" is a scalar. An empty entry elsewhere is malformed.
+      DG_CHECK(comma >= text.size() || text.find_first_not_of(" \t", comma + 1) == std::string::npos, path,
+               ": bad shape (", text, ") in the .npy header");
+      break;
+    }
+    int64_t d = -1;
+    const auto [ptr, ec] = std::from_chars(item.data(), item.data() + item.size(), d);
+    DG_CHECK(ec != std::errc::result_out_of_range, path, ": shape entry ", item, " in the .npy header is too large");
+    DG_CHECK(ec == std::errc() && ptr == item.data() + item.size() && d >= 0, path, ": shape entry '", item,
+             "' in the .npy header is not a non-negative integer");
+    dims.push_back(d);
+    DG_CHECK(dims.size() <= 32, path, ": the .npy header has more than 32 dimensions");
+    pos = comma + 1;
+  }
+  return dims;
+}
+
+// The value of 'key' in the header's dict: a quoted string's contents, a tuple's contents
+// (without the parentheses), or a bare word (True/False). A plain scan, not std::regex, whose
+// recursion a long header can overflow.
+std::string header_value(const std::string& header, const std::string& key, const std::string& path) {
+  const std::string quoted = "'" + key + "'";
+  size_t p = header.find(quoted);
+  DG_CHECK(p != std::string::npos, path, ": no '", key, "' in the .npy header");
+  p += quoted.size();
+  const auto skip_space = [&] {
+    while (p < header.size() && (header[p] == ' ' || header[p] == '\t')) ++p;
+  };
+  skip_space();
+  DG_CHECK(p < header.size() && header[p] == ':', path, ": no value for '", key, "' in the .npy header");
+  ++p;
+  skip_space();
+  DG_CHECK(p < header.size(), path, ": no value for '", key, "' in the .npy header");
+  const char open = header[p];
+  if (open == '\'' || open == '"' || open == '(') {
+    const char close = open == '(' ? ')' : open;
+    const size_t e = header.find(close, p + 1);
+    DG_CHECK(e != std::string::npos, path, ": unterminated value for '", key, "' in the .npy header");
+    return header.substr(p + 1, e - p - 1);
+  }
+  size_t e = p;
+  while (e < header.size() && std::isalnum(static_cast<unsigned char>(header[e]))) ++e;
+  return header.substr(p, e - p);
+}
+
+}  // namespace
 
 NpyArray read_npy(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   DG_CHECK(in, "cannot open ", path);
+  std::error_code size_ec;
+  const uint64_t file_size = std::filesystem::file_size(path, size_ec);
+  DG_CHECK(!size_ec, "cannot read the size of ", path, ": ", size_ec.message());
   char magic[8];
   in.read(magic, 8);
   DG_CHECK(in && std::memcmp(magic, "\x93NUMPY", 6) == 0, path, " is not a .npy file");
   const int major = static_cast<unsigned char>(magic[6]);
   uint32_t header_len = 0;
+  uint64_t preamble = 0;
   if (major == 1) {
     unsigned char b[2];
     in.read(reinterpret_cast<char*>(b), 2);
     header_len = b[0] | (b[1] << 8);
+    preamble = 10;
   } else {
     DG_CHECK(major == 2 || major == 3, path, ": unsupported .npy version ", major);
     unsigned char b[4];
     in.read(reinterpret_cast<char*>(b), 4);
     header_len = b[0] | (b[1] << 8) | (b[2] << 16) | (static_cast<uint32_t>(b[3]) << 24);
+    preamble = 12;
   }
+  DG_CHECK(in, path, ": truncated .npy header");
+  DG_CHECK(header_len <= kMaxHeaderBytes && preamble + header_len <= file_size, path, ": the .npy header claims ",
+           header_len, " bytes but the file has ", file_size, " (corrupt file?)");
   std::string header(header_len, '\0');
   in.read(header.data(), header_len);
   DG_CHECK(in, path, ": truncated .npy header");
 
-  std::smatch m;
-  DG_CHECK(std::regex_search(header, m, std::regex("'descr'\\s*:\\s*'([^']*)'")), path, ": no dtype in header");
-  const std::string descr = m[1];
+  const std::string descr = header_value(header, "descr", path);
   DG_CHECK(descr == "<f4" || descr == "<f8", path, ": dtype ", descr, " is not supported (need float32 or float64)");
-  DG_CHECK(std::regex_search(header, m, std::regex("'fortran_order'\\s*:\\s*(True|False)")), path,
-           ": no fortran_order in header");
-  DG_CHECK(m[1] == "False", path, ": Fortran-ordered arrays are not supported (save with np.ascontiguousarray)");
-  DG_CHECK(std::regex_search(header, m, std::regex("'shape'\\s*:\\s*\\(([^)]*)\\)")), path, ": no shape in header");
-  std::vector<int64_t> dims;
-  const std::string shape_text = m[1];
-  std::regex num("\\d+");
-  for (auto it = std::sregex_iterator(shape_text.begin(), shape_text.end(), num); it != std::sregex_iterator(); ++it)
-    dims.push_back(std::stoll(it->str()));
+  const std::string fortran = header_value(header, "fortran_order", path);
+  DG_CHECK(fortran == "False" || fortran == "True", path, ": bad fortran_order '", fortran, "' in the .npy header");
+  DG_CHECK(fortran == "False", path, ": Fortran-ordered arrays are not supported (save with np.ascontiguousarray)");
+  const std::vector<int64_t> dims = parse_shape(header_value(header, "shape", path), path);
+
+  // The data must be in the file: this also bounds what a corrupt shape can make us allocate.
+  const uint64_t elem = descr == "<f4" ? 4 : 8;
+  uint64_t n = 1;
+  for (int64_t d : dims) n = d == 0 ? 0 : (n > UINT64_MAX / static_cast<uint64_t>(d) ? UINT64_MAX : n * d);
+  const uint64_t have = file_size - preamble - header_len;
+  DG_CHECK(n != UINT64_MAX && n <= have / elem, path, ": truncated data: shape ", Shape(dims).str(), " needs ",
+           (n == UINT64_MAX ? std::string("more than 2^64") : std::to_string(n)), " ", (elem == 4 ? "float32" : "float64"),
+           " values but the file holds ", have / elem);
+  check_fits_in_memory(checked_bytes(n, 8 + elem), path);
 
   NpyArray a{Shape(dims), {}};
-  const int64_t n = a.shape.numel();
   a.values.resize(n);
-  if (descr == "<f4") {
+  if (elem == 4) {
     std::vector<float> buf(n);
-    in.read(reinterpret_cast<char*>(buf.data()), n * 4);
-    DG_CHECK(in.gcount() == n * 4, path, ": truncated data (expected ", n, " float32 values for shape ",
-             a.shape.str(), ")");
-    for (int64_t i = 0; i < n; ++i) a.values[i] = buf[i];
+    in.read(reinterpret_cast<char*>(buf.data()), static_cast<std::streamsize>(n * 4));
+    DG_CHECK(static_cast<uint64_t>(in.gcount()) == n * 4, path, ": truncated data (expected ", n,
+             " float32 values for shape ", a.shape.str(), ")");
+    for (uint64_t i = 0; i < n; ++i) a.values[i] = buf[i];
   } else {
-    in.read(reinterpret_cast<char*>(a.values.data()), n * 8);
-    DG_CHECK(in.gcount() == n * 8, path, ": truncated data (expected ", n, " float64 values for shape ",
-             a.shape.str(), ")");
+    in.read(reinterpret_cast<char*>(a.values.data()), static_cast<std::streamsize>(n * 8));
+    DG_CHECK(static_cast<uint64_t>(in.gcount()) == n * 8, path, ": truncated data (expected ", n,
+             " float64 values for shape ", a.shape.str(), ")");
   }
   return a;
 }

@@ -1,0 +1,151 @@
+// The programs given malformed files: exit 1 or 2 with a message naming the file or key,
+// no signal, and no output file (see robust_util.hpp: expect_program_fails).
+#include <cmath>
+
+#include "apps/sample_fixture.hpp"
+#include "apps/tiny_dataset.hpp"
+#include "robust_util.hpp"
+#include "tensor/npy.hpp"
+
+using namespace dgtest;
+
+namespace {
+
+std::string deep_bvh(int depth) {
+  std::string s = "HIERARCHY\nROOT j0\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n";
+  for (int i = 1; i < depth; ++i) s += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\nCHANNELS 0\n";
+  for (int i = 0; i < depth; ++i) s += "}\n";
+  return s + "MOTION\nFrames: 1\nFrame Time: 0.05\n0 0 0\n";
+}
+
+std::string one_joint_bvh(const std::string& frame_time, const std::string& row) {
+  return "HIERARCHY\nROOT Hips\n{\nOFFSET 0 0 0\nCHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation "
+         "Xrotation\nEnd Site\n{\nOFFSET 0 1 0\n}\n}\nMOTION\nFrames: 1\nFrame Time: " + frame_time + "\n" + row + "\n";
+}
+
+std::string train_config(const std::string& dataset, const std::string& out_dir, const std::string& model_extra = "") {
+  return "model:\n  motion_dim: 12\n  n_poses: 22\n  n_seed: 2\n  latent_dim: 32\n  style_latent: 8\n"
+         "  audio_latent: 8\n  layers: 1\n  heads: 2\n  ff_size: 32\n  local_heads: 4\n  styles: [A, B, C]\n" +
+         model_extra + "data:\n  dataset: " + dataset + "\n  audio_feature: zeggs-logmel81\n  audio_dim: 5\n"
+         "train:\n  batch_size: 4\n  lr: 1e-3\n  steps: 2\n  log_every: 1\n  val_every: 0\n"
+         "  checkpoint_every: 1\n  keep_last: 5\n  seed: 3\n  output_dir: " + out_dir + "\n";
+}
+
+}  // namespace
+
+TEST_CASE("dg-prepare features: malformed BVH files", "[robust][programs][dg-prepare]") {
+  const Scratch d("prog_bvh");
+  const std::string out = d / "out.npy";
+  write_text(d / "deep.bvh", deep_bvh(100000));
+  expect_program_fails("dg-prepare", "features " + (d / "deep.bvh") + " -o " + out, d / "deep.bvh", out);
+  write_text(d / "slow.bvh", one_joint_bvh("1e9", "0 0 0 0 0 0"));
+  expect_program_fails("dg-prepare", "features " + (d / "slow.bvh") + " -o " + out, d / "slow.bvh", out);
+  write_text(d / "nan.bvh", one_joint_bvh("0.05", "0 0 0 nan 0 0"));
+  expect_program_fails("dg-prepare", "features " + (d / "nan.bvh") + " -o " + out, d / "nan.bvh", out);
+  write_text(d / "cut.bvh", one_joint_bvh("0.05", "0 0 0").substr(0, 60));
+  expect_program_fails("dg-prepare", "features " + (d / "cut.bvh") + " -o " + out, d / "cut.bvh", out);
+  write_text(d / "empty.bvh", "");
+  expect_program_fails("dg-prepare", "features " + (d / "empty.bvh") + " -o " + out, d / "empty.bvh", out);
+  expect_program_fails("dg-prepare", "features " + (d / "missing.bvh") + " -o " + out, d / "missing.bvh", out);
+}
+
+TEST_CASE("dg-prepare bvh: malformed .npy features", "[robust][programs][dg-prepare]") {
+  const Scratch d("prog_npy");
+  const std::string out = d / "out.bvh";
+  const auto npy = [&](const std::string& name, const std::string& shape, size_t bytes) {
+    std::string h = "{'descr': '<f4', 'fortran_order': False, 'shape': (" + shape + "), }\n";
+    std::string s = std::string("\x93NUMPY\x01\x00", 8);
+    s.push_back(static_cast<char>(h.size() & 0xff));
+    s.push_back(static_cast<char>(h.size() >> 8));
+    write_text(d / name, s + h + std::string(bytes, '\0'));
+    return d / name;
+  };
+  expect_program_fails("dg-prepare", "bvh " + npy("neg.npy", "-41, 1141", 41 * 1141 * 4) + " -o " + out, "neg.npy", out);
+  expect_program_fails("dg-prepare", "bvh " + npy("huge.npy", "1000000000000, 1141", 1024) + " -o " + out, "huge.npy", out);
+  expect_program_fails("dg-prepare", "bvh " + npy("e23.npy", "100000000000000000000000, 1141", 64) + " -o " + out,
+                       "e23.npy", out);
+  expect_program_fails("dg-prepare", "bvh " + npy("narrow.npy", "4, 10", 160) + " -o " + out, "narrow.npy", out);
+  dg::write_npy(d / "nan.npy", dg::Shape{2, 1141}, std::vector<double>(2 * 1141, NAN));
+  expect_program_fails("dg-prepare", "bvh " + (d / "nan.npy") + " -o " + out, "nan.npy", out);
+}
+
+TEST_CASE("dg-prepare dataset: a folder with one broken take names it; --strict stops there", "[robust][programs][dg-prepare]") {
+  const Scratch d("prog_dataset");
+  const auto syn = run_program("dg-prepare", "--synthetic " + (d / "syn") + " --train-takes 1 --valid-takes 0 --seconds 6");
+  INFO(syn.output);
+  REQUIRE(syn.exit_code == 0);
+  // Replace one take's motion with a hierarchy 100,000 joints deep.
+  std::string victim;
+  for (const auto& e : fs::recursive_directory_iterator(d.path / "syn"))
+    if (e.path().extension() == ".bvh") victim = e.path().string();
+  REQUIRE(!victim.empty());
+  write_text(victim, deep_bvh(100000));
+  const std::string out = d / "data.h5";
+  expect_program_fails("dg-prepare", (d / "syn") + " --strict -o " + out, fs::path(victim).filename().string(), out);
+}
+
+TEST_CASE("dg-train: absurd model sizes in the YAML are refused at once, naming the key", "[robust][programs][dg-train]") {
+  const Scratch d("prog_train_cfg");
+  write_tiny_dataset(d / "data.h5");
+  for (const std::string key : {"latent_dim: 1000000000", "ff_size: 100000000000", "layers: 100000000",
+                                "max_timesteps: 1000000000000"}) {
+    const std::string name = key.substr(0, key.find(':'));
+    // The key must replace the one in the base config: a YAML map may not repeat it.
+    std::string cfg = train_config(d / "data.h5", d / "run");
+    const size_t at = cfg.find("  " + name + ":");
+    if (at != std::string::npos) cfg.erase(at, cfg.find('\n', at) - at + 1);
+    cfg.insert(cfg.find("  styles:"), "  " + key + "\n");
+    write_text(d / "big.yaml", cfg);
+    expect_program_fails("dg-train", "--config " + (d / "big.yaml"), name, d / "run/ckpt-00000001.h5");
+  }
+}
+
+TEST_CASE("dg-train: NaN in the dataset's features is named with the dataset", "[robust][programs][dg-train]") {
+  const Scratch d("prog_train_nan");
+  dgtest::TinyDataset t;
+  const std::string poisoned = d / "nan.h5";
+  {
+    dg::H5File f(poisoned, dg::H5File::Mode::Create);
+    dg::DatasetHeader h;
+    h.windows = {t.window, t.stride};
+    h.motion_dim = t.motion_dim;
+    h.audio_dim = t.audio_dim;
+    h.audio_feature = "zeggs-logmel81";
+    h.styles = t.styles;
+    dg::DatasetWriter w(f, h);
+    for (int c = 0; c < 3; ++c) {
+      dg::PreparedClip clip;
+      clip.name = "clip" + std::to_string(c);
+      clip.style_index = c;
+      clip.style = t.styles[c];
+      clip.split = "train";
+      clip.motion = dg::FeatureMatrix::Constant(t.frames, t.motion_dim, c == 1 ? NAN : 0.5);
+      clip.audio = dg::FeatureMatrix::Constant(t.frames, t.audio_dim, 0.25);
+      clip.skeleton.names = {"root"};
+      clip.skeleton.parents = {-1};
+      clip.skeleton.offsets = {dg::Vec3(0, 0, 0)};
+      w.add(clip);
+    }
+    w.finish();
+    f.close();
+  }
+  write_text(d / "c.yaml", train_config(poisoned, d / "run"));
+  expect_program_fails("dg-train", "--config " + (d / "c.yaml"), poisoned, d / "run/ckpt-00000001.h5");
+}
+
+TEST_CASE("dg-sample: a checkpoint with a NaN weight or a broken file is named", "[robust][programs][dg-sample]") {
+  const Scratch d("prog_sample");
+  write_speech(d / "speech.wav", 1.0);
+  const std::string out = d / "out.bvh";
+  const std::string fast = " --sampler ddim --steps 2 --threads 2 --no-progress --emotion Happy --audio " + (d / "speech.wav") +
+                           " --out " + out;
+  write_sampling_checkpoint(d / "ok.h5");
+  fs::copy_file(d / "ok.h5", d / "cut.h5");
+  fs::resize_file(d / "cut.h5", fs::file_size(d / "cut.h5") / 2);
+  expect_program_fails("dg-sample", "--checkpoint " + (d / "cut.h5") + fast, "cut.h5", out);
+  write_text(d / "text.h5", "not hdf5");
+  expect_program_fails("dg-sample", "--checkpoint " + (d / "text.h5") + fast, "text.h5", out);
+  write_text(d / "short.wav", "RIFF");
+  expect_program_fails("dg-sample", "--checkpoint " + (d / "ok.h5") + " --sampler ddim --steps 2 --no-progress --emotion Happy"
+                       " --audio " + (d / "short.wav") + " --out " + out, "short.wav", out);
+}

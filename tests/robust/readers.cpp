@@ -1,0 +1,262 @@
+// Every reader given malformed input: a dg::Error naming the file (and the line, dataset or
+// key), never a crash, std::bad_alloc or a bare library message.
+#include <cmath>
+#include <cstring>
+
+#include "config.hpp"
+#include "data/audio_io.hpp"
+#include "data/bvh.hpp"
+#include "data/csv_matrix.hpp"
+#include "data/dataset_file.hpp"
+#include "data/precomputed_features.hpp"
+#include "data/word_timings.hpp"
+#include "nn/checkpoint.hpp"
+#include "apps/tiny_dataset.hpp"
+#include "robust_util.hpp"
+#include "tensor/h5.hpp"
+#include "tensor/npy.hpp"
+
+using namespace dgtest;
+
+namespace {
+
+// A .npy file with the given header dict text (version 1, or 2 with a 4-byte length).
+void write_npy_raw(const std::string& path, const std::string& dict, size_t data_bytes, int version = 1,
+                   uint32_t claimed_len = 0) {
+  std::string header = dict;
+  header.push_back('\n');
+  std::string out = std::string("\x93NUMPY", 6) + static_cast<char>(version) + '\0';
+  const uint32_t len = claimed_len ? claimed_len : static_cast<uint32_t>(header.size());
+  out.push_back(static_cast<char>(len & 0xff));
+  out.push_back(static_cast<char>((len >> 8) & 0xff));
+  if (version >= 2) {
+    out.push_back(static_cast<char>((len >> 16) & 0xff));
+    out.push_back(static_cast<char>((len >> 24) & 0xff));
+  }
+  out += header;
+  out.append(data_bytes, '\0');
+  write_text(path, out);
+}
+
+std::string npy_dict(const std::string& shape) {
+  return "{'descr': '<f4', 'fortran_order': False, 'shape': (" + shape + "), }";
+}
+
+const char* kBvhHead = "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition Zrotation Yrotation Xrotation\n";
+
+std::string bvh_with(const std::string& frames_and_time, const std::string& motion) {
+  return std::string(kBvhHead) + "  End Site\n  {\n    OFFSET 0 1 0\n  }\n}\nMOTION\n" + frames_and_time + "\n" + motion;
+}
+
+}  // namespace
+
+TEST_CASE("npy: malformed headers and shapes are errors naming the file", "[robust][npy]") {
+  const Scratch d("npy");
+  const std::string p = d / "bad.npy";
+  write_npy_raw(p, npy_dict("-41, 1141"), 41 * 1141 * 4);
+  expect_error([&] { dg::read_npy(p); }, {p, "-41"});
+  write_npy_raw(p, npy_dict("100000000000000000000000, 3"), 16);  // 1e23 rows
+  expect_error([&] { dg::read_npy(p); }, {p, "too large"});
+  write_npy_raw(p, npy_dict("1000000000000, 1141"), 64);  // 1e12 rows, 64 bytes of data
+  expect_error([&] { dg::read_npy(p); }, {p, "truncated"});
+  write_npy_raw(p, npy_dict("4294967296, 4294967296, 4294967296"), 64);  // the product overflows 64 bits
+  expect_error([&] { dg::read_npy(p); }, {p, "truncated"});
+  write_npy_raw(p, npy_dict("3, 4"), 16, 2, 0xFFFFFFFFu);  // v2 header length 0xFFFFFFFF
+  expect_error([&] { dg::read_npy(p); }, {p, "header"});
+  write_npy_raw(p, npy_dict("3, x"), 48);
+  expect_error([&] { dg::read_npy(p); }, {p, "'x'"});
+  write_npy_raw(p, npy_dict("3,, 4"), 48);
+  expect_error([&] { dg::read_npy(p); }, {p, "bad shape"});
+  write_npy_raw(p, "{'descr': '<i8', 'fortran_order': False, 'shape': (3,), }", 24);
+  expect_error([&] { dg::read_npy(p); }, {p, "<i8"});
+  write_npy_raw(p, "{'descr': '<f4', 'shape': (3,), }", 12);
+  expect_error([&] { dg::read_npy(p); }, {p, "fortran_order"});
+  write_npy_raw(p, npy_dict("3, 4"), 47);  // one byte short
+  expect_error([&] { dg::read_npy(p); }, {p, "truncated"});
+  write_text(p, std::string("\x93NUMPY\x01\x00\xff", 9));  // ends inside the length
+  expect_error([&] { dg::read_npy(p); }, {p});
+  write_text(p, "not numpy");
+  expect_error([&] { dg::read_npy(p); }, {p, "not a .npy"});
+  // Still fine: (5,) and a scalar ().
+  write_npy_raw(p, npy_dict("5,"), 20);
+  CHECK(dg::read_npy(p).shape == dg::Shape{5});
+  write_npy_raw(p, npy_dict(""), 4);
+  CHECK(dg::read_npy(p).values.size() == 1);
+}
+
+TEST_CASE("BVH: a hierarchy nested 100,000 joints deep is an error, not a stack overflow", "[robust][bvh]") {
+  std::string s = "HIERARCHY\nROOT j0\n{\nOFFSET 0 0 0\nCHANNELS 3 Xrotation Yrotation Zrotation\n";
+  const int depth = 100000;
+  for (int i = 1; i < depth; ++i) s += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\nCHANNELS 0\n";
+  for (int i = 0; i < depth; ++i) s += "}\n";
+  s += "MOTION\nFrames: 1\nFrame Time: 0.05\n0 0 0\n";
+  expect_error([&] { dg::parse_bvh(s, "deep.bvh"); }, {"deep.bvh:", "nested", "levels deep"});
+}
+
+TEST_CASE("BVH: many joints side by side parse quickly (no quadratic name check)", "[robust][bvh]") {
+  std::string s = "HIERARCHY\nROOT r\n{\nOFFSET 0 0 0\nCHANNELS 0\n";
+  for (int i = 0; i < 20000; ++i) s += "JOINT j" + std::to_string(i) + "\n{\nOFFSET 0 1 0\nCHANNELS 0\n}\n";
+  s += "}\nMOTION\nFrames: 1\nFrame Time: 0.05\n\n";
+  s += "0.5\n";  // no channels, so one value is one too many
+  expect_error([&] { dg::parse_bvh(s, "wide.bvh"); }, {"wide.bvh:", "values"});
+}
+
+TEST_CASE("BVH: absurd frame times and frame counts are errors naming the file and line", "[robust][bvh]") {
+  const std::string row = "0 0 0 0 0 0\n";
+  expect_error([&] { dg::parse_bvh(bvh_with("Frames: 1\nFrame Time: 1e9", row), "t.bvh"); }, {"t.bvh:13", "frame time"});
+  expect_error([&] { dg::parse_bvh(bvh_with("Frames: 1\nFrame Time: 1e-9", row), "t.bvh"); }, {"t.bvh:13", "frame time"});
+  expect_error([&] { dg::parse_bvh(bvh_with("Frames: 1\nFrame Time: 0", row), "t.bvh"); }, {"t.bvh:13", "positive"});
+  expect_error([&] { dg::parse_bvh(bvh_with("Frames: 1\nFrame Time: nan", row), "t.bvh"); }, {"t.bvh:13"});
+  expect_error([&] { dg::parse_bvh(bvh_with("Frames: 1000000000000\nFrame Time: 0.05", row), "t.bvh"); },
+               {"t.bvh:", "truncated"});
+  expect_error([&] { dg::parse_bvh(bvh_with("Frames: 99999999999999999999\nFrame Time: 0.05", row), "t.bvh"); },
+               {"t.bvh:12"});
+  expect_error([&] { dg::parse_bvh(bvh_with("Frames: 1\nFrame Time: 0.05", "0 0 nan 0 0 0\n"), "t.bvh"); },
+               {"t.bvh:14", "not finite"});
+  CHECK(dg::parse_bvh(bvh_with("Frames: 1\nFrame Time: 0.05", row), "t.bvh").frames == 1);
+}
+
+TEST_CASE("precomputed features: NaN is named with file, dataset, frame and dimension", "[robust][features]") {
+  const Scratch d("features");
+  dg::write_npy(d / "f.npy", dg::Shape{3, 2}, {0, 1, 2, NAN, 4, 5});
+  expect_error([&] { dg::read_precomputed_features(d / "f.npy"); }, {d / "f.npy", "frame 1", "dimension 1"});
+  dg::write_h5_atomically(d / "f.h5", [](dg::H5File& f) { f.write_f64("/feat", {0, INFINITY}, dg::Shape{1, 2}); });
+  expect_error([&] { dg::read_precomputed_features(d / "f.h5", "/feat"); }, {d / "f.h5", ":/feat", "frame 0"});
+  expect_error([&] { dg::read_precomputed_features(d / "f.h5", "/nothing"); }, {d / "f.h5", "/nothing"});
+}
+
+TEST_CASE("HDF5: a dataset file with broken attributes or index is an error naming the attribute", "[robust][h5]") {
+  const Scratch d("dataset_info");
+  dgtest::write_tiny_dataset(d / "good.h5");
+  {
+    dg::H5File f(d / "good.h5", dg::H5File::Mode::Read);
+    CHECK(dg::read_dataset_info(f).clip_names.size() == 6);
+  }
+  const auto broken = [&](const std::string& name, const std::function<void(dg::H5File&)>& edit) {
+    const std::string p = d / (name + ".h5");
+    fs::copy_file(d / "good.h5", p, fs::copy_options::overwrite_existing);
+    {
+      dg::H5File f(p, dg::H5File::Mode::ReadWrite);
+      edit(f);
+      f.close();
+    }
+    return p;
+  };
+  std::string p = broken("fps", [](dg::H5File& f) { f.set_attr("/", "fps", std::nan("")); });
+  expect_error([&] { dg::H5File f(p, dg::H5File::Mode::Read); dg::read_dataset_info(f); }, {p, "'fps'"});
+  p = broken("dim", [](dg::H5File& f) { f.set_attr("/", "motion_dim", int64_t{-5}); });
+  expect_error([&] { dg::H5File f(p, dg::H5File::Mode::Read); dg::read_dataset_info(f); }, {p, "'motion_dim'"});
+  p = broken("stride", [](dg::H5File& f) { f.set_attr("/", "stride", int64_t{0}); });
+  expect_error([&] { dg::H5File f(p, dg::H5File::Mode::Read); dg::read_dataset_info(f); }, {p, "'window'"});
+  p = broken("format", [](dg::H5File& f) { f.set_attr("/", "format", std::string("something else")); });
+  expect_error([&] { dg::H5File f(p, dg::H5File::Mode::Read); dg::read_dataset_info(f); }, {p, "not a deepgesture dataset"});
+  // Not HDF5 at all, and an HDF5 file cut in half.
+  write_text(d / "text.h5", "hello");
+  expect_error([&] { dg::H5File f(d / "text.h5", dg::H5File::Mode::Read); }, {d / "text.h5", "not an HDF5 file"});
+  const std::string cut = d / "cut.h5";
+  fs::copy_file(d / "good.h5", cut, fs::copy_options::overwrite_existing);
+  fs::resize_file(cut, fs::file_size(cut) / 2);
+  expect_error([&] {
+    dg::H5File f(cut, dg::H5File::Mode::Read);
+    const auto info = dg::read_dataset_info(f);
+    for (const auto& c : info.clip_names) f.read("/clips/" + c + "/motion");
+  }, {cut});
+}
+
+TEST_CASE("checkpoint: a NaN weight is named with file and dataset", "[robust][checkpoint]") {
+  const Scratch d("checkpoint");
+  dg::DenoiserConfig c;
+  c.motion_dim = 6;
+  c.audio_dim = 3;
+  c.n_poses = 8;
+  c.n_seed = 2;
+  c.latent_dim = 16;
+  c.style_latent = 4;
+  c.audio_latent = 4;
+  c.layers = 1;
+  c.heads = 2;
+  c.ff_size = 16;
+  c.local_heads = 2;
+  c.attention_window = 4;
+  c.styles = {"A", "B"};
+  dg::Generator init(1);
+  dg::Denoiser model(c, init);
+  dg::save_checkpoint(d / "ok.h5", model);
+  CHECK(dg::load_denoiser(d / "ok.h5") != nullptr);
+  // The same checkpoint with one parameter value NaN (a corrupt file, or a diverged run).
+  auto params = model.named_parameters();
+  dg::Tensor p = params.back().second.value();
+  p[0] = NAN;
+  dg::save_checkpoint(d / "nan.h5", model);
+  expect_error([&] { dg::load_denoiser(d / "nan.h5"); }, {d / "nan.h5", "/model/" + params.back().first, "nan"});
+}
+
+TEST_CASE("model configuration: absurd sizes are refused naming the key before any allocation", "[robust][config]") {
+  const auto base = [] {
+    dg::DenoiserConfig c;
+    c.motion_dim = 6;
+    c.audio_dim = 3;
+    c.styles = {"A"};
+    return c;
+  };
+  auto c = base();
+  c.latent_dim = 1 << 30;
+  expect_error([&] { c.validate(); }, {"latent_dim", "too large"});
+  c = base();
+  c.ff_size = 1000000000;
+  expect_error([&] { c.validate(); }, {"ff_size"});
+  c = base();
+  c.layers = 1000000;
+  expect_error([&] { c.validate(); }, {"layers"});
+  c = base();
+  c.max_timesteps = 1000000000;
+  expect_error([&] { c.validate(); }, {"max_timesteps"});
+  c = base();
+  c.layers = 4000;
+  c.ff_size = 1 << 20;
+  c.latent_dim = 4096;  // each within its cap, together terabytes
+  expect_error([&] { c.validate(); }, {"config: the model", "latent_dim 4096", "memory"});
+}
+
+TEST_CASE("YAML config: absurd model sizes are errors naming the file and key", "[robust][config]") {
+  const std::string yaml = "model:\n  latent_dim: 1000000000\n";
+  expect_error([&] { dg::parse_config(yaml, "big.yaml"); }, {"big.yaml", "latent_dim"});
+  expect_error([&] { dg::parse_config("model:\n  layers: 100000000\n", "big.yaml"); }, {"big.yaml", "layers"});
+  expect_error([&] { dg::parse_config("model: [1, 2\n", "broken.yaml"); }, {"broken.yaml"});
+}
+
+TEST_CASE("audio: a truncated or fake WAV is an error naming the file", "[robust][audio]") {
+  const Scratch d("audio");
+  dg::write_wav(d / "ok.wav", std::vector<float>(1600, 0.1f), 16000);
+  CHECK(dg::read_audio(d / "ok.wav").samples.size() == 1600);
+  fs::copy_file(d / "ok.wav", d / "cut.wav");
+  fs::resize_file(d / "cut.wav", 30);
+  expect_error([&] { dg::read_audio(d / "cut.wav"); }, {d / "cut.wav"});
+  write_text(d / "fake.wav", "RIFF\xff\xff\xff\xffWAVEfmt garbage");
+  expect_error([&] { dg::read_audio(d / "fake.wav"); }, {d / "fake.wav"});
+  expect_error([&] { dg::read_audio(d / "missing.wav"); }, {d / "missing.wav"});
+}
+
+TEST_CASE("word timings: malformed TextGrid and TSV lines name file and line", "[robust][words]") {
+  const Scratch d("words");
+  write_text(d / "a.words.tsv", "0.0\t0.5\thello\n0.5\tx\tworld\n");
+  expect_error([&] { dg::read_word_timings(d / "a.words.tsv"); }, {d / "a.words.tsv", ":2"});
+  write_text(d / "b.words.tsv", "0.9\t0.5\tbackwards\n");
+  expect_error([&] { dg::read_word_timings(d / "b.words.tsv"); }, {d / "b.words.tsv", ":1"});
+  write_text(d / "c.TextGrid", "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\nxmin = 0\nxmax = 1\n"
+                               "tiers? <exists>\nsize = 1\nitem []:\n item [1]:\n  class = \"IntervalTier\"\n"
+                               "  name = \"words\"\n  xmin = 0\n  xmax = 1\n  intervals: size = 99999999999\n");
+  expect_error([&] { dg::read_word_timings(d / "c.TextGrid"); }, {d / "c.TextGrid", "end of file"});
+  write_text(d / "d.TextGrid", "File type = \"ooTextFile\"\nObject class = \"TextGrid\"\nxmin = 0\nxmax = 1\n"
+                               "tiers? <exists>\nsize = 1\nitem []:\n item [1]:\n  class = \"IntervalTier\"\n"
+                               "  name = \"words\n");
+  expect_error([&] { dg::read_word_timings(d / "d.TextGrid"); }, {d / "d.TextGrid", "unterminated"});
+}
+
+TEST_CASE("CSV matrices: ragged rows and non-numbers name file and line", "[robust][csv]") {
+  const Scratch d("csv");
+  write_text(d / "m.csv", "1,2,3\n4,5\n");
+  expect_error([&] { dg::read_csv_matrix(d / "m.csv"); }, {d / "m.csv", ":2"});
+  write_text(d / "n.csv", "1,2\n3,abc\n");
+  expect_error([&] { dg::read_csv_matrix(d / "n.csv"); }, {d / "n.csv", ":2", "abc"});
+}

@@ -1,0 +1,98 @@
+// Helpers of the malformed-input suite: scratch folders, running a program, and the one
+// assertion every case makes — a clean failure: a non-zero exit that is not a signal, a
+// message naming the file/key/option at fault, and no output left behind.
+#pragma once
+#include <catch2/catch.hpp>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "apps/run_program.hpp"
+#include "tensor/error.hpp"
+
+namespace dgtest {
+
+namespace fs = std::filesystem;
+
+struct Scratch {
+  fs::path path;
+  explicit Scratch(const std::string& name) : path(fs::path(DG_BINARY_DIR) / "test_tmp" / "robust" / name) {
+    fs::remove_all(path);
+    fs::create_directories(path);
+  }
+  std::string operator/(const std::string& f) const { return (path / f).string(); }
+};
+
+inline void write_text(const std::string& path, const std::string& text) {
+  std::ofstream out(path, std::ios::binary);
+  out << text;
+}
+
+inline void write_bytes(const std::string& path, const std::vector<unsigned char>& bytes) {
+  std::ofstream out(path, std::ios::binary);
+  out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+// Files in `dir` (recursively) whose names contain ".tmp." — a temporary left behind.
+inline std::vector<std::string> temporaries_in(const std::string& dir) {
+  std::vector<std::string> out;
+  std::error_code ec;
+  for (const auto& e : fs::recursive_directory_iterator(dir, ec))
+    if (e.path().filename().string().find(".tmp.") != std::string::npos) out.push_back(e.path().string());
+  return out;
+}
+
+// Words that mean the failure was not handled: a crash, an escaped library exception, or an
+// error that does not say what is wrong.
+inline void check_no_raw_failure(const std::string& output) {
+  for (const char* bad : {"Segmentation", "Aborted", "terminate called", "std::bad_alloc", "bad_alloc", "stoll",
+                          "stoi", "stod", "core dumped", "AddressSanitizer", "runtime error:"})
+    CHECK_THAT(output, !Catch::Contains(bad));
+}
+
+// A program run that must fail cleanly: exit 1 or 2 (not 126+, which the shell reports for a
+// signal), output naming `needle`, and `output_path` (if given) not created.
+inline void expect_program_fails(const std::string& program, const std::string& args, const std::string& needle,
+                                 const std::string& output_path = "") {
+  INFO(program << " " << args);
+  const ProgramResult r = run_program(program, args);
+  INFO(r.output);
+  CHECK(r.exit_code >= 1);
+  CHECK(r.exit_code <= 2);
+  CHECK_THAT(r.output, Catch::Contains(needle));
+  check_no_raw_failure(r.output);
+  if (!output_path.empty()) {
+    CHECK_FALSE(fs::exists(output_path));
+    const fs::path parent = fs::path(output_path).parent_path();
+    if (!parent.empty()) CHECK(temporaries_in(parent.string()).empty());
+  }
+}
+
+// A library call that must throw dg::Error whose message contains every needle.
+inline void expect_error(const std::function<void()>& call, const std::vector<std::string>& needles) {
+  try {
+    call();
+  } catch (const dg::Error& e) {
+    INFO(e.what());
+    for (const auto& n : needles) CHECK_THAT(std::string(e.what()), Catch::Contains(n));
+    check_no_raw_failure(e.what());
+    return;
+  }
+  FAIL("no dg::Error (expected one naming " << (needles.empty() ? std::string() : needles[0]) << ")");
+}
+
+// The pid of a process that has exited (for temporaries "of a dead process").
+inline pid_t dead_pid() {
+  const pid_t p = fork();
+  if (p == 0) _exit(0);
+  int status = 0;
+  waitpid(p, &status, 0);
+  return p;
+}
+
+}  // namespace dgtest
