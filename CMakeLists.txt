@@ -15,11 +15,27 @@ option(DG_NATIVE "Tune for this CPU (-march=native); turn off for portable binar
 option(DG_BUILD_TESTS "Build the test suite" ON)
 
 # GCC 12 warns falsely inside its own AVX-512 intrinsics as Eigen uses them.
-add_compile_options(-Wall -Wextra -Wno-unused-parameter -Wno-maybe-uninitialized)
+add_compile_options(-Wall -Wextra -Wno-unused-parameter $<$<CXX_COMPILER_ID:GNU>:-Wno-maybe-uninitialized>)
 if(DG_NATIVE)
   add_compile_options(-march=native)
 endif()
 # Never -ffast-math: the gradient checks and the PyTorch parity tests need IEEE semantics.
+
+# ---- sanitizers and fuzzing (tests/robust, fuzz/; use a build directory of their own) ----
+#   cmake -B build-asan -DDG_SANITIZE=address,undefined            the test suite under ASan+UBSan
+#   CC=clang CXX=clang++ cmake -B build-fuzz -DDG_FUZZ=ON -DDG_SANITIZE=address,undefined
+set(DG_SANITIZE "" CACHE STRING "Compile and link with -fsanitize=<this>, e.g. address,undefined")
+option(DG_FUZZ "Build the libFuzzer targets in fuzz/ (needs clang)" OFF)
+if(DG_SANITIZE)
+  add_compile_options(-fsanitize=${DG_SANITIZE} -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=${DG_SANITIZE})
+  if(DG_SANITIZE MATCHES "undefined")
+    add_compile_options(-fno-sanitize-recover=undefined)  # a UBSan report fails the test
+  endif()
+endif()
+if(DG_FUZZ AND CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  add_compile_options(-fsanitize=fuzzer-no-link)  # coverage feedback for the fuzzers
+endif()
 
 # ---- dependencies (Debian 12 packages; scripts/setup.sh installs them) -------
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
@@ -90,4 +106,8 @@ endif()
 if(DG_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(DG_FUZZ)
+  enable_testing()
+  add_subdirectory(fuzz)
 endif()

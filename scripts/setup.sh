@@ -12,6 +12,8 @@ PACKAGES=(
   python3 python3-numpy python3-h5py python3-scipy python3-torch
   # PyTorch's BLAS: without it Debian's torch falls back to the reference BLAS (~5 GFLOP/s).
   libopenblas0-pthread
+  # Fuzzing (scripts/fuzz.sh, the ctest `fuzz`): clang with libFuzzer and its OpenMP.
+  clang libclang-rt-14-dev libomp-dev
 )
 
 missing=()

@@ -54,6 +54,13 @@ dg_test_area(robust    dg_app_common   THREADS 2)
 if(TARGET test_robust)
   add_dependencies(test_robust dg-train dg-prepare dg-sample)
 endif()
+# The fuzz targets, ~20 s each, in a clang build of their own (scripts/fuzz.sh; skipped
+# without clang). Label "fuzz": `ctest -LE fuzz` leaves it out.
+if(NOT DG_FUZZ)
+  add_test(NAME fuzz COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh 20 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(fuzz PROPERTIES SKIP_RETURN_CODE 77 LABELS fuzz TIMEOUT 1800 RUN_SERIAL TRUE
+                       ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz-build")
+endif()
 
 # Layering: nothing includes a layer above its own.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/src
