@@ -2,10 +2,18 @@
 # Builds the libFuzzer targets (fuzz/) with clang, ASan and UBSan in build-fuzz/ and runs each
 # for SECONDS (default 20) from the seed corpus. Exit 77 (ctest: skipped) without clang.
 #   scripts/fuzz.sh [SECONDS]        e.g. scripts/fuzz.sh 600 for a long run by hand
+#   scripts/fuzz.sh --if-built 20   (the ctest) skip unless the fuzz build exists or DG_FUZZ_CI=1:
+#                                    building it is a second, clang build of the library
 set -euo pipefail
 cd "$(dirname "$0")/.."
+IF_BUILT=0
+if [ "${1:-}" = "--if-built" ]; then IF_BUILT=1; shift; fi
 SECONDS_EACH=${1:-20}
 FUZZ_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
+if [ $IF_BUILT -eq 1 ] && [ ! -f "$FUZZ_DIR/CMakeCache.txt" ] && [ "${DG_FUZZ_CI:-0}" != 1 ]; then
+  echo "skipped: no fuzz build in $FUZZ_DIR; run scripts/fuzz.sh once (or set DG_FUZZ_CI=1) to build it"
+  exit 77
+fi
 if ! command -v clang++ >/dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1; then
   echo "skipped: the fuzz targets need clang++ and libFuzzer (Debian: clang libclang-rt-14-dev libomp-dev)"
   exit 77

@@ -54,12 +54,13 @@ dg_test_area(robust    dg_app_common   THREADS 2)
 if(TARGET test_robust)
   add_dependencies(test_robust dg-train dg-prepare dg-sample)
 endif()
-# The fuzz targets, ~20 s each, in a clang build of their own (scripts/fuzz.sh; skipped
-# without clang). Label "fuzz": `ctest -LE fuzz` leaves it out.
+# The fuzz targets, 20 s each, from their clang build (scripts/fuzz.sh). Skipped without clang,
+# and unless that build exists or DG_FUZZ_CI=1 (which builds it: a second build of the
+# library). Label "fuzz": `ctest -LE fuzz` leaves it out.
 if(NOT DG_FUZZ)
-  add_test(NAME fuzz COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh 20 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  add_test(NAME fuzz COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh --if-built 20 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(fuzz PROPERTIES SKIP_RETURN_CODE 77 LABELS fuzz TIMEOUT 1800 RUN_SERIAL TRUE
-                       ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_BINARY_DIR}/fuzz-build")
+                       ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_SOURCE_DIR}/build-fuzz")
 endif()
 
 # Layering: nothing includes a layer above its own.
