@@ -1,6 +1,7 @@
 // dg-prepare bvh FEATURES.npy [--stats CK.h5] [--smooth] [--upsample slerp|linear|repeat] -o OUT.bvh
 // Motion features back to a BVH file on the ZeroEGGS layout. Normalised features (the model's
 // output, as dg-sample --features-out writes them) are recognised and need --stats.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <cxxopts.hpp>
@@ -35,6 +36,9 @@ dg::MotionFeatures read_features(const std::string& path, double fps) {
     f.dim = static_cast<int>(a.shape[1]);
     f.values = std::move(a.values);
   }
+  for (size_t i = 0; i < f.values.size(); ++i)
+    DG_CHECK(std::isfinite(f.values[i]), path, ": value ", f.values[i], " at frame ", i / std::max(f.dim, 1),
+             ", feature ", i % std::max(f.dim, 1), " is not finite");
   f.fps = fps;
   f.dt = 1.0 / fps;
   return f;
@@ -113,9 +117,10 @@ int run(int argc, char** argv) {
     DG_CHECK(args.count("stats"), in, " holds normalised features (its root rotation is not a unit quaternion: the "
              "model's output, as dg-sample --features-out writes it); give the statistics they were normalised with, "
              "--stats CK.h5 (the checkpoint), or --assume raw if they are raw");
-    const dg::NormStats stats = dg::load_norm_stats(args["stats"].as<std::string>());
-    DG_CHECK(stats.dim() == f.dim, args["stats"].as<std::string>(), ": the statistics have ", stats.dim(),
-             " dimensions; ", in, " has ", f.dim);
+    const std::string stats_file = args["stats"].as<std::string>();
+    const dg::NormStats stats = dg::load_norm_stats(stats_file);
+    DG_CHECK(stats.dim() == f.dim, "--stats ", stats_file, ": the statistics have ", stats.dim(), " dimensions; ", in,
+             " has ", f.dim);
     stats.denormalize(f.values);
   } else {
     DG_CHECK(!args.count("stats"), in, " holds raw features (its root rotation is a unit quaternion in every frame); "

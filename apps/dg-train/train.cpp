@@ -231,6 +231,7 @@ int run(int argc, char** argv) {
     remove_earlier_run(tc.output_dir);
     std::cout << "--overwrite: removed the earlier run in " << tc.output_dir << " (" << earlier << ")\n";
   }
+  remove_stale_temporaries(tc.output_dir);  // of an earlier run killed mid-write
   int64_t start = 0;
   if (!resume_from.empty()) {
     H5File f(resume_from, H5File::Mode::Read);
@@ -285,7 +286,8 @@ int run(int argc, char** argv) {
     ++step;
     data_seconds += std::chrono::duration<double>(t1 - t0).count();
     step_seconds += std::chrono::duration<double>(t2 - t1).count();
-    DG_CHECK(std::isfinite(loss), "the training loss became ", loss, " at step ", step);
+    DG_CHECK(std::isfinite(loss), "the training loss became ", loss, " at step ", step, " (", config.source,
+             "): lower train.lr (", tc.lr, "), or check ", config.data.dataset, " for NaN or extreme values");
     if (first_loss < 0) first_loss = loss;
     loss_sum += loss;
     ++loss_count;
