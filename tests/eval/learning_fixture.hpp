@@ -2,6 +2,8 @@
 // `dg-prepare --synthetic`, short takes, built by the real dataset builder) and a checkpoint with
 // that dataset's statistics and skeleton (random weights unless the caller trains one).
 #pragma once
+#include <unistd.h>
+
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -51,7 +53,8 @@ struct LearningInputs {
 inline const LearningInputs& learning_inputs() {
   static const LearningInputs in = [] {
     LearningInputs i;
-    i.dir = scratch_dir("eval_learning");
+    // One folder per process: ctest runs the test cases of this file in parallel processes.
+    i.dir = scratch_dir("eval_learning_" + std::to_string(getpid()));
     i.dataset = write_learning_dataset(i.dir, 6, 1);
     i.checkpoint = i.dir + "/ck.h5";
     write_checkpoint_for(i.dataset, i.checkpoint);

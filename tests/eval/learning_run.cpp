@@ -29,7 +29,7 @@ dg::LearningRunOptions quick_options() {
 
 }  // namespace
 
-TEST_CASE("run_learning_eval: every figure, in range; the recordings follow their speech and emotion", "[eval]") {
+TEST_CASE("run_learning_eval: every figure, in range, the recordings follow their speech and emotion", "[eval]") {
   const LearningInputs& in = inputs();
   const dg::SamplingModel model = dg::load_sampling_model(in.checkpoint);
   dg::LearningRunOptions o = quick_options();

@@ -31,7 +31,7 @@ TEST_CASE("pearson_r: a known pair, exact lines, constants and bad lengths", "[e
   CHECK_THROWS_AS(dg::pearson_r({1}, {1}), dg::Error);
 }
 
-TEST_CASE("centred_moving_average: shrinking ends, odd windows only; 0.5 s at 20 fps = 11 frames", "[eval]") {
+TEST_CASE("centred_moving_average: shrinking ends, odd windows only, 0.5 s at 20 fps = 11 frames", "[eval]") {
   const std::vector<double> y = dg::centred_moving_average({0, 3, 6, 9, 12}, 3);
   const std::vector<double> want = {1.5, 3, 6, 9, 10.5};
   for (size_t i = 0; i < want.size(); ++i) CHECK(y[i] == Approx(want[i]));
@@ -40,7 +40,7 @@ TEST_CASE("centred_moving_average: shrinking ends, odd windows only; 0.5 s at 20
   CHECK(dg::centred_window(0.5, 60) == 31);
 }
 
-TEST_CASE("rms_envelope: a sine's RMS is its amplitude over sqrt(2); silence and past-the-end frames are 0", "[eval]") {
+TEST_CASE("rms_envelope: a sine's RMS is its amplitude over sqrt(2), silence and past-the-end frames are 0", "[eval]") {
   const int rate = 16000;
   std::vector<float> s(rate, 0.0f);  // 1 s: 0.5 s of a 0.4-amplitude 200 Hz tone, then silence
   for (int i = 0; i < rate / 2; ++i) s[i] = static_cast<float>(0.4 * std::sin(2 * M_PI * 200 * i / rate));
@@ -65,7 +65,7 @@ TEST_CASE("frechet_distance: closed forms for diagonal and commuting covariances
   CHECK(dg::frechet_distance(ra, rb) == Approx(16).epsilon(1e-9));
 }
 
-TEST_CASE("frechet_distance on sample sets: fits numpy.cov; one sample, NaN or a width mismatch is an error", "[eval]") {
+TEST_CASE("frechet_distance on sample sets: fits numpy.cov, one sample, NaN or a width mismatch is an error", "[eval]") {
   dg::FeatureMatrix x(4, 2), y(4, 2);
   x << 0, 0, 2, 0, 0, 2, 2, 2;  // mean (1, 1), cov diag(4/3, 4/3)
   y = x.array() * 2 + 1;        // mean (3, 3), cov diag(16/3, 16/3)
@@ -113,7 +113,7 @@ TEST_CASE("BodyTrack: wrist speed relative to the hips and accelerations of know
   CHECK(b.root_acceleration() == Approx(80));
 }
 
-TEST_CASE("NearestCentroid: separable classes; z-scoring makes a large-scale noise dimension harmless", "[eval]") {
+TEST_CASE("NearestCentroid: separable classes, z-scoring makes a large-scale noise dimension harmless", "[eval]") {
   Normal gen(9);
   std::vector<std::vector<double>> x;
   std::vector<int> y;

@@ -30,7 +30,7 @@ void save(const std::string& path, const dg::FeatureMatrix& x) {
 
 }  // namespace
 
-TEST_CASE("dg-eval fgd: the value of frechet_distance; 1-sample sets, width mismatches and missing files are errors",
+TEST_CASE("dg-eval fgd: the value of frechet_distance, and errors for 1-sample sets, width mismatches and missing files",
           "[eval]") {
   const std::string dir = dgtest::scratch_dir("eval_fgd_cli");
   dg::FeatureMatrix a(5, 2), b(4, 2);
@@ -63,7 +63,7 @@ TEST_CASE("dg-eval fgd: the value of frechet_distance; 1-sample sets, width mism
   CHECK(!fs::exists(dir + "/f.json"));
 }
 
-TEST_CASE("dg-eval --real/--generated: copies of the real takes score as identical; unmatched names are errors",
+TEST_CASE("dg-eval --real/--generated: copies of the real takes score as identical, unmatched names are errors",
           "[eval]") {
   const dgtest::LearningInputs& in = dgtest::learning_inputs();
   const std::string real = in.dir + "/takes/valid", gen = in.dir + "/generated_copies";
@@ -146,7 +146,7 @@ TEST_CASE("dg-eval sample-and-score: samples with two seeds, scores in the norma
   CHECK(bvhs == 4);
 }
 
-TEST_CASE("dg-eval train-encoder: the reconstruction loss falls; its embedding is an FGD space; bad files are errors",
+TEST_CASE("dg-eval train-encoder: the reconstruction loss falls, its embedding is an FGD space, bad files are errors",
           "[eval]") {
   const dgtest::LearningInputs& in = dgtest::learning_inputs();
   const std::string enc = in.dir + "/encoder.h5";
