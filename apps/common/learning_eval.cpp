@@ -70,7 +70,7 @@ LearningReport run_learning_eval(const SamplingModel& m, const std::string& data
 
   // Samples: each held-out clip's stored speech in every emotion, the same seed per speech.
   ScratchFolder dir(o.out_dir);
-  SampleSettings s = o.settings;
+  SampleSettings s = resolve_settings(m, o.settings);  // dg-sample's defaults (50-step DDIM) where unset
   s.audio_fps = h.fps;  // the stored speech is frame-aligned with the motion
   for (int c = 0; c < V; ++c) {
     const std::string speech = (fs::path(dir.path()) / (valid[c].name + ".speech.npy")).string();
