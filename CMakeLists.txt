@@ -32,6 +32,8 @@ pkg_check_modules(SNDFILE REQUIRED IMPORTED_TARGET sndfile)
 pkg_check_modules(SOXR REQUIRED IMPORTED_TARGET soxr)
 pkg_check_modules(EBUR128 REQUIRED IMPORTED_TARGET libebur128)
 pkg_check_modules(FASTTEXT REQUIRED IMPORTED_TARGET fasttext)
+# PyTorch .pt checkpoints are zip archives (tensor/torch_file).
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 
 # ---- the library -------------------------------------------------------------
 # Layers depend one way: tensor <- autograd <- nn <- diffusion; data needs only tensor.
@@ -50,7 +52,8 @@ file(GLOB DG_DATA_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/data/*.cpp)
 function(dg_configure_library target)
   target_include_directories(${target} PUBLIC ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
   target_link_libraries(${target} PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES}
-                        yaml-cpp PkgConfig::SNDFILE PkgConfig::SOXR PkgConfig::EBUR128 PkgConfig::FASTTEXT)
+                        yaml-cpp PkgConfig::SNDFILE PkgConfig::SOXR PkgConfig::EBUR128 PkgConfig::FASTTEXT
+                        PkgConfig::LIBZIP)
 endfunction()
 
 # The one library the programs and tests link (float32).

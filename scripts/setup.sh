@@ -8,6 +8,7 @@ PACKAGES=(
   build-essential cmake pkg-config git
   libeigen3-dev libhdf5-dev libsndfile1-dev libsoxr-dev libebur128-dev
   libfasttext-dev libcxxopts-dev catch2 libyaml-cpp-dev
+  libzip-dev
   # Test reference only (PyTorch parity tests and the side-by-side benchmarks).
   python3 python3-numpy python3-h5py python3-scipy python3-torch
   # PyTorch's BLAS: without it Debian's torch falls back to the reference BLAS (~5 GFLOP/s).

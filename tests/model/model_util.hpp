@@ -8,6 +8,7 @@
 #include "nn/denoiser.hpp"
 #include "common/tensor_compare.hpp"
 #include "common/test_configs.hpp"
+#include "common/python_reference.hpp"
 
 namespace mtest {
 using namespace dg;
@@ -23,18 +24,10 @@ inline Tensor random_tensor(const Shape& shape, uint64_t seed, double scale = 1)
 using dgtest::random_input;
 
 // A fresh directory under the build tree for one test's files.
-inline std::string scratch_dir(const std::string& name) {
-  const std::filesystem::path p = std::filesystem::path(DG_BINARY_DIR) / "test_scratch" / name;
-  std::filesystem::remove_all(p);
-  std::filesystem::create_directories(p);
-  return p.string();
-}
+inline std::string scratch_dir(const std::string& name) { return dgtest::fresh_scratch_dir(name); }
 
 // Whether /usr/bin/python3 can import torch and h5py (the reference is optional).
-inline bool reference_available() {
-  static const int rc = std::system("/usr/bin/python3 -c 'import torch, h5py' >/dev/null 2>&1");
-  return rc == 0;
-}
+inline bool reference_available() { return dgtest::python_torch_available(); }
 
 // Runs tests/reference/denoiser_ref.py; returns its exit status.
 inline int run_reference(const std::string& args) {
