@@ -7,6 +7,7 @@
 #include "data/csv_matrix.hpp"
 #include "tensor/error.hpp"
 #include "tensor/h5.hpp"
+#include "tensor/npy.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -109,6 +110,30 @@ NormStats read_norm_stats_csv(const std::string& mean_path, const std::string& s
   return s;
 }
 
+namespace {
+// The single array of a .npy, or of an .npz with one member, flattened.
+std::vector<double> read_numpy_vector(const std::string& path) {
+  if (path.ends_with(".npz")) {
+    auto members = read_npz(path);
+    DG_CHECK(members.size() == 1, path, ": expected one array, found ", members.size());
+    return std::move(members[0].second.values);
+  }
+  return read_npy(path).values;
+}
+}  // namespace
+
+NormStats read_norm_stats_numpy(const std::string& mean_path, const std::string& std_path) {
+  NormStats s;
+  s.mean = read_numpy_vector(mean_path);
+  s.std = read_numpy_vector(std_path);
+  DG_CHECK(!s.mean.empty() && s.mean.size() == s.std.size(), mean_path, " holds ", s.mean.size(), " values but ",
+           std_path, " ", s.std.size());
+  for (size_t i = 0; i < s.std.size(); ++i)
+    DG_CHECK(std::isfinite(s.mean[i]) && std::isfinite(s.std[i]) && s.std[i] >= 0, mean_path, " / ", std_path,
+             ": value ", i, " is not a finite mean / non-negative std");
+  return s;
+}
+
 NormStats load_norm_stats(const std::string& path, const std::string& h5_group) {
   namespace fs = std::filesystem;
   if (fs::is_directory(path)) {
@@ -116,7 +141,15 @@ NormStats load_norm_stats(const std::string& path, const std::string& h5_group) 
       const fs::path m = fs::path(path) / (std::string(prefix) + "mean.csv"), s = fs::path(path) / (std::string(prefix) + "std.csv");
       if (fs::exists(m) && fs::exists(s)) return read_norm_stats_csv(m.string(), s.string());
     }
-    DG_FAIL(path, ": no mean.csv and std.csv (or dsg_mean.csv and dsg_std.csv) in this directory");
+    // NumPy, as DSG ships them: one array per file (.npy, or an .npz holding one member).
+    for (const char* prefix : {"", "dsg_"})
+      for (const char* ext : {".npy", ".npz"}) {
+        const fs::path m = fs::path(path) / (std::string(prefix) + "mean" + ext),
+                       s = fs::path(path) / (std::string(prefix) + "std" + ext);
+        if (fs::exists(m) && fs::exists(s)) return read_norm_stats_numpy(m.string(), s.string());
+      }
+    DG_FAIL(path, ": no mean and std statistics in this directory (mean.csv + std.csv, mean.npy + std.npy or "
+            "mean.npz + std.npz, optionally prefixed dsg_)");
   }
   std::string file = path, group = h5_group;
   const size_t colon = path.rfind(":/");

@@ -45,7 +45,9 @@ NormStats read_norm_stats(const H5File& file, const std::string& group);
 // CSV: one row of dim values each (the form of fixtures/stats/dsg_{mean,std}.csv).
 void write_norm_stats_csv(const std::string& mean_path, const std::string& std_path, const NormStats& stats);
 NormStats read_norm_stats_csv(const std::string& mean_path, const std::string& std_path);
-// A directory holding mean.csv and std.csv (or dsg_mean.csv and dsg_std.csv), an HDF5 file with
+// NumPy: one array in each .npy, or in each single-member .npz (DSG's published form).
+NormStats read_norm_stats_numpy(const std::string& mean_path, const std::string& std_path);
+// A directory holding mean.csv and std.csv (or .npy/.npz; each optionally prefixed dsg_), an HDF5 file with
 // the statistics at `h5_group`, or "FILE.h5:/group".
 NormStats load_norm_stats(const std::string& path, const std::string& h5_group = "/stats/motion");
 

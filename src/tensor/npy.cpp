@@ -4,14 +4,17 @@
 #include <cstring>
 #include <fstream>
 #include <regex>
+#include <sstream>
+
+#include <zip.h>
 
 #include "tensor/atomic_file.hpp"
 
 DG_NAMESPACE_BEGIN
 
-NpyArray read_npy(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  DG_CHECK(in, "cannot open ", path);
+namespace {
+// One .npy stream (a file, or an .npz member); `path` names it in errors.
+NpyArray parse_npy(std::istream& in, const std::string& path) {
   char magic[8];
   in.read(magic, 8);
   DG_CHECK(in && std::memcmp(magic, "\x93NUMPY", 6) == 0, path, " is not a .npy file");
@@ -60,6 +63,42 @@ NpyArray read_npy(const std::string& path) {
              a.shape.str(), ")");
   }
   return a;
+}
+}  // namespace
+
+NpyArray read_npy(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  DG_CHECK(in, "cannot open ", path);
+  return parse_npy(in, path);
+}
+
+std::vector<std::pair<std::string, NpyArray>> read_npz(const std::string& path) {
+  int err = 0;
+  zip_t* z = zip_open(path.c_str(), ZIP_RDONLY, &err);
+  DG_CHECK(z, path, ": cannot open as an .npz (zip) archive");
+  struct Close {
+    zip_t* z;
+    ~Close() { zip_discard(z); }
+  } close{z};
+  std::vector<std::pair<std::string, NpyArray>> out;
+  const zip_int64_t n = zip_get_num_entries(z, 0);
+  for (zip_int64_t i = 0; i < n; ++i) {
+    zip_stat_t st;
+    DG_CHECK(zip_stat_index(z, i, 0, &st) == 0 && (st.valid & ZIP_STAT_SIZE) && (st.valid & ZIP_STAT_NAME), path,
+             ": cannot read member ", i);
+    const std::string name = st.name;
+    DG_CHECK(st.size < (uint64_t(1) << 34), path, ": member ", name, " is too large");
+    std::string bytes(st.size, '\0');
+    zip_file_t* zf = zip_fopen_index(z, i, 0);
+    DG_CHECK(zf, path, ": cannot open member ", name);
+    const zip_int64_t got = zip_fread(zf, bytes.data(), st.size);
+    zip_fclose(zf);
+    DG_CHECK(got == static_cast<zip_int64_t>(st.size), path, ": member ", name, " is truncated or corrupt");
+    std::istringstream in(bytes);
+    const std::string key = name.size() > 4 && name.ends_with(".npy") ? name.substr(0, name.size() - 4) : name;
+    out.emplace_back(key, parse_npy(in, path + ":" + name));
+  }
+  return out;
 }
 
 Tensor read_npy_tensor(const std::string& path) {

@@ -125,6 +125,23 @@ class Denoiser(nn.Module):
         return self.output_process.poseFinal(s[:, 1:])
 
 
+def read_inputs(path):
+    """A dg-forward input file -> x_t, t, style, seed, audio, text, target, style_keep, seed_keep."""
+    with h5py.File(path, "r") as f:
+        get = lambda k: torch.from_numpy(np.asarray(f[k], dtype=np.float32))
+        x_t, style, seed, audio = get("x_t"), get("style"), get("seed"), get("audio")
+        t = torch.from_numpy(np.asarray(f["t"], dtype=np.int64))
+        text = get("text") if "text" in f else None
+        target = get("target") if "target" in f else None
+        force = int(f.attrs.get("force_mask", 0))
+        B = x_t.shape[0]
+        style_keep = get("style_keep") if "style_keep" in f else torch.ones(B)
+        seed_keep = get("seed_keep") if "seed_keep" in f else torch.ones(B)
+        if force:
+            style_keep, seed_keep = torch.zeros(B), torch.zeros(B)
+    return x_t, t, style, seed, audio, text, target, style_keep, seed_keep
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--checkpoint", required=True)
@@ -155,18 +172,7 @@ def main():
                 p.copy_(v)
     model.eval()
 
-    with h5py.File(args.input, "r") as f:
-        get = lambda k: torch.from_numpy(np.asarray(f[k], dtype=np.float32))
-        x_t, style, seed, audio = get("x_t"), get("style"), get("seed"), get("audio")
-        t = torch.from_numpy(np.asarray(f["t"], dtype=np.int64))
-        text = get("text") if "text" in f else None
-        target = get("target") if "target" in f else None
-        force = int(f.attrs.get("force_mask", 0))
-        B = x_t.shape[0]
-        style_keep = get("style_keep") if "style_keep" in f else torch.ones(B)
-        seed_keep = get("seed_keep") if "seed_keep" in f else torch.ones(B)
-        if force:
-            style_keep, seed_keep = torch.zeros(B), torch.zeros(B)
+    x_t, t, style, seed, audio, text, target, style_keep, seed_keep = read_inputs(args.input)
 
     run = lambda: model(x_t, t, style, seed, audio, text, style_keep, seed_keep)
     with h5py.File(args.output, "w") as out:
