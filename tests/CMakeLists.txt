@@ -48,6 +48,12 @@ dg_test_area(diffusion deepgesture     THREADS 2)
 dg_test_area(data      deepgesture     THREADS 2)
 dg_test_area(apps      dg_app_common   THREADS 2)
 
+# WavLM at the real Large shapes (1.26 GB of random weights written by PyTorch, a minute on 2
+# cores): its own test with label "large", so `ctest -LE large` leaves it out.
+add_test(NAME "model[t2]: WavLM Large shapes" COMMAND test_model "[large]" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
+set_tests_properties("model[t2]: WavLM Large shapes" PROPERTIES LABELS large
+                     ENVIRONMENT "DG_THREADS=2;OMP_WAIT_POLICY=PASSIVE")
+
 # Layering: nothing includes a layer above its own.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/src
          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)

@@ -1,0 +1,604 @@
+#include "nn/wavlm.hpp"
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstring>
+#include <map>
+#include <set>
+
+#include "tensor/activations.hpp"
+#include "tensor/error.hpp"
+#include "tensor/gemm.hpp"
+#include "tensor/layernorm.hpp"
+#include "tensor/sha256.hpp"
+#include "tensor/threads.hpp"
+#include "tensor/torch_file.hpp"
+
+DG_NAMESPACE_BEGIN
+
+// ---- configuration ------------------------------------------------------------------------
+
+std::vector<WavLMConvSpec> WavLMConfig::default_conv_layers() {
+  return parse_conv_feature_layers("[(512,10,5)] + [(512,3,2)] * 4 + [(512,2,2)] * 2");
+}
+
+int64_t WavLMConfig::frames_for(int64_t samples) const {
+  int64_t L = samples;
+  for (const auto& c : conv_layers) {
+    if (L < c.kernel) return 0;
+    L = (L - c.kernel) / c.stride + 1;
+  }
+  return L;
+}
+
+void WavLMConfig::validate() const {
+  DG_CHECK(extractor_mode == "default" || extractor_mode == "layer_norm", "WavLM cfg: extractor_mode '", extractor_mode,
+           "' (expected 'default' or 'layer_norm')");
+  DG_CHECK(activation_fn == "gelu", "WavLM cfg: activation_fn '", activation_fn, "' (only 'gelu' is implemented)");
+  DG_CHECK(!conv_layers.empty(), "WavLM cfg: conv_feature_layers is empty");
+  for (const auto& c : conv_layers)
+    DG_CHECK(c.dim > 0 && c.kernel > 0 && c.stride > 0, "WavLM cfg: conv_feature_layers has a non-positive entry");
+  DG_CHECK(encoder_layers > 0 && encoder_embed_dim > 0 && encoder_ffn_embed_dim > 0 && encoder_attention_heads > 0,
+           "WavLM cfg: encoder sizes must be positive");
+  DG_CHECK(encoder_embed_dim % encoder_attention_heads == 0, "WavLM cfg: encoder_embed_dim ", encoder_embed_dim,
+           " is not a multiple of encoder_attention_heads ", encoder_attention_heads);
+  DG_CHECK(conv_pos > 0 && conv_pos_groups > 0 && encoder_embed_dim % conv_pos_groups == 0, "WavLM cfg: conv_pos_groups ",
+           conv_pos_groups, " does not divide encoder_embed_dim ", encoder_embed_dim);
+  DG_CHECK(!relative_position_embedding || (num_buckets >= 4 && num_buckets % 2 == 0 && max_distance > num_buckets / 4),
+           "WavLM cfg: num_buckets ", num_buckets, " / max_distance ", max_distance, " do not make a bucket table");
+}
+
+std::vector<WavLMConvSpec> parse_conv_feature_layers(const std::string& text) {
+  size_t p = 0;
+  auto fail = [&](const char* what) -> void {
+    DG_FAIL("WavLM cfg: conv_feature_layers '", text, "': ", what, " at character ", p);
+  };
+  auto skip = [&] {
+    while (p < text.size() && std::isspace(static_cast<unsigned char>(text[p]))) ++p;
+  };
+  auto expect = [&](char c) {
+    skip();
+    if (p >= text.size() || text[p] != c) fail((std::string("expected '") + c + "'").c_str());
+    ++p;
+  };
+  auto number = [&]() -> int64_t {
+    skip();
+    const size_t start = p;
+    while (p < text.size() && std::isdigit(static_cast<unsigned char>(text[p]))) ++p;
+    if (p == start || p - start > 9) fail("expected a number");
+    return std::stoll(text.substr(start, p - start));
+  };
+  std::vector<WavLMConvSpec> out;
+  for (;;) {
+    expect('[');
+    std::vector<WavLMConvSpec> term;
+    skip();
+    while (p < text.size() && text[p] == '(') {
+      ++p;
+      WavLMConvSpec c{};
+      c.dim = number();
+      expect(',');
+      c.kernel = number();
+      expect(',');
+      c.stride = number();
+      expect(')');
+      term.push_back(c);
+      skip();
+      if (p < text.size() && text[p] == ',') ++p, skip();
+    }
+    expect(']');
+    skip();
+    int64_t repeat = 1;
+    if (p < text.size() && text[p] == '*') {
+      ++p;
+      repeat = number();
+      if (repeat > 1000) fail("repeat count too large");
+    }
+    for (int64_t r = 0; r < repeat; ++r) out.insert(out.end(), term.begin(), term.end());
+    skip();
+    if (p == text.size()) break;
+    expect('+');
+  }
+  DG_CHECK(!out.empty(), "WavLM cfg: conv_feature_layers '", text, "' describes no layer");
+  return out;
+}
+
+WavLMConfig wavlm_config_from_cfg(const PyValue& cfg, const std::string& what) {
+  DG_CHECK(cfg.kind == PyValue::Kind::Dict, what, ": cfg is ", cfg.describe(), ", not a dict");
+  WavLMConfig c;
+  auto get = [&](const char* key) { return cfg.get(key); };
+  auto integer = [&](const char* key, int64_t& field) {
+    if (const PyValue* v = get(key)) {
+      DG_CHECK(v->kind == PyValue::Kind::Int, what, ": cfg['", key, "'] is ", v->describe(), ", not an int");
+      field = v->i;
+    }
+  };
+  auto boolean = [&](const char* key, bool& field) {
+    if (const PyValue* v = get(key)) {
+      DG_CHECK(v->kind == PyValue::Kind::Bool || v->kind == PyValue::Kind::Int, what, ": cfg['", key, "'] is ",
+               v->describe(), ", not a bool");
+      field = v->kind == PyValue::Kind::Bool ? v->b : v->i != 0;
+    }
+  };
+  auto string = [&](const char* key, std::string& field) {
+    if (const PyValue* v = get(key)) {
+      DG_CHECK(v->kind == PyValue::Kind::String, what, ": cfg['", key, "'] is ", v->describe(), ", not a str");
+      field = v->s;
+    }
+  };
+  string("extractor_mode", c.extractor_mode);
+  integer("encoder_layers", c.encoder_layers);
+  integer("encoder_embed_dim", c.encoder_embed_dim);
+  integer("encoder_ffn_embed_dim", c.encoder_ffn_embed_dim);
+  integer("encoder_attention_heads", c.encoder_attention_heads);
+  string("activation_fn", c.activation_fn);
+  boolean("layer_norm_first", c.layer_norm_first);
+  std::string conv;
+  string("conv_feature_layers", conv);
+  if (!conv.empty()) c.conv_layers = parse_conv_feature_layers(conv);
+  boolean("conv_bias", c.conv_bias);
+  integer("conv_pos", c.conv_pos);
+  integer("conv_pos_groups", c.conv_pos_groups);
+  boolean("relative_position_embedding", c.relative_position_embedding);
+  integer("num_buckets", c.num_buckets);
+  integer("max_distance", c.max_distance);
+  boolean("gru_rel_pos", c.gru_rel_pos);
+  c.validate();
+  return c;
+}
+
+std::vector<std::pair<std::string, Shape>> wavlm_parameter_shapes(const WavLMConfig& c) {
+  std::vector<std::pair<std::string, Shape>> s;
+  const int64_t D = c.encoder_embed_dim, C = c.conv_dim(), H = c.encoder_attention_heads;
+  s.emplace_back("mask_emb", Shape{D});
+  int64_t in = 1;
+  for (size_t i = 0; i < c.conv_layers.size(); ++i) {
+    const auto& L = c.conv_layers[i];
+    const std::string p = "feature_extractor.conv_layers." + std::to_string(i) + ".";
+    s.emplace_back(p + "0.weight", Shape{L.dim, in, L.kernel});
+    if (c.conv_bias) s.emplace_back(p + "0.bias", Shape{L.dim});
+    if (c.extractor_mode == "layer_norm") {
+      s.emplace_back(p + "2.1.weight", Shape{L.dim});
+      s.emplace_back(p + "2.1.bias", Shape{L.dim});
+    } else if (i == 0) {
+      s.emplace_back(p + "2.weight", Shape{L.dim});
+      s.emplace_back(p + "2.bias", Shape{L.dim});
+    }
+    in = L.dim;
+  }
+  if (C != D) {
+    s.emplace_back("post_extract_proj.weight", Shape{D, C});
+    s.emplace_back("post_extract_proj.bias", Shape{D});
+  }
+  s.emplace_back("encoder.pos_conv.0.bias", Shape{D});
+  s.emplace_back("encoder.pos_conv.0.weight_g", Shape{1, 1, c.conv_pos});
+  s.emplace_back("encoder.pos_conv.0.weight_v", Shape{D, D / c.conv_pos_groups, c.conv_pos});
+  for (int64_t l = 0; l < c.encoder_layers; ++l) {
+    const std::string p = "encoder.layers." + std::to_string(l) + ".";
+    if (c.gru_rel_pos) s.emplace_back(p + "self_attn.grep_a", Shape{1, H, 1, 1});
+    if (c.relative_position_embedding && l == 0)
+      s.emplace_back(p + "self_attn.relative_attention_bias.weight", Shape{c.num_buckets, H});
+    for (const char* proj : {"k_proj", "v_proj", "q_proj", "out_proj"}) {
+      s.emplace_back(p + "self_attn." + proj + ".weight", Shape{D, D});
+      s.emplace_back(p + "self_attn." + proj + ".bias", Shape{D});
+    }
+    if (c.gru_rel_pos) {
+      s.emplace_back(p + "self_attn.grep_linear.weight", Shape{8, c.head_dim()});
+      s.emplace_back(p + "self_attn.grep_linear.bias", Shape{8});
+    }
+    s.emplace_back(p + "self_attn_layer_norm.weight", Shape{D});
+    s.emplace_back(p + "self_attn_layer_norm.bias", Shape{D});
+    s.emplace_back(p + "fc1.weight", Shape{c.encoder_ffn_embed_dim, D});
+    s.emplace_back(p + "fc1.bias", Shape{c.encoder_ffn_embed_dim});
+    s.emplace_back(p + "fc2.weight", Shape{D, c.encoder_ffn_embed_dim});
+    s.emplace_back(p + "fc2.bias", Shape{D});
+    s.emplace_back(p + "final_layer_norm.weight", Shape{D});
+    s.emplace_back(p + "final_layer_norm.bias", Shape{D});
+  }
+  s.emplace_back("encoder.layer_norm.weight", Shape{D});
+  s.emplace_back("encoder.layer_norm.bias", Shape{D});
+  s.emplace_back("layer_norm.weight", Shape{C});
+  s.emplace_back("layer_norm.bias", Shape{C});
+  return s;
+}
+
+int64_t wavlm_relative_bucket(int64_t relative, int64_t num_buckets, int64_t max_distance) {
+  const int64_t half = num_buckets / 2, exact = half / 2;
+  const int64_t base = relative > 0 ? half : 0;
+  const int64_t r = relative < 0 ? -relative : relative;
+  if (r < exact) return base + r;
+  // Upstream evaluates this in float32; in double the buckets agree for every |rel| <= 20,000
+  // (the closest call is r = 713 for max_distance 800, 3.7e-5 below an integer).
+  const double large = double(exact) + std::log(double(r) / double(exact)) /
+                                            std::log(double(max_distance) / double(exact)) * double(half - exact);
+  return base + std::min<int64_t>(half - 1, static_cast<int64_t>(large));
+}
+
+// ---- weights --------------------------------------------------------------------------------
+
+namespace {
+using Pack = std::unique_ptr<PackedMatrix>;
+
+Pack pack(const Tensor& w) {  // (N, K)
+  return std::make_unique<PackedMatrix>(w.data(), w.dim(0), w.numel() / w.dim(0));
+}
+
+// A Conv1d weight (out, in, k) as the (out, k·in) matrix a GEMM over time-major windows needs:
+// a window of k consecutive frames of `in` channels is k·in contiguous values.
+Pack pack_conv(const Tensor& w) {
+  const int64_t out = w.dim(0), in = w.dim(1), k = w.dim(2);
+  std::vector<real> m(static_cast<size_t>(out * k * in));  // (out, k, in)
+  for (int64_t o = 0; o < out; ++o)
+    for (int64_t i = 0; i < in; ++i)
+      for (int64_t t = 0; t < k; ++t) m[(o * k + t) * in + i] = w.data()[(o * in + i) * k + t];
+  return std::make_unique<PackedMatrix>(m.data(), out, k * in);
+}
+
+void gelu_inplace(real* x, int64_t n) {
+  parallel_for(n, 20, [&](int64_t a, int64_t b) { gelu_forward(x + a, x + a, b - a); });
+}
+
+void layer_norm(const real* x, const Tensor& w, const Tensor& b, real* y, int64_t rows) {
+  layernorm_forward(x, w.data(), b.data(), y, nullptr, nullptr, rows, w.numel(), 1e-5);
+}
+
+void add_inplace(real* x, const real* y, int64_t n) {
+  parallel_for(n, 1, [&](int64_t a, int64_t b) {
+    for (int64_t i = a; i < b; ++i) x[i] += y[i];
+  });
+}
+}  // namespace
+
+struct WavLM::Weights {
+  struct Conv {
+    Pack w;           // (dim, k·in)
+    Tensor bias;      // (dim) or undefined
+    Tensor norm_w, norm_b;  // LayerNorm (layer_norm mode) or GroupNorm (default mode, conv 0); or undefined
+  };
+  struct Layer {
+    Pack q, k, v, out, fc1, fc2;
+    Tensor bq, bk, bv, bout, b1, b2;
+    Tensor ln1_w, ln1_b, ln2_w, ln2_b;  // self_attn_layer_norm, final_layer_norm
+    Tensor grep_w, grep_b, grep_a;      // (8, d), (8), (1, H, 1, 1); undefined without gru_rel_pos
+  };
+  std::vector<Conv> convs;
+  Tensor feat_ln_w, feat_ln_b;     // layer_norm (C)
+  Pack proj;                       // post_extract_proj (D, C), or null when C == D
+  Tensor proj_b;
+  std::vector<Pack> pos;           // per group: (D/G, K·D/G), weight norm applied
+  Tensor pos_b;                    // (D)
+  Tensor rel_bias;                 // (num_buckets, H) or undefined
+  std::vector<Layer> layers;
+  Tensor enc_ln_w, enc_ln_b;       // encoder.layer_norm (D)
+  int64_t bytes = 0;
+};
+
+WavLM::~WavLM() = default;
+
+WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::string&)>& get)
+    : config_(config), w_(std::make_unique<Weights>()) {
+  config_.validate();
+  const WavLMConfig& c = config_;
+  Weights& w = *w_;
+  auto keep = [&](const std::string& name) {
+    Tensor t = get(name);
+    w.bytes += t.numel() * static_cast<int64_t>(sizeof(real));
+    return t;
+  };
+  auto packed = [&](const std::string& name, bool conv) {
+    const Tensor t = get(name);
+    Pack p = conv ? pack_conv(t) : pack(t);
+    w.bytes += p->bytes();
+    return p;
+  };
+  get("mask_emb");  // training only (masked frames); checked, not kept
+  for (size_t i = 0; i < c.conv_layers.size(); ++i) {
+    const std::string p = "feature_extractor.conv_layers." + std::to_string(i) + ".";
+    Weights::Conv cv;
+    cv.w = packed(p + "0.weight", true);
+    if (c.conv_bias) cv.bias = keep(p + "0.bias");
+    if (c.extractor_mode == "layer_norm") {
+      cv.norm_w = keep(p + "2.1.weight");
+      cv.norm_b = keep(p + "2.1.bias");
+    } else if (i == 0) {
+      cv.norm_w = keep(p + "2.weight");
+      cv.norm_b = keep(p + "2.bias");
+    }
+    w.convs.push_back(std::move(cv));
+  }
+  const int64_t D = c.encoder_embed_dim, C = c.conv_dim(), H = c.encoder_attention_heads;
+  if (C != D) {
+    w.proj = packed("post_extract_proj.weight", false);
+    w.proj_b = keep("post_extract_proj.bias");
+  }
+  // Weight norm over each kernel tap (dim=2): W[o,i,t] = g[t] · V[o,i,t] / ‖V[:,:,t]‖.
+  {
+    w.pos_b = keep("encoder.pos_conv.0.bias");
+    const Tensor g = get("encoder.pos_conv.0.weight_g");  // (1, 1, K)
+    Tensor v = get("encoder.pos_conv.0.weight_v");        // (D, D/G, K)
+    const int64_t Cg = D / c.conv_pos_groups, K = c.conv_pos;
+    std::vector<double> norm(static_cast<size_t>(K), 0.0);
+    const real* vp = v.data();
+    for (int64_t e = 0; e < v.numel(); ++e) norm[e % K] += double(vp[e]) * vp[e];
+    Tensor eff = Tensor::empty(v.shape());  // (D, D/G, K)
+    for (int64_t e = 0; e < v.numel(); ++e)
+      eff[e] = static_cast<real>(double(g[e % K]) * vp[e] / std::sqrt(norm[e % K]));
+    for (int64_t grp = 0; grp < c.conv_pos_groups; ++grp) {
+      const Tensor slice = eff.rows(grp * Cg, Cg);  // (Cg, Cg, K): this group's outputs
+      w.pos.push_back(pack_conv(slice));
+      w.bytes += w.pos.back()->bytes();
+    }
+  }
+  for (int64_t l = 0; l < c.encoder_layers; ++l) {
+    const std::string p = "encoder.layers." + std::to_string(l) + ".";
+    Weights::Layer L;
+    if (c.gru_rel_pos) L.grep_a = keep(p + "self_attn.grep_a");
+    if (c.relative_position_embedding && l == 0) w.rel_bias = keep(p + "self_attn.relative_attention_bias.weight");
+    L.k = packed(p + "self_attn.k_proj.weight", false);
+    L.bk = keep(p + "self_attn.k_proj.bias");
+    L.v = packed(p + "self_attn.v_proj.weight", false);
+    L.bv = keep(p + "self_attn.v_proj.bias");
+    L.q = packed(p + "self_attn.q_proj.weight", false);
+    L.bq = keep(p + "self_attn.q_proj.bias");
+    L.out = packed(p + "self_attn.out_proj.weight", false);
+    L.bout = keep(p + "self_attn.out_proj.bias");
+    if (c.gru_rel_pos) {
+      L.grep_w = keep(p + "self_attn.grep_linear.weight");
+      L.grep_b = keep(p + "self_attn.grep_linear.bias");
+    }
+    L.ln1_w = keep(p + "self_attn_layer_norm.weight");
+    L.ln1_b = keep(p + "self_attn_layer_norm.bias");
+    L.fc1 = packed(p + "fc1.weight", false);
+    L.b1 = keep(p + "fc1.bias");
+    L.fc2 = packed(p + "fc2.weight", false);
+    L.b2 = keep(p + "fc2.bias");
+    L.ln2_w = keep(p + "final_layer_norm.weight");
+    L.ln2_b = keep(p + "final_layer_norm.bias");
+    w.layers.push_back(std::move(L));
+  }
+  w.enc_ln_w = keep("encoder.layer_norm.weight");
+  w.enc_ln_b = keep("encoder.layer_norm.bias");
+  w.feat_ln_w = keep("layer_norm.weight");
+  w.feat_ln_b = keep("layer_norm.bias");
+  (void)H;
+}
+
+int64_t WavLM::weight_bytes() const { return w_->bytes; }
+
+std::unique_ptr<WavLM> WavLM::load(const std::string& path) {
+  const TorchFile file(path);
+  const PyValue& root = file.root();
+  DG_CHECK(root.kind == PyValue::Kind::Dict && root.get("cfg") && root.get("model"), path,
+           ": not a WavLM checkpoint (expected a dict with 'cfg' and 'model', as Microsoft's WavLM-Large.pt; got ",
+           root.describe(), ")");
+  const WavLMConfig config = wavlm_config_from_cfg(*root.get("cfg"), path);
+  std::map<std::string, TorchTensorRef> stored;
+  std::vector<std::string> order;
+  for (auto& [name, ref] : torch_tensor_dict(*root.get("model"), path + ": model")) {
+    stored[name] = ref;
+    order.push_back(name);
+  }
+  const auto wanted = wavlm_parameter_shapes(config);
+  std::vector<std::string> missing, unexpected, misshaped;
+  std::set<std::string> known;
+  for (const auto& [name, shape] : wanted) {
+    known.insert(name);
+    auto it = stored.find(name);
+    if (it == stored.end()) missing.push_back(name + " " + shape.str());
+    else if (Shape(it->second.sizes) != shape)
+      misshaped.push_back(name + " (file " + Shape(it->second.sizes).str() + ", model " + shape.str() + ")");
+  }
+  for (const std::string& name : order)
+    if (!known.count(name)) unexpected.push_back(name + " " + Shape(stored[name].sizes).str());
+  if (!missing.empty() || !unexpected.empty() || !misshaped.empty()) {
+    std::string msg = path + ": the WavLM weights do not fit the model its cfg describes (" +
+                      std::to_string(config.encoder_layers) + " layers of " + std::to_string(config.encoder_embed_dim) +
+                      ", extractor_mode " + config.extractor_mode + "):";
+    auto list = [&](const char* title, const std::vector<std::string>& v) {
+      if (v.empty()) return;
+      msg += std::string("\n  ") + title + " (" + std::to_string(v.size()) + "):";
+      for (const auto& s : v) msg += "\n    " + s;
+    };
+    list("missing", missing);
+    list("unexpected", unexpected);
+    list("wrong shape", misshaped);
+    DG_FAIL(msg);
+  }
+  auto model = std::make_unique<WavLM>(config, [&](const std::string& name) {
+    Tensor t = file.read(stored.at(name), name);
+    for (int64_t i = 0; i < t.numel(); ++i)
+      DG_CHECK(std::isfinite(t[i]), path, ": ", name, " holds a non-finite value at element ", i,
+               " (a damaged download?)");
+    return t;
+  });
+  model->path_ = path;
+  model->sha256_ = file_sha256(path);
+  return model;
+}
+
+// ---- forward --------------------------------------------------------------------------------
+
+Tensor WavLM::extract_features(const real* wav, int64_t n) const {
+  const WavLMConfig& c = config_;
+  const Weights& w = *w_;
+  const int64_t T = c.frames_for(n);
+  DG_CHECK(T > 0, "WavLM: ", n, " samples are shorter than the front end's receptive field");
+  for (int64_t i = 0; i < n; ++i) DG_CHECK(std::isfinite(wav[i]), "WavLM: input sample ", i, " is not finite");
+
+  // Convolutional front end over time-major activations (L, channels): a conv of kernel k and
+  // stride s is a GEMM whose row t reads the k·in contiguous values from frame s·t on.
+  std::vector<real> cur, next;
+  const real* in = wav;
+  int64_t L = n, cin = 1;
+  for (size_t i = 0; i < c.conv_layers.size(); ++i) {
+    const WavLMConvSpec& s = c.conv_layers[i];
+    const Weights::Conv& cv = w.convs[i];
+    const int64_t Lout = (L - s.kernel) / s.stride + 1;
+    next.resize(static_cast<size_t>(Lout * s.dim));  // (Lout, dim)
+    gemm_packed(Lout, in, s.stride * cin, *cv.w, cv.bias.defined() ? cv.bias.data() : nullptr, next.data(), s.dim);
+    if (c.extractor_mode == "layer_norm") {
+      layer_norm(next.data(), cv.norm_w, cv.norm_b, next.data(), Lout);  // over channels, per frame
+    } else if (i == 0) {
+      // GroupNorm(dim groups, dim channels): each channel over the whole input's time axis.
+      std::vector<double> mean(s.dim, 0.0), var(s.dim, 0.0);
+      for (int64_t t = 0; t < Lout; ++t)
+        for (int64_t ch = 0; ch < s.dim; ++ch) mean[ch] += next[t * s.dim + ch];
+      for (auto& m : mean) m /= double(Lout);
+      for (int64_t t = 0; t < Lout; ++t)
+        for (int64_t ch = 0; ch < s.dim; ++ch) {
+          const double d = next[t * s.dim + ch] - mean[ch];
+          var[ch] += d * d;
+        }
+      for (int64_t ch = 0; ch < s.dim; ++ch) var[ch] = 1.0 / std::sqrt(var[ch] / double(Lout) + 1e-5);
+      for (int64_t t = 0; t < Lout; ++t)
+        for (int64_t ch = 0; ch < s.dim; ++ch) {
+          real& v = next[t * s.dim + ch];
+          v = static_cast<real>((v - mean[ch]) * var[ch]) * cv.norm_w[ch] + cv.norm_b[ch];
+        }
+    }
+    gelu_inplace(next.data(), Lout * s.dim);
+    cur.swap(next);
+    in = cur.data();
+    L = Lout;
+    cin = s.dim;
+  }
+
+  const int64_t C = c.conv_dim(), D = c.encoder_embed_dim, H = c.encoder_attention_heads, d = c.head_dim();
+  layer_norm(cur.data(), w.feat_ln_w, w.feat_ln_b, cur.data(), T);  // (T, C)
+  Tensor out = Tensor::empty(Shape{T, D}, "wavlm_features");
+  real* x = out.data();  // (T, D), the residual stream
+  if (w.proj) gemm_packed(T, cur.data(), C, *w.proj, w.proj_b.data(), x, D);
+  else std::memcpy(x, cur.data(), sizeof(real) * static_cast<size_t>(T * D));
+  std::vector<real>().swap(cur);
+  std::vector<real>().swap(next);
+
+  // Position convolution: groups of D/G channels, kernel K, zero padding K/2 both sides, the
+  // last output dropped for even K; as a GEMM per group over windows of a padded copy.
+  {
+    const int64_t G = c.conv_pos_groups, Cg = D / G, K = c.conv_pos, pad = K / 2;
+    const int64_t Tp = T + 2 * pad;
+    std::vector<real> xg(static_cast<size_t>(Tp * Cg));  // (T + 2·pad, Cg): one group, zero-padded
+    std::vector<real> pos(static_cast<size_t>(T * D));   // (T, D)
+    for (int64_t g = 0; g < G; ++g) {
+      std::fill(xg.begin(), xg.end(), real(0));
+      for (int64_t t = 0; t < T; ++t) std::memcpy(&xg[(t + pad) * Cg], x + t * D + g * Cg, sizeof(real) * Cg);
+      gemm_packed(T, xg.data(), Cg, *w.pos[g], w.pos_b.data() + g * Cg, pos.data() + g * Cg, D);
+    }
+    gelu_inplace(pos.data(), T * D);
+    add_inplace(x, pos.data(), T * D);
+  }
+  if (!c.layer_norm_first) layer_norm(x, w.enc_ln_w, w.enc_ln_b, x, T);
+
+  // Relative position bias per head as a function of key − query (2T − 1 values per head),
+  // shared by every layer; each layer scales row i by its own gate.
+  std::vector<real> rel;  // (H, 2T − 1)
+  if (w.rel_bias.defined()) {
+    rel.resize(static_cast<size_t>(H * (2 * T - 1)));
+    for (int64_t r = -(T - 1); r <= T - 1; ++r) {
+      const int64_t b = wavlm_relative_bucket(r, c.num_buckets, c.max_distance);
+      for (int64_t h = 0; h < H; ++h) rel[h * (2 * T - 1) + r + T - 1] = w.rel_bias[b * H + h];
+    }
+  }
+
+  const int64_t F = c.encoder_ffn_embed_dim;
+  std::vector<real> h(static_cast<size_t>(T * D)), q(h.size()), k(h.size()), v(h.size()), att(h.size());
+  std::vector<real> qh(h.size()), kh(h.size()), vh(h.size()), oh(h.size());  // (H, T, d)
+  std::vector<real> ff(static_cast<size_t>(T * F));                          // (T, F)
+  std::vector<real> gate(static_cast<size_t>(H * T), real(1));               // (H, T)
+  // Heads per score block, so the (heads, T, T) scores stay near 64 MB for long inputs.
+  const int64_t per_block = std::clamp<int64_t>((int64_t(16) << 20) / std::max<int64_t>(1, T * T), 1, H);
+  std::vector<real> scores(static_cast<size_t>(per_block * T * T));
+  const real scale = static_cast<real>(1.0 / std::sqrt(double(d)));
+
+  for (const Weights::Layer& Lw : w.layers) {
+    const real* a_in = x;  // the attention's input: LN(x) pre-LN, x itself post-LN
+    if (c.layer_norm_first) {
+      layer_norm(x, Lw.ln1_w, Lw.ln1_b, h.data(), T);
+      a_in = h.data();
+    }
+    gemm_packed(T, a_in, D, *Lw.q, Lw.bq.data(), q.data(), D);
+    gemm_packed(T, a_in, D, *Lw.k, Lw.bk.data(), k.data(), D);
+    gemm_packed(T, a_in, D, *Lw.v, Lw.bv.data(), v.data(), D);
+    // Gate G[n, i] = a (b·s_n − 1) + 2 with a, b = σ of the sums of grep_linear's outputs 0–3, 4–7
+    // on the head's slice of the attention input.
+    if (Lw.grep_w.defined()) {
+      parallel_for(T, H * 8 * d, [&](int64_t t0, int64_t t1) {
+        for (int64_t t = t0; t < t1; ++t)
+          for (int64_t n = 0; n < H; ++n) {
+            const real* u = a_in + t * D + n * d;
+            real z[8];
+            for (int j = 0; j < 8; ++j) {
+              real acc = Lw.grep_b[j];
+              const real* wr = Lw.grep_w.data() + j * d;
+              for (int64_t e = 0; e < d; ++e) acc += wr[e] * u[e];
+              z[j] = acc;
+            }
+            const real sa = z[0] + z[1] + z[2] + z[3], sb = z[4] + z[5] + z[6] + z[7];
+            const real ga = real(1) / (real(1) + std::exp(-sa)), gb = real(1) / (real(1) + std::exp(-sb));
+            gate[n * T + t] = ga * (gb * Lw.grep_a[n] - real(1)) + real(2);
+          }
+      });
+    }
+    // Heads to (H, T, d), q scaled first as PyTorch does.
+    parallel_for(T, 3 * D, [&](int64_t t0, int64_t t1) {
+      for (int64_t t = t0; t < t1; ++t)
+        for (int64_t n = 0; n < H; ++n)
+          for (int64_t e = 0; e < d; ++e) {
+            const int64_t src = t * D + n * d + e, dst = (n * T + t) * d + e;
+            qh[dst] = q[src] * scale;
+            kh[dst] = k[src];
+            vh[dst] = v[src];
+          }
+    });
+    for (int64_t n0 = 0; n0 < H; n0 += per_block) {
+      const int64_t nb = std::min(per_block, H - n0);
+      gemm_batched(nb, false, true, T, T, d, qh.data() + n0 * T * d, T * d, kh.data() + n0 * T * d, T * d, 0,
+                   scores.data(), T * T);
+      parallel_for(nb * T, 4 * T, [&](int64_t r0, int64_t r1) {
+        for (int64_t r = r0; r < r1; ++r) {
+          const int64_t n = n0 + r / T, i = r % T;
+          real* s = scores.data() + r * T;
+          if (!rel.empty()) {
+            const real g = gate[n * T + i];
+            const real* rb = rel.data() + n * (2 * T - 1) + (T - 1) - i;  // rb[j] = bias(j − i)
+            for (int64_t j = 0; j < T; ++j) s[j] += g * rb[j];
+          }
+          real mx = s[0];
+          for (int64_t j = 1; j < T; ++j) mx = std::max(mx, s[j]);
+          real sum = 0;
+          for (int64_t j = 0; j < T; ++j) sum += (s[j] = std::exp(s[j] - mx));
+          const real inv = real(1) / sum;
+          for (int64_t j = 0; j < T; ++j) s[j] *= inv;
+        }
+      });
+      gemm_batched(nb, false, false, T, d, T, scores.data(), T * T, vh.data() + n0 * T * d, T * d, 0,
+                   oh.data() + n0 * T * d, T * d);
+    }
+    parallel_for(T, D, [&](int64_t t0, int64_t t1) {
+      for (int64_t t = t0; t < t1; ++t)
+        for (int64_t n = 0; n < H; ++n)
+          std::memcpy(&att[t * D + n * d], &oh[(n * T + t) * d], sizeof(real) * static_cast<size_t>(d));
+    });
+    gemm_packed(T, att.data(), D, *Lw.out, Lw.bout.data(), q.data(), D);  // q reused: attention output
+    add_inplace(x, q.data(), T * D);
+    const real* f_in = x;
+    if (c.layer_norm_first) {
+      layer_norm(x, Lw.ln2_w, Lw.ln2_b, h.data(), T);
+      f_in = h.data();
+    } else {
+      layer_norm(x, Lw.ln1_w, Lw.ln1_b, x, T);
+    }
+    gemm_packed(T, f_in, D, *Lw.fc1, Lw.b1.data(), ff.data(), F);
+    gelu_inplace(ff.data(), T * F);
+    gemm_packed(T, ff.data(), F, *Lw.fc2, Lw.b2.data(), q.data(), D);
+    add_inplace(x, q.data(), T * D);
+    if (!c.layer_norm_first) layer_norm(x, Lw.ln2_w, Lw.ln2_b, x, T);
+  }
+  if (c.layer_norm_first) layer_norm(x, w.enc_ln_w, w.enc_ln_b, x, T);
+  for (int64_t i = 0; i < T * D; ++i)
+    DG_CHECK(std::isfinite(x[i]), "WavLM: the features are not finite (frame ", i / D, "); a damaged model file?");
+  return out;
+}
+
+DG_NAMESPACE_END
