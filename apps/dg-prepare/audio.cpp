@@ -11,6 +11,7 @@
 #include "tensor/atomic_file.hpp"
 #include "tensor/error.hpp"
 #include "tensor/npy.hpp"
+#include "wavlm_speech.hpp"
 
 namespace {
 
@@ -25,6 +26,15 @@ void write_csv(const std::string& path, const dg::FeatureMatrix& m) {
   });
 }
 
+int write_wavlm_features(const std::string& model_path, const std::string& in, const std::string& out, bool windows) {
+  DG_CHECK(out.size() >= 4 && out.compare(out.size() - 4, 4, ".npy") == 0, "output '", out, "' must end in .npy");
+  const auto model = dg::load_wavlm_verbose(model_path);
+  const dg::Tensor f = dg::wavlm_speech_features(*model, in, windows ? dg::WavLMMode::DsgWindows : dg::WavLMMode::Whole);
+  dg::write_npy(out, f);
+  std::printf("%s: WavLM features %s -> %s\n", in.c_str(), f.shape().str().c_str(), out.c_str());
+  return 0;
+}
+
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-prepare audio", "the built-in 81-d speech feature (ZeroEGGS log-mel + energy) of one file");
   opts.add_options()
@@ -34,9 +44,13 @@ int run(int argc, char** argv) {
     ("frames", "number of output frames (default: floor(seconds * fps))", cxxopts::value<int64_t>())
     ("no-static-gain", "skip our static EBU R128 gain to -23 LUFS")
     ("no-zeggs-loudnorm", "skip ZeroEGGS' -20 LUFS normalisation before the log-mel")
+    ("wavlm", "instead: WavLM final-layer features from this WavLM .pt (e.g. WavLM-Large.pt), "
+              "(frames, dim) float32 .npy at 50 fps", cxxopts::value<std::string>())
+    ("dsg-windows", "with --wavlm: DSG's per-window features, (windows, 88, dim), one 4.4 s window per 4 s")
     ("h,help", "show this help");
   opts.parse_positional({"input"});
   opts.positional_help("SPEECH");
+  opts.custom_help("SPEECH -o OUT.npy [--wavlm WavLM-Large.pt [--dsg-windows]]");
   auto args = opts.parse(argc, argv);
   if (args.count("help")) {
     std::printf("%s\n", opts.help().c_str());
@@ -45,6 +59,8 @@ int run(int argc, char** argv) {
   DG_CHECK(args.count("input"), "no input file (see --help)");
   DG_CHECK(args.count("output"), "no output file: give -o OUT.npy or OUT.csv");
   const std::string in = args["input"].as<std::string>(), out = args["output"].as<std::string>();
+  if (args.count("wavlm")) return write_wavlm_features(args["wavlm"].as<std::string>(), in, out, args.count("dsg-windows") > 0);
+  DG_CHECK(!args.count("dsg-windows"), "--dsg-windows needs --wavlm");
   const double fps = args["fps"].as<double>();
 
   dg::SpeechInputOptions input;

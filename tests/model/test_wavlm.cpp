@@ -6,6 +6,7 @@
 
 #include "common/python_reference.hpp"
 #include "nn/wavlm.hpp"
+#include "nn/wavlm_windows.hpp"
 #include "tensor/npy.hpp"
 #include "tensor/rng.hpp"
 
@@ -98,6 +99,7 @@ const std::string& small_dir() {
     };
     save("wav.npy", test_wave(8000, 1));  // 199 frames: past max_distance 40, the capped buckets
     save("wav_base.npy", test_wave(6000, 2));
+    save("wav_long.npy", test_wave(150000, 5));  // 9.4 s: two DSG windows and a remainder
     REQUIRE(dgtest::run_python_reference("wavlm_ref.py", "suite --dir " + d) == 0);
     return d;
   }();
@@ -133,6 +135,18 @@ TEST_CASE("wavlm: small models match PyTorch through every file form") {
   const double rel = relative_difference(base->extract_features(wb.data(), int64_t(wb.size())), dir + "/base.ref.npy");
   INFO("base: max |ours − torch| / max |torch| = " << rel);
   CHECK(rel <= 1e-4);
+}
+
+TEST_CASE("wavlm: DSG's 4.4 s windows resampled to 88 frames, as DSG's sample.py makes them") {
+  SKIP_WITHOUT_TORCH();
+  const auto m = WavLM::load(small_dir() + "/small_path.pt");
+  const std::vector<real> wav = test_wave(150000, 5);
+  const Tensor w = dsg_wavlm_windows(*m, wav);
+  CHECK(w.shape() == Shape{2, 88, 48});
+  const double rel = relative_difference(w, small_dir() + "/windows.ref.npy");
+  INFO("max |ours − torch| / max |torch| = " << rel);
+  CHECK(rel <= 1e-4);
+  CHECK_THROWS_WITH(dsg_wavlm_windows(*m, std::vector<real>(60000, 0.1f)), Catch::Contains("shorter than one"));
 }
 
 TEST_CASE("wavlm: a file whose names or shapes do not fit is refused listing all of them") {

@@ -253,6 +253,27 @@ def suite(args):
             outs.append(forward("%s/%s.pt" % (d, f), "%s/%s.npy" % (d, wav)))
         assert all(torch.equal(outs[0], o) for o in outs[1:]), "PyTorch reads the variants differently"
         np.save("%s/%s.ref.npy" % (d, name), outs[0].numpy().astype(np.float32))
+    ck = torch.load(d + "/small_path.pt")
+    model = WavLM(ck["cfg"])
+    model.load_state_dict(ck["model"], strict=True)
+    model.eval()
+    with torch.no_grad():
+        np.save(d + "/windows.ref.npy", dsg_windows(model, np.load(d + "/wav_long.npy")).numpy().astype(np.float32))
+
+
+def dsg_windows(model, wav):
+    """DSG's sample.py: whole 80-frame chunks of 64,000 samples, each with 6,400 samples of left
+    context (zeros first), WavLM, then linear interpolation (align_corners) to 88 frames."""
+    n_frames = len(wav) * 20 // 16000 // 80 * 80
+    chunks = wav[:n_frames * 800].reshape(-1, 64000)
+    out = []
+    for i, c in enumerate(chunks):
+        ctx = np.zeros(6400, dtype=np.float32) if i == 0 else chunks[i - 1][-6400:]
+        x = torch.from_numpy(np.concatenate([ctx, c]).astype(np.float32))[None]
+        rep = model.extract_features(x)  # (1, 219-ish, D)
+        rep = F.interpolate(rep.transpose(1, 2), size=88, mode="linear", align_corners=True).transpose(1, 2)
+        out.append(rep[0])
+    return torch.stack(out)
 
 
 def forward(model_path, wav_path):
