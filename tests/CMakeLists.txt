@@ -47,6 +47,9 @@ dg_test_area(model     deepgesture     THREADS 2)
 dg_test_area(diffusion deepgesture     THREADS 2)
 dg_test_area(data      deepgesture     THREADS 2)
 dg_test_area(apps      dg_app_common   THREADS 2)
+# dg-eval: the metrics (src/eval) and the learning run (apps/common/learning_eval).
+dg_test_area(eval      dg_app_common   THREADS 2)
+add_dependencies(test_eval dg-eval)
 
 # WavLM at the real Large shapes (1.26 GB of random weights written by PyTorch, a minute on 2
 # cores): its own test with label "large", so `ctest -LE large` leaves it out.
