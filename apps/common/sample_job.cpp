@@ -1,4 +1,5 @@
 #include "sample_job.hpp"
+#include "wavlm_speech.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -39,6 +40,26 @@ bool is_feature_file(const std::string& path) {
   return e == ".npy" || e == ".h5" || e == ".hdf5";
 }
 
+// A WavLM model's features from the sound file, computed here (whole file, 50 fps) with the
+// WavLM file the checkpoint names by SHA-256 (when it records one).
+Speech wavlm_speech(const SamplingModel& m, const std::string& path, const std::string& wavlm_path) {
+  DG_CHECK(m.audio_feature == "wavlm", m.path, " was trained on '", m.audio_feature, "' speech features, not WavLM's; "
+           "--wavlm does not apply");
+  const WavLM& wavlm = cached_wavlm(wavlm_path);
+  DG_CHECK(m.wavlm_sha256.empty() || m.wavlm_sha256 == wavlm.sha256(), m.path, " was trained on the features of the "
+           "WavLM file with SHA-256 ", m.wavlm_sha256, ", but ", wavlm_path, " has ", wavlm.sha256());
+  DG_CHECK(wavlm.config().encoder_embed_dim == m.config().audio_dim, wavlm_path, " gives ",
+           wavlm.config().encoder_embed_dim, "-d features, but ", m.path, " takes ", m.config().audio_dim, "-d input");
+  const Tensor f = wavlm_speech_features(wavlm, path, WavLMMode::Whole);  // (T, D) at 50 fps
+  FeatureMatrix src(f.dim(0), f.dim(1));
+  for (int64_t i = 0; i < f.numel(); ++i) src.data()[i] = f[i];
+  Speech sp;
+  sp.seconds = src.rows() / 50.0;
+  const int64_t n = std::max<int64_t>(1, static_cast<int64_t>(std::floor(sp.seconds * kMotionFps + 1e-9)));
+  sp.features = precomputed_to_motion_rate(src, 50.0, kMotionFps, n, path);
+  return sp;
+}
+
 Speech read_speech(const SamplingModel& m, const std::string& path, const SampleSettings& s) {
   const int64_t A = m.config().audio_dim;
   DG_CHECK(std::filesystem::exists(path), path, ": no such speech file");
@@ -55,8 +76,10 @@ Speech read_speech(const SamplingModel& m, const std::string& path, const Sample
     sp.features = fps == kMotionFps ? src : precomputed_to_motion_rate(src, fps, kMotionFps, n, path);
     return sp;
   }
+  if (m.speech == SpeechSource::Precomputed && !s.wavlm.empty()) return wavlm_speech(m, path, s.wavlm);
   DG_CHECK(m.speech == SpeechSource::BuiltIn, m.path, " was trained on precomputed '", m.audio_feature,
-           "' speech features (", A, "-d); pass them as .npy/.h5 with --audio instead of the sound file ", path);
+           "' speech features (", A, "-d); pass them as .npy/.h5 with --audio instead of the sound file ", path,
+           m.audio_feature == "wavlm" ? ", or give --wavlm WavLM-Large.pt to compute them" : "");
   const Audio a = prepare_speech(path);  // mono, 16 kHz, static -23 LUFS gain: as in training
   sp.seconds = a.seconds();
   const int64_t n = frames_covered(static_cast<int64_t>(a.samples.size()), a.rate, kMotionFps);

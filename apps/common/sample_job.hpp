@@ -30,6 +30,7 @@ struct SampleSettings {
   std::string upsample = "repeat";  // 20 -> 60 fps: repeat | linear | slerp
   double audio_fps = 50;       // frame rate of precomputed speech features
   std::string word_vectors;    // fastText .bin / .vec for text models
+  std::string wavlm;           // WavLM .pt: turns a sound file into a WavLM model's speech features
   bool progress = true;
 };
 

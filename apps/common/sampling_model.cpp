@@ -54,6 +54,7 @@ SamplingModel load_sampling_model(const std::string& checkpoint) {
            " joints but the motion features are for ", layout.joints);
 
   if (f.has_attr("/", "audio_feature")) m.audio_feature = f.attr_string("/", "audio_feature");
+  if (f.has_attr("/", "wavlm_sha256")) m.wavlm_sha256 = f.attr_string("/", "wavlm_sha256");
   const std::string kind = lower(m.audio_feature);
   if (kind == "zeggs" || kind == "zeggs-logmel81" || kind == "builtin")
     m.speech = SpeechSource::BuiltIn;

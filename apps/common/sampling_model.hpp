@@ -33,6 +33,7 @@ struct SamplingModel {
   Skeleton skeleton;
   SpeechSource speech = SpeechSource::BuiltIn;
   std::string audio_feature;        // as stored ("" when absent)
+  std::string wavlm_sha256;         // root attr wavlm_sha256: the WavLM file the features came from ("" = not recorded)
   NormStats audio_stats;            // (A) when the model takes z-scored speech features, else empty
 
   const DenoiserConfig& config() const { return model->config(); }

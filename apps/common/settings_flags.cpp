@@ -20,6 +20,8 @@ void add_settings_flags(cxxopts::Options& opts) {
     ("audio-fps", "frame rate of precomputed speech features (default: 20 for built-in-feature models, 50 otherwise)",
      cxxopts::value<double>()->default_value("0"))
     ("word-vectors", "fastText .bin or .vec for models with text", cxxopts::value<std::string>()->default_value(""))
+    ("wavlm", "for a WavLM-feature model: WavLM-Large.pt, so --audio can be a sound file",
+     cxxopts::value<std::string>()->default_value(""))
     ("threads", "threads (0 = all cores)", cxxopts::value<int>()->default_value("0"))
     ("no-progress", "no progress bar");
 }
@@ -45,6 +47,7 @@ SampleSettings read_settings_flags(const cxxopts::ParseResult& args) {
   s.audio_fps = args["audio-fps"].as<double>();
   DG_CHECK(s.audio_fps >= 0, "--audio-fps must be > 0");
   s.word_vectors = args["word-vectors"].as<std::string>();
+  s.wavlm = args["wavlm"].as<std::string>();
   s.progress = !args.count("no-progress");
   return s;
 }

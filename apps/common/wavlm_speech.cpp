@@ -1,6 +1,7 @@
 #include "wavlm_speech.hpp"
 
 #include <cstdio>
+#include <map>
 
 #include "data/speech_input.hpp"
 #include "nn/wavlm_windows.hpp"
@@ -14,6 +15,13 @@ std::unique_ptr<WavLM> load_wavlm_verbose(const std::string& path) {
                static_cast<long long>(m->config().encoder_layers), static_cast<long long>(m->config().encoder_embed_dim),
                double(m->weight_bytes()) / 1e6);
   return m;
+}
+
+const WavLM& cached_wavlm(const std::string& path) {
+  static std::map<std::string, std::unique_ptr<WavLM>> models;
+  auto& slot = models[path];
+  if (!slot) slot = load_wavlm_verbose(path);
+  return *slot;
 }
 
 Tensor wavlm_speech_features(const WavLM& model, const std::string& speech, WavLMMode mode) {

@@ -16,6 +16,10 @@ enum class WavLMMode {
 // Loads the model and prints "WAVLM.pt: sha256 <hex>, <layers> layers of <dim> (<MB> MB)" to stderr.
 std::unique_ptr<WavLM> load_wavlm_verbose(const std::string& path);
 
+// The model at `path`, loaded (verbosely) on first use and kept for the program's lifetime, so a
+// batch of sampling jobs loads WavLM once.
+const WavLM& cached_wavlm(const std::string& path);
+
 // The features of one speech file; a dg::Error naming the file when it is too short.
 Tensor wavlm_speech_features(const WavLM& model, const std::string& speech, WavLMMode mode);
 
