@@ -15,6 +15,7 @@
 #include "nn/timestep.hpp"
 #include "tensor/error.hpp"
 #include "tensor/h5.hpp"
+#include "tensor/name_mismatch.hpp"
 #include "tensor/sha256.hpp"
 #include "tensor/torch_file.hpp"
 
@@ -106,7 +107,11 @@ DsgImportResult import_torch_denoiser(const DsgImportOptions& o) {
   Denoiser model(result.config, init);
 
   // Every name and shape, all mismatches at once.
-  std::vector<std::string> missing, unexpected, misshaped, wrong_values;
+  NameMismatches bad;
+  std::vector<std::string>& missing = bad.missing;
+  std::vector<std::string>& unexpected = bad.unexpected;
+  std::vector<std::string>& misshaped = bad.misshaped;
+  std::vector<std::string>& wrong_values = bad.wrong_values;
   std::set<std::string> known;
   const auto params = model.named_parameters();
   for (const auto& [name, p] : params) {
@@ -135,21 +140,13 @@ DsgImportResult import_torch_denoiser(const DsgImportOptions& o) {
       if (!(worst <= 1e-3)) wrong_values.push_back(name + " (max |file - formula| = " + std::to_string(worst) + ")");
     }
   }
-  if (!missing.empty() || !unexpected.empty() || !misshaped.empty() || !wrong_values.empty()) {
-    std::string msg = o.checkpoint + ": the state_dict does not fit a " +
-                      (o.naming == TorchModelNaming::Dsg ? "DSG" : "DeepGesture (OHGesture)") +
-                      " denoiser of the sizes its weights imply (motion " + std::to_string(result.config.motion_dim) +
-                      ", speech " + std::to_string(result.config.audio_dim) + ", text " +
-                      std::to_string(result.config.text_dim) + ", " + std::to_string(result.config.layers) + " layers):";
-    auto list = [&](const char* title, const std::vector<std::string>& v) {
-      if (v.empty()) return;
-      msg += std::string("\n  ") + title + " (" + std::to_string(v.size()) + "):";
-      for (const auto& s : v) msg += "\n    " + s;
-    };
-    list("missing", missing);
-    list("unexpected", unexpected);
-    list("wrong shape", misshaped);
-    list("buffer values differing from the formulas", wrong_values);
+  if (!bad.empty()) {
+    std::string msg = bad.report(
+        o.checkpoint + ": the state_dict does not fit a " +
+        (o.naming == TorchModelNaming::Dsg ? "DSG" : "DeepGesture (OHGesture)") +
+        " denoiser of the sizes its weights imply (motion " + std::to_string(result.config.motion_dim) + ", speech " +
+        std::to_string(result.config.audio_dim) + ", text " + std::to_string(result.config.text_dim) + ", " +
+        std::to_string(result.config.layers) + " layers; wrong values = buffers differing from the formulas):");
     if (o.naming == TorchModelNaming::Dsg && tensors.count("speech_linear_encoder.audio_feature_map.weight"))
       msg += "\n  (these are OHGesture's names: use `dg-import deepgesture`)";
     if (o.naming == TorchModelNaming::DeepGesture && tensors.count("WavEncoder.audio_feature_map.weight"))

@@ -6,6 +6,7 @@
 
 #include "nn/config_json.hpp"
 #include "tensor/atomic_file.hpp"
+#include "tensor/name_mismatch.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -17,29 +18,18 @@ void read_named_tensors(const H5File& f, const std::string& group, const std::ve
   std::set<std::string> stored;
   if (f.exists(group))
     for (const std::string& full : f.datasets_below(group)) stored.insert(full.substr(group.size() + 1));
-  std::vector<std::string> missing, misshaped, unexpected;
+  NameMismatches bad;
   std::set<std::string> wanted;
   for (const auto& [name, t] : targets) {
     wanted.insert(name);
     const std::string path = group + "/" + name;
-    if (!stored.count(name)) missing.push_back(name);
+    if (!stored.count(name)) bad.missing.push_back(name);
     else if (f.shape_of(path) != t.shape())
-      misshaped.push_back(name + " (file " + f.shape_of(path).str() + ", model " + t.shape().str() + ")");
+      bad.misshaped.push_back(name + " (file " + f.shape_of(path).str() + ", model " + t.shape().str() + ")");
   }
   for (const std::string& s : stored)
-    if (!wanted.count(s)) unexpected.push_back(s);
-  if (!missing.empty() || !misshaped.empty() || !unexpected.empty()) {
-    std::string msg = f.filename() + ": " + what + " in " + group + " do not fit the model:";
-    auto list = [&](const char* title, const std::vector<std::string>& v) {
-      if (v.empty()) return;
-      msg += std::string("\n  ") + title + " (" + std::to_string(v.size()) + "):";
-      for (const auto& s : v) msg += "\n    " + s;
-    };
-    list("missing", missing);
-    list("unexpected", unexpected);
-    list("wrong shape", misshaped);
-    DG_FAIL(msg);
-  }
+    if (!wanted.count(s)) bad.unexpected.push_back(s);
+  DG_CHECK(bad.empty(), bad.report(f.filename() + ": " + what + " in " + group + " do not fit the model:"));
   for (const auto& [name, t] : targets) {
     Tensor v = f.read(group + "/" + name);
     Tensor dst = t;

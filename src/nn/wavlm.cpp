@@ -11,6 +11,7 @@
 #include "tensor/error.hpp"
 #include "tensor/gemm.hpp"
 #include "tensor/layernorm.hpp"
+#include "tensor/name_mismatch.hpp"
 #include "tensor/sha256.hpp"
 #include "tensor/threads.hpp"
 #include "tensor/torch_file.hpp"
@@ -380,31 +381,21 @@ std::unique_ptr<WavLM> WavLM::load(const std::string& path) {
     order.push_back(name);
   }
   const auto wanted = wavlm_parameter_shapes(config);
-  std::vector<std::string> missing, unexpected, misshaped;
+  NameMismatches bad;
   std::set<std::string> known;
   for (const auto& [name, shape] : wanted) {
     known.insert(name);
     auto it = stored.find(name);
-    if (it == stored.end()) missing.push_back(name + " " + shape.str());
+    if (it == stored.end()) bad.missing.push_back(name + " " + shape.str());
     else if (Shape(it->second.sizes) != shape)
-      misshaped.push_back(name + " (file " + Shape(it->second.sizes).str() + ", model " + shape.str() + ")");
+      bad.misshaped.push_back(name + " (file " + Shape(it->second.sizes).str() + ", model " + shape.str() + ")");
   }
   for (const std::string& name : order)
-    if (!known.count(name)) unexpected.push_back(name + " " + Shape(stored[name].sizes).str());
-  if (!missing.empty() || !unexpected.empty() || !misshaped.empty()) {
-    std::string msg = path + ": the WavLM weights do not fit the model its cfg describes (" +
-                      std::to_string(config.encoder_layers) + " layers of " + std::to_string(config.encoder_embed_dim) +
-                      ", extractor_mode " + config.extractor_mode + "):";
-    auto list = [&](const char* title, const std::vector<std::string>& v) {
-      if (v.empty()) return;
-      msg += std::string("\n  ") + title + " (" + std::to_string(v.size()) + "):";
-      for (const auto& s : v) msg += "\n    " + s;
-    };
-    list("missing", missing);
-    list("unexpected", unexpected);
-    list("wrong shape", misshaped);
-    DG_FAIL(msg);
-  }
+    if (!known.count(name)) bad.unexpected.push_back(name + " " + Shape(stored[name].sizes).str());
+  DG_CHECK(bad.empty(), bad.report(path + ": the WavLM weights do not fit the model its cfg describes (" +
+                                   std::to_string(config.encoder_layers) + " layers of " +
+                                   std::to_string(config.encoder_embed_dim) + ", extractor_mode " +
+                                   config.extractor_mode + "):"));
   auto model = std::make_unique<WavLM>(config, [&](const std::string& name) {
     Tensor t = file.read(stored.at(name), name);
     for (int64_t i = 0; i < t.numel(); ++i)

@@ -64,7 +64,7 @@ void check_import(const DenoiserConfig& c, const std::string& name, TorchModelNa
 
 }  // namespace
 
-TEST_CASE("dg-import dsg: DSG's form of the full model (cuda:0 Parameters, file object) matches PyTorch") {
+TEST_CASE("dg-import dsg: DSG's form of the full model (cuda:0 Parameters through a file object) matches PyTorch") {
   SKIP_WITHOUT_TORCH();
   if (!fixtures_present()) {
     WARN("skipped: " << kStats << " or " << kSkeleton << " is absent");
@@ -73,7 +73,7 @@ TEST_CASE("dg-import dsg: DSG's form of the full model (cuda:0 Parameters, file 
   check_import(DenoiserConfig{}, "dsg", TorchModelNaming::Dsg);
 }
 
-TEST_CASE("dg-import deepgesture: OHGesture's prefixes, with text; DSG names are refused listing every mismatch") {
+TEST_CASE("dg-import deepgesture: OHGesture's prefixes with text and DSG names refused listing every mismatch") {
   SKIP_WITHOUT_TORCH();
   if (!fixtures_present()) {
     WARN("skipped: fixtures absent");

@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <unistd.h>
 
 #include "common/python_reference.hpp"
 #include "nn/wavlm.hpp"
@@ -93,7 +94,7 @@ TEST_CASE("wavlm: conv_feature_layers strings and cfg defaults") {
 // The small tests' files, written once by one Python process (wavlm_ref.py suite).
 const std::string& small_dir() {
   static const std::string dir = [] {
-    const std::string d = dgtest::fresh_scratch_dir("wavlm_small");
+    const std::string d = dgtest::fresh_scratch_dir("wavlm_small_" + std::to_string(::getpid()));
     auto save = [&](const std::string& name, const std::vector<real>& w) {
       write_npy(d + "/" + name, Shape{int64_t(w.size())}, std::vector<double>(w.begin(), w.end()));
     };
@@ -137,7 +138,7 @@ TEST_CASE("wavlm: small models match PyTorch through every file form") {
   CHECK(rel <= 1e-4);
 }
 
-TEST_CASE("wavlm: DSG's 4.4 s windows resampled to 88 frames, as DSG's sample.py makes them") {
+TEST_CASE("wavlm: DSG's 4.4 s windows resampled to 88 frames as in DSG's sample.py") {
   SKIP_WITHOUT_TORCH();
   const auto m = WavLM::load(small_dir() + "/small_path.pt");
   const std::vector<real> wav = test_wave(150000, 5);

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <iterator>
 #include <map>
+#include <unistd.h>
 
 #include "common/python_reference.hpp"
 #include "tensor/h5.hpp"
@@ -19,7 +20,7 @@ namespace {
 
 const std::string& pt_dir() {
   static const std::string dir = [] {
-    const std::string d = dgtest::fresh_scratch_dir("torch_files");
+    const std::string d = dgtest::fresh_scratch_dir("torch_files_" + std::to_string(::getpid()));
     REQUIRE(dgtest::run_python_reference("torch_files.py", d) == 0);
     return d;
   }();
@@ -50,7 +51,7 @@ void spit(const std::string& path, const std::vector<char>& bytes) {
 
 }  // namespace
 
-TEST_CASE("torch file: {'cfg','model'} through a path, a file object and the legacy format") {
+TEST_CASE("torch file: cfg and model through a path or a file object and in the legacy format") {
   SKIP_WITHOUT_TORCH();
   for (const char* stem : {"Small-Model", "fileobj", "legacy"}) {
     INFO(stem);
@@ -80,7 +81,7 @@ TEST_CASE("torch file: {'cfg','model'} through a path, a file object and the leg
   }
 }
 
-TEST_CASE("torch file: shared storages, offsets, strides and reduced precision, zip and legacy") {
+TEST_CASE("torch file: shared storages with offsets and strides and reduced precision in zip and legacy") {
   SKIP_WITHOUT_TORCH();
   for (const char* stem : {"views", "views_legacy"}) {
     INFO(stem);
@@ -110,7 +111,7 @@ TEST_CASE("torch file: a state_dict of nn.Parameters on cuda:0 storages") {
   check_against_expected(f, f.root(), "cuda_params");
 }
 
-TEST_CASE("torch file: a pickle naming os.system is refused, naming the global") {
+TEST_CASE("torch file: a pickle naming os.system is refused and the global named") {
   SKIP_WITHOUT_TORCH();
   try {
     TorchFile f(pt_dir() + "/evil.pt");
@@ -124,7 +125,7 @@ TEST_CASE("torch file: a pickle naming os.system is refused, naming the global")
   }
 }
 
-TEST_CASE("torch file: hand-made pickles: unknown opcodes and globals refused, containers built") {
+TEST_CASE("torch file: hand-made pickles build containers and unknown opcodes and globals are refused") {
   // A raw legacy-looking pickle that is not PyTorch's: its magic number is checked.
   const std::string dir = dgtest::fresh_scratch_dir("torch_files_raw");
   spit(dir + "/notmagic.pt", {'\x80', '\x02', 'K', '\x05', '.'});
@@ -155,7 +156,7 @@ TEST_CASE("torch file: hand-made pickles: unknown opcodes and globals refused, c
   CHECK_THROWS_WITH(parse("\x80\x02h\x07."), Catch::Contains("memo entry 7"));
 }
 
-TEST_CASE("torch file: truncated and corrupted files give a dg::Error, never a crash") {
+TEST_CASE("torch file: truncated and corrupted files give a dg::Error and never a crash") {
   SKIP_WITHOUT_TORCH();
   const std::string dir = dgtest::fresh_scratch_dir("torch_files_fuzz");
   for (const char* stem : {"fileobj", "legacy", "views"}) {
