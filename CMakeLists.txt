@@ -62,6 +62,8 @@ endforeach()
 add_library(dg_pocketsphinx INTERFACE)
 target_include_directories(dg_pocketsphinx SYSTEM INTERFACE ${_ps_includes})
 target_link_libraries(dg_pocketsphinx INTERFACE ${POCKETSPHINX_LINK_LIBRARIES})
+# PyTorch .pt checkpoints are zip archives (tensor/torch_file).
+pkg_check_modules(LIBZIP REQUIRED IMPORTED_TARGET libzip)
 
 # ---- the library -------------------------------------------------------------
 # Layers depend one way: tensor <- autograd <- nn <- diffusion; data needs only tensor.
@@ -87,7 +89,7 @@ function(dg_configure_library target)
   target_include_directories(${target} PUBLIC ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
   target_link_libraries(${target} PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX ${HDF5_C_LIBRARIES}
                         yaml-cpp PkgConfig::SNDFILE PkgConfig::SOXR PkgConfig::EBUR128 PkgConfig::FASTTEXT
-                        dg_pocketsphinx)
+                        dg_pocketsphinx PkgConfig::LIBZIP)
 endfunction()
 
 # The one library the programs and tests link (float32).

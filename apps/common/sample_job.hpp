@@ -31,6 +31,7 @@ struct SampleSettings {
   std::string upsample = "slerp";   // 20 -> 60 fps: repeat | linear | slerp
   double audio_fps = 0;        // frame rate of precomputed speech features; 0 = as recorded in the checkpoint
   std::string word_vectors;    // fastText .bin / .vec for text models
+  std::string wavlm;           // WavLM .pt: turns a sound file into a WavLM model's speech features
   bool progress = true;
 };
 

@@ -24,6 +24,8 @@ void add_settings_flags(cxxopts::Options& opts) {
                   "20 for built-in-feature models)", cxxopts::value<double>(), "FPS")
     ("word-vectors", "fastText .bin or .vec for models with text (default: the file recorded in the checkpoint)",
      cxxopts::value<std::string>(), "FILE")
+    ("wavlm", "for a WavLM-feature model: WavLM-Large.pt, so --audio can be a sound file", cxxopts::value<std::string>(),
+     "FILE")
     ("threads", "threads (default: DG_THREADS, else all cores)", cxxopts::value<int>(), "N")
     ("no-progress", "no progress bar");
 }
@@ -54,6 +56,7 @@ SampleSettings read_settings_flags(const cxxopts::ParseResult& args) {
                    "--audio-fps must be in (0, 1000] (WavLM features are 50 fps), got ", s.audio_fps);
   }
   if (args.count("word-vectors")) s.word_vectors = args["word-vectors"].as<std::string>();
+  if (args.count("wavlm")) s.wavlm = args["wavlm"].as<std::string>();
   s.progress = !args.count("no-progress");
   cli::apply_threads_option(args);
   return s;

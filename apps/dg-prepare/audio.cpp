@@ -12,6 +12,7 @@
 #include "tensor/atomic_file.hpp"
 #include "tensor/error.hpp"
 #include "tensor/npy.hpp"
+#include "wavlm_speech.hpp"
 
 namespace {
 
@@ -26,6 +27,15 @@ void write_csv(const std::string& path, const dg::FeatureMatrix& m) {
   });
 }
 
+int write_wavlm_features(const std::string& model_path, const std::string& in, const std::string& out, bool windows) {
+  DG_CHECK(out.size() >= 4 && out.compare(out.size() - 4, 4, ".npy") == 0, "output '", out, "' must end in .npy");
+  const auto model = dg::load_wavlm_verbose(model_path);
+  const dg::Tensor f = dg::wavlm_speech_features(*model, in, windows ? dg::WavLMMode::DsgWindows : dg::WavLMMode::Whole);
+  dg::write_npy(out, f);
+  std::printf("%s: WavLM features %s -> %s\n", in.c_str(), f.shape().str().c_str(), out.c_str());
+  return 0;
+}
+
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-prepare audio", "the built-in 81-d speech feature (ZeroEGGS log-mel + energy) of one file");
   opts.add_options()
@@ -34,16 +44,23 @@ int run(int argc, char** argv) {
     ("fps", "output frame rate", cxxopts::value<double>()->default_value("20"))
     ("frames", "number of output frames (default: floor(seconds * fps))", cxxopts::value<int64_t>())
     ("no-static-gain", "skip our static EBU R128 gain to -23 LUFS")
-    ("no-zeggs-loudnorm", "skip ZeroEGGS' -20 LUFS normalisation before the log-mel");
+    ("no-zeggs-loudnorm", "skip ZeroEGGS' -20 LUFS normalisation before the log-mel")
+    ("wavlm", "instead: WavLM final-layer features from this WavLM .pt (e.g. WavLM-Large.pt), "
+              "(frames, dim) float32 .npy at 50 fps", cxxopts::value<std::string>(), "FILE")
+    ("dsg-windows", "with --wavlm: DSG's per-window features, (windows, 88, dim), one 4.4 s window per 4 s");
   opts.parse_positional({"input"});
   const auto args = dg::cli::parse(opts, argc, argv,
-                                   {"SPEECH -o OUT.npy|OUT.csv [options]", {"dg-prepare audio speech.wav -o speech_features.npy"}, ""});
+                                   {"SPEECH -o OUT.npy|OUT.csv [--wavlm WavLM-Large.pt [--dsg-windows]] [options]",
+                                    {"dg-prepare audio speech.wav -o speech_features.npy",
+                                     "dg-prepare audio speech.wav --wavlm WavLM-Large.pt -o speech_wavlm.npy"}, ""});
   DG_USAGE_CHECK(args.count("input"), "no input file: dg-prepare audio SPEECH -o OUT.npy");
   DG_USAGE_CHECK(args.count("output"), "no output file: give -o OUT.npy or OUT.csv");
   const std::string in = args["input"].as<std::string>(), out = args["output"].as<std::string>();
   DG_USAGE_CHECK((out.size() >= 4 && out.compare(out.size() - 4, 4, ".csv") == 0) ||
                      (out.size() >= 4 && out.compare(out.size() - 4, 4, ".npy") == 0),
                  "the output '", out, "' must end in .npy or .csv");
+  if (args.count("wavlm")) return write_wavlm_features(args["wavlm"].as<std::string>(), in, out, args.count("dsg-windows") > 0);
+  DG_USAGE_CHECK(!args.count("dsg-windows"), "--dsg-windows needs --wavlm");
   const double fps = args["fps"].as<double>();
   DG_USAGE_CHECK(std::isfinite(fps) && fps > 0 && fps <= 1000, "--fps must be in (0, 1000], got ", fps);
   DG_USAGE_CHECK(!args.count("frames") || (args["frames"].as<int64_t>() >= 1 && args["frames"].as<int64_t>() <= 100000000),
