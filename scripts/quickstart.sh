@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The main job on the embedded default: set up (packages, build), make the synthetic dataset if
 # it is missing, train the small quick-start model on it and show its loss falling.
-# Then the trained model turns a held-out speech clip into a 60 fps BVH with dg-sample.
+# Then the trained model turns a held-out speech clip into a 60 fps BVH with dg-sample, and
+# dg-eval measures whether it learned: speech following, emotion accuracy, Fréchet distance.
 #
 # Extra arguments go to dg-train, e.g. `scripts/quickstart.sh --set train.steps=200`.
 set -euo pipefail
@@ -44,3 +45,17 @@ echo "== sampling: $SPEECH as Happy, 50-step DDIM (dg-sample) =="
 "$BIN/dg-sample" --checkpoint "$CKPT" --audio "$SPEECH" --emotion Happy --sampler ddim --steps 50 \
   --out "$RUN/happy.bvh" --no-progress
 echo "wrote $RUN/happy.bvh (open it in Blender: File > Import > Motion Capture (.bvh))"
+
+echo "== did it learn? every held-out speech in every emotion (dg-eval learning) =="
+"$BIN/dg-eval" learning --checkpoint "$CKPT" --dataset "$DATA/dataset.h5" --json "$RUN/learning.json" |
+  awk -F= '
+    { v[$1] = $2 }
+    END {
+      printf("speech following   r = %.2f  (another clip'"'"'s speech: %.2f; the recordings: %.2f)\n", v["speech_r"], v["speech_r_control"], v["speech_r_truth"])
+      printf("emotion accuracy   %.0f %%  (posture %.0f %%, amplitude %.0f %%, tempo %.0f %%; chance %.0f %%)\n", 100 * v["emotion_accuracy"],
+             100 * v["emotion_accuracy_posture"], 100 * v["emotion_accuracy_amplitude"], 100 * v["emotion_accuracy_tempo"], 100 * v["emotion_chance"])
+      printf("Frechet distance   %.2f  (train vs valid recordings %.2f, static emotion pose %.2f, mean pose %.2f)\n", v["fd"],
+             v["fd_train_valid"], v["fd_static_emotion"], v["fd_mean_pose"])
+      printf("jerk vs recordings root %.2fx, wrists %.2fx\n", v["jerk_root_ratio"], v["jerk_wrist_ratio"])
+    }'
+echo "all figures: $RUN/learning.json"
