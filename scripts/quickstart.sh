@@ -44,7 +44,8 @@ SPEECH=$(ls "$DATA"/takes/valid/*_Happy_*.wav | head -1)
 echo "== sampling: $SPEECH as Happy, 50-step DDIM (dg-sample) =="
 "$BIN/dg-sample" --checkpoint "$CKPT" --audio "$SPEECH" --emotion Happy --sampler ddim --steps 50 \
   --out "$RUN/happy.bvh" --no-progress
-echo "wrote $RUN/happy.bvh (open it in Blender: File > Import > Motion Capture (.bvh))"
+"$BIN/dg-render" "$RUN/happy.bvh" --audio "$SPEECH" -o "$RUN/happy.mp4"
+echo "wrote $RUN/happy.bvh and, drawn with its speech, $RUN/happy.mp4"
 
 echo "== did it learn? every held-out speech in every emotion (dg-eval learning) =="
 "$BIN/dg-eval" learning --checkpoint "$CKPT" --dataset "$DATA/dataset.h5" --json "$RUN/learning.json" |
