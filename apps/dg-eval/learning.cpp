@@ -51,7 +51,7 @@ int run(int argc, char** argv) {
   o.measure.pca_components = args["pca"].as<int>();
   DG_CHECK(o.measure.pca_components >= 1, "--pca must be >= 1, got ", o.measure.pca_components);
   const std::string json = args["json"].as<std::string>();
-  apply_threads_flag(args);
+  cli::apply_threads_option(args);
 
   const SamplingModel model = load_sampling_model(args["checkpoint"].as<std::string>());
   const LearningReport r = run_learning_eval(model, args["dataset"].as<std::string>(), o);

@@ -51,7 +51,7 @@ int run(int argc, char** argv) {
   DG_CHECK(max_clips >= 0, "--max-clips must be >= 0, got ", max_clips);
   const uint64_t seed = args["seed"].as<uint64_t>();
   const std::string json = args["json"].as<std::string>();
-  apply_threads_flag(args);
+  cli::apply_threads_option(args);
 
   const SamplingModel model = load_sampling_model(args["checkpoint"].as<std::string>());
   const EvalDataset data(args["dataset"].as<std::string>(), model);
