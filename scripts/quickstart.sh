@@ -48,7 +48,7 @@ echo "== sampling: $SPEECH as Happy, 50-step DDIM (dg-sample) =="
 echo "wrote $RUN/happy.bvh and, drawn with its speech, $RUN/happy.mp4"
 
 echo "== did it learn? every held-out speech in every emotion (dg-eval learning) =="
-"$BIN/dg-eval" learning --checkpoint "$CKPT" --dataset "$DATA/dataset.h5" --json "$RUN/learning.json" |
+"$BIN/dg-eval" learning --checkpoint "$CKPT" --dataset "$DATA/dataset.h5" --json "$RUN/learning.json" --no-progress |
   awk -F= '
     { v[$1] = $2 }
     END {
