@@ -12,6 +12,7 @@
 #include "data/word_timings.hpp"
 #include "nn/checkpoint.hpp"
 #include "apps/tiny_dataset.hpp"
+#include "common/test_configs.hpp"
 #include "robust_util.hpp"
 #include "tensor/h5.hpp"
 #include "tensor/npy.hpp"
@@ -165,20 +166,7 @@ TEST_CASE("HDF5: a dataset file with broken attributes or index is an error nami
 
 TEST_CASE("checkpoint: a NaN weight is named with file and dataset", "[robust][checkpoint]") {
   const Scratch d("checkpoint");
-  dg::DenoiserConfig c;
-  c.motion_dim = 6;
-  c.audio_dim = 3;
-  c.n_poses = 8;
-  c.n_seed = 2;
-  c.latent_dim = 16;
-  c.style_latent = 4;
-  c.audio_latent = 4;
-  c.layers = 1;
-  c.heads = 2;
-  c.ff_size = 16;
-  c.local_heads = 2;
-  c.attention_window = 4;
-  c.styles = {"A", "B"};
+  const dg::DenoiserConfig c = dgtest::gradcheck_config(0);  // any small model will do
   dg::Generator init(1);
   dg::Denoiser model(c, init);
   dg::save_checkpoint(d / "ok.h5", model);
