@@ -30,14 +30,9 @@ std::vector<real> test_wave(int64_t n, uint64_t seed) {
   return w;
 }
 
-// Relative difference of the final features: max |ours − torch| / max |torch|.
-double compare(const WavLM& m, const std::string& model, const std::vector<real>& wav, const std::string& dir,
-               const std::string& tag) {
-  write_npy(dir + "/" + tag + ".wav.npy", Shape{int64_t(wav.size())}, std::vector<double>(wav.begin(), wav.end()));
-  REQUIRE(dgtest::run_python_reference("wavlm_ref.py", "run --model " + model + " --wav " + dir + "/" + tag +
-                                                            ".wav.npy --out " + dir + "/" + tag + ".ref.npy") == 0);
-  const Tensor ours = m.extract_features(wav.data(), int64_t(wav.size()));
-  const NpyArray ref = read_npy(dir + "/" + tag + ".ref.npy");
+// max |ours − ref| / max |ref| against a reference .npy.
+double relative_difference(const Tensor& ours, const std::string& ref_path) {
+  const NpyArray ref = read_npy(ref_path);
   REQUIRE(ours.shape() == ref.shape);
   double diff = 0, scale = 0;
   for (int64_t i = 0; i < ours.numel(); ++i) {
@@ -45,6 +40,16 @@ double compare(const WavLM& m, const std::string& model, const std::vector<real>
     scale = std::max(scale, std::abs(ref.values[i]));
   }
   return diff / scale;
+}
+
+// Relative difference of the final features: max |ours − torch| / max |torch|.
+double compare(const WavLM& m, const std::string& model, const std::vector<real>& wav, const std::string& dir,
+               const std::string& tag) {
+  write_npy(dir + "/" + tag + ".wav.npy", Shape{int64_t(wav.size())}, std::vector<double>(wav.begin(), wav.end()));
+  REQUIRE(dgtest::run_python_reference("wavlm_ref.py", "run --model " + model + " --wav " + dir + "/" + tag +
+                                                            ".wav.npy --out " + dir + "/" + tag + ".ref.npy") == 0);
+  const Tensor ours = m.extract_features(wav.data(), int64_t(wav.size()));
+  return relative_difference(ours, dir + "/" + tag + ".ref.npy");
 }
 
 void make_model(const std::string& path, const std::string& config, const std::string& variant) {
@@ -107,16 +112,6 @@ const std::string& small_dir() {
   return dir;
 }
 
-double relative_difference(const Tensor& ours, const std::string& ref_path) {
-  const NpyArray ref = read_npy(ref_path);
-  REQUIRE(ours.shape() == ref.shape);
-  double diff = 0, scale = 0;
-  for (int64_t i = 0; i < ours.numel(); ++i) {
-    diff = std::max(diff, std::abs(double(ours[i]) - ref.values[i]));
-    scale = std::max(scale, std::abs(ref.values[i]));
-  }
-  return diff / scale;
-}
 
 TEST_CASE("wavlm: small models match PyTorch through every file form") {
   SKIP_WITHOUT_TORCH();
