@@ -35,6 +35,13 @@ std::vector<double> BodyTrack::wrist_speed() const {
   return v;
 }
 
+std::vector<double> BodyTrack::wrist_height() const {
+  std::vector<double> h(static_cast<size_t>(frames), 0.0);
+  for (int64_t t = 0; t < frames; ++t)
+    h[t] = 0.5 * ((left_wrist[t].y() - hips[t].y()) + (right_wrist[t].y() - hips[t].y()));
+  return h;
+}
+
 double BodyTrack::root_acceleration() const { return mean_second_difference(hips, fps); }
 
 double BodyTrack::wrist_acceleration() const {

@@ -25,6 +25,9 @@ struct BodyTrack {
   // (frames) the speed of each wrist relative to the hips, |Δp|·fps in cm/s, averaged over the
   // two hands; frame 0 repeats frame 1 so the series keeps the motion's length.
   std::vector<double> wrist_speed() const;
+  // (frames) the height of the wrists above the hips (world Y, cm), averaged over the two hands:
+  // how far the hands are raised into the gesture space.
+  std::vector<double> wrist_height() const;
   // Mean per-frame acceleration |p[t+1] − 2p[t] + p[t−1]|·fps² (cm/s²) of the hips, and of the
   // two wrists (world positions, averaged over the hands). 0 for fewer than 3 frames.
   double root_acceleration() const;

@@ -100,16 +100,20 @@ LearningReport evaluate_learning(const LearningData& d, const LearningOptions& o
 
   // Speech following.
   const int window = centred_window(o.smooth_seconds, o.fps);
-  std::vector<double> r, r_control, r_truth;
-  for (const MeasuredMotion& s : d.samples) {
-    const std::vector<double> speed = s.track.wrist_speed();
-    r.push_back(speech_r(speed, d.envelopes[s.clip], window));
-    if (V >= 2) r_control.push_back(speech_r(speed, d.envelopes[(s.clip + 1) % V], window));
+  for (const auto& [key, series] : {std::pair<std::string, std::vector<double> (BodyTrack::*)() const>{
+                                        "speech_r", &BodyTrack::wrist_speed},
+                                    {"speech_r_height", &BodyTrack::wrist_height}}) {
+    std::vector<double> r, r_control, r_truth;
+    for (const MeasuredMotion& s : d.samples) {
+      const std::vector<double> x = (s.track.*series)();
+      r.push_back(speech_r(x, d.envelopes[s.clip], window));
+      if (V >= 2) r_control.push_back(speech_r(x, d.envelopes[(s.clip + 1) % V], window));
+    }
+    for (int c = 0; c < V; ++c) r_truth.push_back(speech_r((d.valid[c].track.*series)(), d.envelopes[c], window));
+    out.emplace_back(key, finite_mean(r));
+    out.emplace_back(key + "_control", finite_mean(r_control));
+    out.emplace_back(key + "_truth", finite_mean(r_truth));
   }
-  for (int c = 0; c < V; ++c) r_truth.push_back(speech_r(d.valid[c].track.wrist_speed(), d.envelopes[c], window));
-  out.emplace_back("speech_r", finite_mean(r));
-  out.emplace_back("speech_r_control", finite_mean(r_control));
-  out.emplace_back("speech_r_truth", finite_mean(r_truth));
 
   // Emotion.
   std::vector<std::vector<double>> seg;

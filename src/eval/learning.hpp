@@ -6,6 +6,10 @@
 //              loudness envelope, both smoothed by a centred 0.5 s moving average (11 frames),
 //              per motion; the mean over samples. Control: each sample against another held-out
 //              clip's envelope (truncated to the shorter). Truth: the recordings themselves.
+//              The same with the wrist height above the hips in place of the speed
+//              (speech_r_height*): speed follows the beats, height how far the hands are raised
+//              while speaking, the slower part of gesture (its sign is the data's: compare with
+//              the truth's).
 //   emotion    a nearest-centroid classifier (emotion_classifier.hpp) fitted on the training
 //              clips' segments; each sample is classified by its mean segment features, with
 //              all groups and with each group alone. Chance = 1 / number of emotions.

@@ -45,7 +45,8 @@ TEST_CASE("run_learning_eval: every figure, in range, the recordings follow thei
   CHECK(bvhs == 36);
   CHECK(r.envelope_source == "waveform rms");
 
-  for (const char* k : {"speech_r", "speech_r_control", "speech_r_truth"}) {
+  for (const char* k : {"speech_r", "speech_r_control", "speech_r_truth", "speech_r_height", "speech_r_height_control",
+                        "speech_r_height_truth"}) {
     INFO(k);
     CHECK(std::isfinite(r.get(k)));
     CHECK(std::abs(r.get(k)) <= 1);

@@ -107,6 +107,9 @@ TEST_CASE("BodyTrack: wrist speed relative to the hips and accelerations of know
     b.right_wrist.push_back(b.hips.back() + dg::Vec3(0, 0, 10 * s)); // 10 cm/s relative
   }
   for (double v : b.wrist_speed()) CHECK(v == Approx(20));
+  // Height above the hips: the left wrist rises 30·s cm, the right stays level, so the mean is 15·s.
+  const std::vector<double> h = b.wrist_height();
+  for (int t = 0; t < 10; ++t) CHECK(h[t] == Approx(15 * t / 20.0).margin(1e-12));
   CHECK(b.root_acceleration() == Approx(0).margin(1e-9));
   // p = ½·a·s² has second difference a·Δs², i.e. acceleration a.
   for (int t = 0; t < 10; ++t) b.hips[t] = dg::Vec3(0.5 * 80 * std::pow(t / 20.0, 2), 0, 0);
