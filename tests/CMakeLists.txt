@@ -55,7 +55,7 @@ dg_test_area(data      deepgesture     THREADS 2)
 dg_test_area(apps      dg_app_common   THREADS 2)
 # dg-eval: the metrics (src/eval) and the learning run (apps/common/learning_eval).
 dg_test_area(eval      dg_app_common   THREADS 2)
-add_dependencies(test_eval dg-eval)
+add_dependencies(test_eval dg-eval dg-train)
 dg_test_area(render    deepgesture_render THREADS 2)
 if(TARGET test_render)
   add_dependencies(test_render dg-render)  # its tests run the program
