@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "tensor/atomic_file.hpp"
+#include "tensor/h5_checked_reader.hpp"
 #include "tensor/memory_limit.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -92,6 +93,12 @@ Handle variable_string_type(hid_t file_type) {
   return type;
 }
 
+// ": <why>" when the checking driver refused a global heap collection during the last read.
+std::string heap_note() {
+  const std::string why = take_heap_complaint();
+  return why.empty() ? "" : ": " + why;
+}
+
 std::vector<hsize_t> to_dims(const Shape& s) { return std::vector<hsize_t>(s.dims().begin(), s.dims().end()); }
 
 }  // namespace
@@ -106,7 +113,11 @@ H5File::H5File(const std::string& filename, Mode mode) : filename_(filename) {
   } else {
     DG_CHECK(std::filesystem::exists(filename), "no such file: ", filename);
     DG_CHECK(H5Fis_hdf5(filename.c_str()) > 0, filename, " is not an HDF5 file (or is truncated)");
-    id = H5Fopen(filename.c_str(), mode == Mode::Read ? H5F_ACC_RDONLY : H5F_ACC_RDWR, H5P_DEFAULT);
+    // Reading goes through the checking driver (tensor/h5_checked_reader.hpp): libhdf5 would
+    // hang on some corrupt files.
+    Handle fapl(mode == Mode::Read ? static_cast<hid_t>(checked_read_fapl()) : -1, H5Pclose);
+    id = H5Fopen(filename.c_str(), mode == Mode::Read ? H5F_ACC_RDONLY : H5F_ACC_RDWR,
+                 fapl.ok() ? fapl.get() : H5P_DEFAULT);
     DG_CHECK(id >= 0, "cannot open HDF5 file ", filename, " (corrupt or truncated?)");
   }
   id_ = id;
@@ -329,9 +340,11 @@ std::vector<std::string> H5File::read_strings(const std::string& path) const {
   std::vector<std::string> out;
   if (H5Tis_variable_str(ftype.get()) > 0) {
     Handle mtype = variable_string_type(ftype.get());
+    check_fits_in_memory(checked_bytes(n, sizeof(char*)), where(path));
     std::vector<char*> ptrs(n, nullptr);
+    take_heap_complaint();
     DG_CHECK(H5Dread(o.ds.get(), mtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) >= 0, "cannot read ",
-             where(path));
+             where(path), heap_note());
     for (char* p : ptrs) {
       out.emplace_back(p ? p : "");
       H5free_memory(p);
@@ -398,7 +411,9 @@ std::string H5File::attr_string(const std::string& path, const std::string& name
   if (H5Tis_variable_str(ftype.get()) > 0) {
     Handle mtype = variable_string_type(ftype.get());
     char* p = nullptr;
-    DG_CHECK(H5Aread(attr.get(), mtype.get(), &p) >= 0, "cannot read attribute '", name, "' of ", where(path));
+    take_heap_complaint();
+    DG_CHECK(H5Aread(attr.get(), mtype.get(), &p) >= 0, "cannot read attribute '", name, "' of ", where(path),
+             heap_note());
     std::string s = p ? p : "";
     H5free_memory(p);
     return s;

@@ -145,6 +145,9 @@ TEST_CASE("dg-sample: a checkpoint with a NaN weight or a broken file is named",
   expect_program_fails("dg-sample", "--checkpoint " + (d / "cut.h5") + fast, "cut.h5", out);
   write_text(d / "text.h5", "not hdf5");
   expect_program_fails("dg-sample", "--checkpoint " + (d / "text.h5") + fast, "text.h5", out);
+  // A corrupt global heap: libhdf5 1.10.8 alone would loop forever reading the configuration.
+  const std::string heap = with_global_heap_object(d / "ok.h5", d / "heap.h5", 0, 0);
+  expect_program_fails("dg-sample", "--checkpoint " + heap + fast, "the global heap collection", out);
   write_text(d / "short.wav", "RIFF");
   expect_program_fails("dg-sample", "--checkpoint " + (d / "ok.h5") + " --sampler ddim --steps 2 --no-progress --emotion Happy"
                        " --audio " + (d / "short.wav") + " --out " + out, "short.wav", out);

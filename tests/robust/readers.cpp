@@ -248,3 +248,37 @@ TEST_CASE("CSV matrices: ragged rows and non-numbers name file and line", "[robu
   write_text(d / "n.csv", "1,2\n3,abc\n");
   expect_error([&] { dg::read_csv_matrix(d / "n.csv"); }, {d / "n.csv", ":2", "abc"});
 }
+
+TEST_CASE("HDF5: a corrupt global heap (libhdf5 1.10.8 loops forever on it) is an error, not a hang",
+          "[robust][h5]") {
+  const Scratch d("global_heap");
+  const std::string good = d / "good.h5";
+  dg::write_h5_atomically(good, [](dg::H5File& f) {
+    f.set_attr("/", "format", std::string("deepgesture-checkpoint"));
+    f.write_strings("/names", {"alpha", "beta"});
+  });
+  {
+    dg::H5File f(good, dg::H5File::Mode::Read);
+    CHECK(f.attr_string("/", "format") == "deepgesture-checkpoint");
+    CHECK(f.read_strings("/names") == std::vector<std::string>{"alpha", "beta"});
+  }
+  // The free-space object (index 0) with size 0: the decoder would never move forward.
+  const std::string loop = with_global_heap_object(good, d / "loop.h5", 0, 0);
+  expect_error([&] { dg::H5File f(loop, dg::H5File::Mode::Read); f.attr_string("/", "format"); },
+               {loop, "'format'", "global heap", "loop forever"});
+  expect_error([&] { dg::H5File f(loop, dg::H5File::Mode::Read); f.read_strings("/names"); }, {loop, "/names", "global heap"});
+  // An object claiming more bytes than its collection holds (libhdf5 would copy past it).
+  const std::string big = with_global_heap_object(good, d / "big.h5", 1, uint64_t{1} << 40);
+  expect_error([&] { dg::H5File f(big, dg::H5File::Mode::Read); f.attr_string("/", "format"); },
+               {big, "global heap", "past the collection's end"});
+}
+
+TEST_CASE("checkpoint: a corrupt global heap in the configuration is an error naming the file", "[robust][checkpoint][h5]") {
+  const Scratch d("checkpoint_heap");
+  const dg::DenoiserConfig c = dgtest::gradcheck_config(0);
+  dg::Generator init(1);
+  dg::Denoiser model(c, init);
+  dg::save_checkpoint(d / "ok.h5", model);
+  const std::string bad = with_global_heap_object(d / "ok.h5", d / "loop.h5", 0, 0);
+  expect_error([&] { dg::load_denoiser(bad); }, {bad, "global heap"});
+}

@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <functional>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -36,6 +37,21 @@ inline void write_text(const std::string& path, const std::string& text) {
 inline void write_bytes(const std::string& path, const std::vector<unsigned char>& bytes) {
   std::ofstream out(path, std::ios::binary);
   out.write(reinterpret_cast<const char*>(bytes.data()), static_cast<std::streamsize>(bytes.size()));
+}
+
+// A copy of `good` whose first global heap object (where libhdf5 keeps variable-length
+// strings) gets index `index` and size `size`; returns the copy's path.
+inline std::string with_global_heap_object(const std::string& good, const std::string& out, uint16_t index,
+                                           uint64_t size) {
+  std::ifstream in(good, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t at = bytes.find("GCOL");
+  REQUIRE(at != std::string::npos);
+  REQUIRE(at + 32 <= bytes.size());
+  for (int i = 0; i < 2; ++i) bytes[at + 16 + i] = static_cast<char>((index >> (8 * i)) & 0xff);
+  for (int i = 0; i < 8; ++i) bytes[at + 24 + i] = static_cast<char>((size >> (8 * i)) & 0xff);
+  write_text(out, bytes);
+  return out;
 }
 
 // Files in `dir` (recursively) whose names contain ".tmp." — a temporary left behind.
