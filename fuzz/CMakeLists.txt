@@ -4,8 +4,27 @@ if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   return()
 endif()
 
+# The readers the targets exercise and what they call, and nothing else: this clang build takes
+# a few minutes on 2 cores (the whole library would take most of an hour). A target that needs
+# another file fails to link; add the file here.
+set(DG_FUZZ_READER_SOURCES
+  src/tensor/atomic_file.cpp src/tensor/block_cache.cpp src/tensor/gemm.cpp src/tensor/h5.cpp src/tensor/h5_checked_reader.cpp src/tensor/memory_limit.cpp
+  src/tensor/npy.cpp src/tensor/packed_gemm.cpp src/tensor/shape.cpp src/tensor/storage.cpp src/tensor/tensor.cpp src/tensor/threads.cpp
+  src/data/audio_io.cpp src/data/bvh.cpp src/data/csv_matrix.cpp src/data/dataset_file.cpp src/data/norm_stats.cpp src/data/rotation.cpp
+  src/data/skeleton.cpp src/data/word_timings.cpp
+  src/nn/checkpoint_config.cpp src/nn/config_json.cpp src/nn/denoiser_config.cpp
+  apps/common/config.cpp)
+list(TRANSFORM DG_FUZZ_READER_SOURCES PREPEND ${CMAKE_SOURCE_DIR}/)
+add_library(dg_fuzz_readers STATIC ${DG_FUZZ_READER_SOURCES})
+dg_configure_library(dg_fuzz_readers)
+target_include_directories(dg_fuzz_readers PUBLIC ${CMAKE_SOURCE_DIR}/apps/common)
+target_link_libraries(dg_fuzz_readers PUBLIC yaml-cpp)
+
+# Seconds per target; the ctest `fuzz` (tests/CMakeLists.txt) passes its own.
 set(DG_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs in its ctest")
 set(DG_FUZZ_TARGETS bvh npy wav word_timings yaml_config h5)
+# The seed corpus: written by dg-fuzz-seeds of the test build (scripts/fuzz.sh passes its folder).
+set(DG_FUZZ_SEEDS "" CACHE PATH "folder with the seed corpus (<target>/ inside), from dg-fuzz-seeds")
 # Fixture files that seed each target's corpus (when ../shared/fixtures is present).
 set(_glob_bvh "*.bvh")
 set(_glob_npy "*.npy")
@@ -14,22 +33,13 @@ set(_glob_word_timings "*.TextGrid")
 set(_glob_yaml_config "*.yaml")
 set(_glob_h5 "*.h5")
 set(_len_h5 65536)
-# libhdf5 1.10.8 itself loops forever on some corrupt files (H5HG_read on a damaged global
-# heap, reading a string attribute): that hang is upstream's, so the bounded run records
-# timeouts (timeout-* files) without failing; crashes and sanitizer reports still fail it.
-set(_args_h5 "-fork=1 -ignore_timeouts=1")
 set(_len_wav 16384)
 get_filename_component(_fixtures ${CMAKE_SOURCE_DIR}/../shared/fixtures ABSOLUTE)
-
-add_executable(dg-fuzz-seeds make_seeds.cpp)
-target_link_libraries(dg-fuzz-seeds PRIVATE deepgesture)
-add_test(NAME fuzz:seeds COMMAND dg-fuzz-seeds ${CMAKE_CURRENT_BINARY_DIR}/seeds)
-set_tests_properties(fuzz:seeds PROPERTIES FIXTURES_SETUP dg_fuzz_seeds)
 
 foreach(t ${DG_FUZZ_TARGETS})
   add_executable(fuzz_${t} fuzz_${t}.cpp)
   target_include_directories(fuzz_${t} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
-  target_link_libraries(fuzz_${t} PRIVATE dg_app_common)
+  target_link_libraries(fuzz_${t} PRIVATE dg_fuzz_readers)
   target_link_options(fuzz_${t} PRIVATE -fsanitize=fuzzer)
   if(DEFINED _len_${t})
     set(_len ${_len_${t}})
@@ -37,10 +47,10 @@ foreach(t ${DG_FUZZ_TARGETS})
     set(_len 8192)
   endif()
   add_test(NAME fuzz:${t}
-           COMMAND ${CMAKE_COMMAND} -DFUZZER=$<TARGET_FILE:fuzz_${t}> -DSEEDS=${CMAKE_CURRENT_BINARY_DIR}/seeds/${t}
+           COMMAND ${CMAKE_COMMAND} -DFUZZER=$<TARGET_FILE:fuzz_${t}> -DSEEDS=${DG_FUZZ_SEEDS}/${t}
                    -DCORPUS=${CMAKE_CURRENT_BINARY_DIR}/corpus/${t} -DSECONDS=${DG_FUZZ_SECONDS} -DMAX_LEN=${_len}
-                   -DFIXTURES=${_fixtures} -DFIXTURE_GLOB=${_glob_${t}} "-DEXTRA=${_args_${t}}" -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.cmake)
+                   -DFIXTURES=${_fixtures} -DFIXTURE_GLOB=${_glob_${t}} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.cmake)
   math(EXPR _timeout "${DG_FUZZ_SECONDS} * 3 + 60")
-  set_tests_properties(fuzz:${t} PROPERTIES FIXTURES_REQUIRED dg_fuzz_seeds TIMEOUT ${_timeout}
+  set_tests_properties(fuzz:${t} PROPERTIES TIMEOUT ${_timeout}
                        ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1;DG_THREADS=1")
 endforeach()

@@ -1,5 +1,7 @@
 // HDF5 inputs: the file opened as a dataset (header, index, every clip's rows) and as a
-// checkpoint (configuration and weights). Malformed files must be dg::Errors.
+// checkpoint (root attributes, configuration, every weight under /model). Malformed files must
+// be dg::Errors. (Building the model from the configuration is not parsing and is left out, so
+// the target links only the readers.)
 #include "data/dataset_file.hpp"
 #include "fuzz_util.hpp"
 #include "nn/checkpoint.hpp"
@@ -21,7 +23,8 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     } catch (const dg::Error&) {
     }
     try {
-      (void)dg::load_denoiser(in.path());
+      dg::read_checkpoint_config(f).validate();
+      for (const std::string& w : f.datasets_below("/model")) (void)f.read(w);
     } catch (const dg::Error&) {
     }
   } catch (const dg::Error&) {

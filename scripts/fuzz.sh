@@ -1,30 +1,35 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer targets (fuzz/) with clang, ASan and UBSan in build-fuzz/ and runs each
-# for SECONDS (default 20) from the seed corpus. Exit 77 (ctest: skipped) without clang.
-#   scripts/fuzz.sh [SECONDS]        e.g. scripts/fuzz.sh 600 for a long run by hand
-#   scripts/fuzz.sh --if-built 20   (the ctest) skip unless the fuzz build exists or DG_FUZZ_CI=1:
-#                                    building it is a second, clang build of the library
+# Builds the libFuzzer targets (fuzz/) with clang, ASan and UBSan in build-fuzz/ (only the
+# readers they exercise: a few minutes on 2 cores, ccache when present) and runs each for
+# SECONDS from the seed corpus that dg-fuzz-seeds (built by the test build) writes.
+#   scripts/fuzz.sh [SECONDS]   default $DG_FUZZ_SECONDS or 20; e.g. scripts/fuzz.sh 600 by hand
+# Environment: FUZZ_BUILD_DIR (build-fuzz), FUZZ_SEEDS_PROGRAM (the dg-fuzz-seeds to use; else
+# it is built in ${BUILD_DIR:-build}), JOBS (2). Exit 77 (ctest: skipped) without clang.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-IF_BUILT=0
-if [ "${1:-}" = "--if-built" ]; then IF_BUILT=1; shift; fi
-SECONDS_EACH=${1:-20}
+SECONDS_EACH=${1:-${DG_FUZZ_SECONDS:-20}}
 FUZZ_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
-if [ $IF_BUILT -eq 1 ] && [ ! -f "$FUZZ_DIR/CMakeCache.txt" ] && [ "${DG_FUZZ_CI:-0}" != 1 ]; then
-  echo "skipped: no fuzz build in $FUZZ_DIR; run scripts/fuzz.sh once (or set DG_FUZZ_CI=1) to build it"
-  exit 77
-fi
 if ! command -v clang++ >/dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1; then
   echo "skipped: the fuzz targets need clang++ and libFuzzer (Debian: clang libclang-rt-14-dev libomp-dev)"
   exit 77
 fi
-if [ ! -f "$FUZZ_DIR/CMakeCache.txt" ]; then
-  CC=clang CXX=clang++ cmake -S . -B "$FUZZ_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DDG_FUZZ=ON \
-    -DDG_SANITIZE=address,undefined -DDG_BUILD_TESTS=OFF -DDG_NATIVE=OFF >/dev/null
+SEEDS_PROGRAM=${FUZZ_SEEDS_PROGRAM:-}
+if [ -z "$SEEDS_PROGRAM" ]; then
+  cmake --build "${BUILD_DIR:-build}" -j "${JOBS:-2}" --target dg-fuzz-seeds >/dev/null
+  SEEDS_PROGRAM="${BUILD_DIR:-build}/tests/dg-fuzz-seeds"
 fi
-cmake -S . -B "$FUZZ_DIR" -DDG_FUZZ_SECONDS="$SECONDS_EACH" >/dev/null
-cmake --build "$FUZZ_DIR" -j "${JOBS:-2}" --target dg-fuzz-seeds fuzz_bvh fuzz_npy fuzz_wav fuzz_word_timings \
-  fuzz_yaml_config fuzz_h5
+if [ ! -f "$FUZZ_DIR/CMakeCache.txt" ]; then
+  launcher=()
+  if command -v ccache >/dev/null; then launcher=(-DCMAKE_C_COMPILER_LAUNCHER=ccache -DCMAKE_CXX_COMPILER_LAUNCHER=ccache); fi
+  # -O1 with line tables: libFuzzer's usual build, and half the compile time of -O2 -g.
+  CC=clang CXX=clang++ cmake -S . -B "$FUZZ_DIR" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG" "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -gline-tables-only -DNDEBUG" \
+    "${launcher[@]}" -DDG_FUZZ=ON -DDG_SANITIZE=address,undefined -DDG_BUILD_TESTS=OFF -DDG_NATIVE=OFF >/dev/null
+fi
+SEEDS=$(cd "$FUZZ_DIR" && pwd)/fuzz/seeds
+cmake -S . -B "$FUZZ_DIR" -DDG_FUZZ_SECONDS="$SECONDS_EACH" -DDG_FUZZ_SEEDS="$SEEDS" >/dev/null
+cmake --build "$FUZZ_DIR" -j "${JOBS:-2}" --target fuzz_bvh fuzz_npy fuzz_wav fuzz_word_timings fuzz_yaml_config fuzz_h5
+"$SEEDS_PROGRAM" "$SEEDS"
 cd "$FUZZ_DIR"
 status=0
 ctest -R '^fuzz:' -V --output-on-failure >fuzz.log 2>&1 || status=$?

@@ -67,13 +67,16 @@ dg_test_area(robust    dg_app_common   THREADS 2)
 if(TARGET test_robust)
   add_dependencies(test_robust dg-train dg-prepare dg-sample)
 endif()
-# The fuzz targets, 20 s each, from their clang build (scripts/fuzz.sh). Skipped without clang,
-# and unless that build exists or DG_FUZZ_CI=1 (which builds it: a second build of the
-# library). Label "fuzz": `ctest -LE fuzz` leaves it out.
+# The fuzz targets (fuzz/), each for $DG_FUZZ_SECONDS (default 20) from the seeds dg-fuzz-seeds
+# writes, in their own clang build of the readers (scripts/fuzz.sh; a few minutes cold, ccache).
+# Skipped without clang. Label "fuzz": `ctest -LE fuzz` leaves it out. It starts first (COST) so
+# it overlaps the other tests.
+add_executable(dg-fuzz-seeds ${CMAKE_SOURCE_DIR}/fuzz/make_seeds.cpp)
+target_link_libraries(dg-fuzz-seeds PRIVATE deepgesture)
 if(NOT DG_FUZZ)
-  add_test(NAME fuzz COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh --if-built 20 WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
-  set_tests_properties(fuzz PROPERTIES SKIP_RETURN_CODE 77 LABELS fuzz TIMEOUT 1800 RUN_SERIAL TRUE
-                       ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_SOURCE_DIR}/build-fuzz")
+  add_test(NAME fuzz COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+  set_tests_properties(fuzz PROPERTIES SKIP_RETURN_CODE 77 LABELS fuzz TIMEOUT 3600 COST 1000
+                       ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_SOURCE_DIR}/build-fuzz;FUZZ_SEEDS_PROGRAM=$<TARGET_FILE:dg-fuzz-seeds>")
 endif()
 
 # WavLM at the real Large shapes (1.26 GB of random weights written by PyTorch, a minute on 2

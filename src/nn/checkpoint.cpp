@@ -80,15 +80,6 @@ void save_checkpoint(const std::string& path, const Denoiser& model, const AdamW
   });
 }
 
-DenoiserConfig read_checkpoint_config(const H5File& f) {
-  DG_CHECK(f.has_attr("/", "format") && f.attr_string("/", "format") == kCheckpointFormat, f.filename(),
-           ": not a DeepGesture checkpoint (root attribute format != \"", kCheckpointFormat, "\")");
-  DG_CHECK(f.has_attr("/", "version") && f.attr_int("/", "version") == kCheckpointVersion, f.filename(),
-           ": unsupported checkpoint version (expected ", kCheckpointVersion, ")");
-  DG_CHECK(f.has_attr("/", "config"), f.filename(), ": checkpoint has no config attribute");
-  return config_from_json(f.attr_string("/", "config"), f.filename() + ":config");
-}
-
 void load_model_weights(const H5File& f, Denoiser& model) {
   const DenoiserConfig stored = read_checkpoint_config(f);
   const std::string a = config_to_json(stored), b = config_to_json(model.config());
