@@ -59,7 +59,7 @@ int run(int argc, char** argv) {
     ("h,help", "show this help");
   opts.parse_positional({"bvh"});
   opts.positional_help("A.bvh [B.bvh ...]");
-  const auto args = opts.parse(argc, argv);
+  const auto args = cli::parse_options(opts, argc, argv);
   if (args.count("help")) {
     std::puts(opts.help().c_str());
     std::puts(

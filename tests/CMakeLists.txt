@@ -65,7 +65,7 @@ endif()
 # the programs as programs.
 dg_test_area(robust    dg_app_common   THREADS 2)
 if(TARGET test_robust)
-  add_dependencies(test_robust dg-train dg-prepare dg-sample)
+  add_dependencies(test_robust dg-train dg-prepare dg-sample dg-render dg-eval)
 endif()
 # The fuzz targets (fuzz/), each for $DG_FUZZ_SECONDS (default 20) from the seeds dg-fuzz-seeds
 # writes, in their own clang build of the readers (scripts/fuzz.sh; a few minutes cold, ccache).

@@ -66,14 +66,7 @@ cxxopts::ParseResult parse(cxxopts::Options& opts, int argc, char** argv, const 
     opts.custom_help(usage.synopsis);
     opts.positional_help("");
   }
-  cxxopts::ParseResult args;
-  try {
-    args = opts.parse(argc, argv);
-  } catch (const cxxopts::exceptions::incorrect_argument_type& e) {
-    throw UsageError(name_the_option(e.what(), argc, argv));
-  } catch (const cxxopts::exceptions::exception& e) {
-    throw UsageError(std::string(e.what()) + " (see --help)");
-  }
+  const cxxopts::ParseResult args = parse_options(opts, argc, argv);
   if (args.count("help")) {
     std::fputs(help_text(opts, usage).c_str(), stdout);
     throw Exit{0};
@@ -89,6 +82,16 @@ cxxopts::ParseResult parse(cxxopts::Options& opts, int argc, char** argv, const 
                      " (see --help)");
   }
   return args;
+}
+
+cxxopts::ParseResult parse_options(cxxopts::Options& opts, int argc, char** argv) {
+  try {
+    return opts.parse(argc, argv);
+  } catch (const cxxopts::exceptions::incorrect_argument_type& e) {
+    throw UsageError(name_the_option(e.what(), argc, argv));
+  } catch (const cxxopts::exceptions::exception& e) {
+    throw UsageError(std::string(e.what()) + " (see --help)");
+  }
 }
 
 int max_threads() { return 4 * omp_get_num_procs(); }

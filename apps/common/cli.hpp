@@ -48,6 +48,9 @@ struct Usage {
 // option, a value that does not parse (the message names the option), a missing value or a
 // positional argument no option takes throws UsageError.
 cxxopts::ParseResult parse(cxxopts::Options& opts, int argc, char** argv, const Usage& usage);
+// Only the parse, for subcommands that declare their own --help: what cxxopts refuses (a value
+// that does not parse, named with its option; an unknown option) throws UsageError.
+cxxopts::ParseResult parse_options(cxxopts::Options& opts, int argc, char** argv);
 
 // The option list without cxxopts' artefacts (`[=arg(=)]`, `(default: "")`), then the examples
 // and the notes. `groups` empty = every group.

@@ -55,7 +55,7 @@ int run(int argc, char** argv) {
      cxxopts::value<std::string>()->default_value(""))
     ("json", "also write the figures as JSON", cxxopts::value<std::string>()->default_value(""))
     ("h,help", "show this help");
-  auto args = opts.parse(argc, argv);
+  auto args = cli::parse_options(opts, argc, argv);
   if (args.count("help")) {
     std::puts(opts.help().c_str());
     std::puts("Example:\n  dg-eval --real data/synthetic/takes/valid --generated runs/quickstart/samples \\\n"

@@ -20,7 +20,7 @@ int run(int argc, char** argv) {
     ("h,help", "show this help");
   opts.parse_positional({"files"});
   opts.positional_help("REAL.npy GENERATED.npy");
-  auto args = opts.parse(argc, argv);
+  auto args = cli::parse_options(opts, argc, argv);
   if (args.count("help")) {
     std::puts(opts.help().c_str());
     std::puts("FGD = |mu_r - mu_g|^2 + Tr(S_r + S_g - 2 (S_r S_g)^1/2), covariances unbiased (n - 1).\n"

@@ -30,7 +30,7 @@ int run(int argc, char** argv) {
     ("pca", "principal components for the Fréchet distance", cxxopts::value<int>()->default_value("16"))
     ("h,help", "show this help");
   add_settings_flags(opts);
-  auto args = opts.parse(argc, argv);
+  auto args = cli::parse_options(opts, argc, argv);
   if (args.count("help")) {
     std::puts(opts.help({"", "model"}).c_str());
     std::puts("Example:\n  dg-eval learning --checkpoint runs/quickstart/ckpt-000800.h5 --dataset data/synthetic/dataset.h5 \\\n"

@@ -35,7 +35,7 @@ int run(int argc, char** argv) {
     ("json", "also write the figures as JSON", cxxopts::value<std::string>()->default_value(""))
     ("h,help", "show this help");
   add_settings_flags(opts);
-  auto args = opts.parse(argc, argv);
+  auto args = cli::parse_options(opts, argc, argv);
   if (args.count("help")) {
     std::puts(opts.help({"", "model"}).c_str());
     std::puts("Example:\n  dg-eval sample-and-score --checkpoint runs/quickstart/ckpt-000800.h5 \\\n"

@@ -70,7 +70,7 @@ int run(int argc, char** argv) {
      cxxopts::value<int64_t>()->default_value("500"))
     ("threads", "threads (0 = all cores)", cxxopts::value<int>()->default_value("0"))
     ("h,help", "show this help");
-  auto args = opts.parse(argc, argv);
+  auto args = cli::parse_options(opts, argc, argv);
   if (args.count("help")) {
     std::puts(opts.help().c_str());
     std::puts("Example:\n  dg-eval train-encoder --dataset data/synthetic/dataset.h5 -o runs/encoder.h5\n"

@@ -25,7 +25,7 @@ int run(int argc, char** argv, dg::TorchModelNaming naming, const char* name) {
   opts.parse_positional({"input"});
   opts.positional_help("MODEL.pt");
   opts.custom_help("MODEL.pt --stats DIR --skeleton TAKE.bvh -o OUT.h5");
-  auto args = opts.parse(argc, argv);
+  auto args = dg::cli::parse_options(opts, argc, argv);
   if (args.count("help")) {
     std::printf("%s\nExample:\n  %s model000450000.pt --stats dsg_stats/ --skeleton 001_Neutral_0_x_1_0.bvh -o dsg.h5\n"
                 "  dg-sample --checkpoint dsg.h5 --audio speech_wavlm.npy --emotion Happy --out speech.bvh\n",

@@ -77,7 +77,7 @@ int run(int argc, char** argv) {
   add_transcript_flags(opts);
   opts.parse_positional({"input"});
   opts.positional_help("SPEECH");
-  auto args = opts.parse(argc, argv);
+  auto args = cli::parse_options(opts, argc, argv);
   if (args.count("help")) {
     std::printf("%s\n", opts.help({"", "transcript"}).c_str());
     return 0;

@@ -152,3 +152,14 @@ TEST_CASE("dg-sample: a checkpoint with a NaN weight or a broken file is named",
   expect_program_fails("dg-sample", "--checkpoint " + (d / "ok.h5") + " --sampler ddim --steps 2 --no-progress --emotion Happy"
                        " --audio " + (d / "short.wav") + " --out " + out, "short.wav", out);
 }
+
+TEST_CASE("options: a value that does not parse is named with its option in every program", "[robust][programs][options]") {
+  // Subcommands with their own --help parse through cli::parse_options too (they used to print
+  // cxxopts' "Argument 'abc' failed to parse").
+  expect_program_fails("dg-render", "x.bvh -o x.mp4 --crf abc", "--crf: 'abc'");
+  expect_program_fails("dg-eval", "learning --steps abc", "--steps: 'abc'");
+  expect_program_fails("dg-eval", "fgd a.npy b.npy --json", "json");
+  expect_program_fails("dg-prepare", "words x.wav -o x.tsv --asr-max-piece abc", "--asr-max-piece: 'abc'");
+  expect_program_fails("dg-sample", "--checkpoint c.h5 --audio a.wav --emotion Happy --out o.bvh --steps=abc", "--steps: 'abc'");
+  expect_program_fails("dg-train", "--config c.yaml --threads abc", "--threads: 'abc'");
+}
