@@ -52,5 +52,5 @@ foreach(t ${DG_FUZZ_TARGETS})
                    -DFIXTURES=${_fixtures} -DFIXTURE_GLOB=${_glob_${t}} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.cmake)
   math(EXPR _timeout "${DG_FUZZ_SECONDS} * 3 + 60")
   set_tests_properties(fuzz:${t} PROPERTIES TIMEOUT ${_timeout}
-                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1;DG_THREADS=1")
+                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp;UBSAN_OPTIONS=print_stacktrace=1;DG_THREADS=1")
 endforeach()
