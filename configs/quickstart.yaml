@@ -1,22 +1,23 @@
 # The quick start (scripts/quickstart.sh): the same code as the paper's model at a smaller size,
 # trained on the synthetic dataset of `dg-prepare --synthetic` (built-in 81-d speech feature, no
-# text) with a higher learning rate, so that it learns visibly in a few minutes on 2 cores.
+# text) with a higher learning rate, so that it learns visibly in about ten minutes on 2 cores.
 # Two settings differ from DSG's (configs/zeroeggs.yaml keeps DSG's): the speech feature is
-# z-scored, and the cross-local attention keeps a residual path. Measured on the synthetic set
-# (3000 steps): the x0 error on clean input falls from 0.45 to 0.25 (window-mean baseline 0.78),
-# its per-frame (high-pass) part from 0.28 to 0.10, and swapping the speech moves the prediction
-# 0.12 instead of 0.02.
+# z-scored, and the cross-local attention keeps a residual path. Width and seed dropout were
+# chosen by measurement (dg-eval learning on the synthetic set, same data, 50-step DDIM):
+#   latent 64, 3000 steps, seed dropped 10 %:  speech r 0.14 (control 0.06), FD 71.9
+#   latent 128, 2000 steps, seed dropped 50 %: speech r 0.31 (control 0.06), FD 39.7
+# Emotion accuracy stays near 0.28 (chance 0.17) in both: see docs/eval.md.
 model:
   motion_dim: 1141
   n_poses: 88
   n_seed: 8
-  latent_dim: 64
-  style_latent: 16
-  audio_latent: 32
+  latent_dim: 128
+  style_latent: 32
+  audio_latent: 64
   layers: 2
   heads: 4
-  ff_size: 256
-  local_heads: 8
+  ff_size: 512
+  local_heads: 4  # 32 channels per head, as DSG (256 / 8)
   attention_window: 11
   local_residual: true  # keep each frame's detail through the cross-local attention (DSG: false)
   dropout: 0.1
@@ -35,9 +36,9 @@ train:
   batch_size: 32
   lr: 1.0e-3
   weight_decay: 0.0
-  steps: 3000
+  steps: 2000
   p_style_mask: 0.1
-  p_seed_mask: 0.1
+  p_seed_mask: 0.5  # the style is learned only from seed-dropped windows (DSG: 0.1)
   seed: 0
   threads: 0
   log_every: 50
