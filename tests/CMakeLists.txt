@@ -12,14 +12,20 @@ if(DG_FIXTURES_OVERRIDE)
   set(DG_FIXTURES ${DG_FIXTURES_OVERRIDE})
 endif()
 
-# One executable per area: tests/<area>/*.cpp.
+# One executable per area: tests/<area>/test_*.cpp (test files are named test_<subject>.cpp;
+# helpers shared within an area are headers).
 #   lib     - `deepgesture` (float) or `deepgesture_f64` (double, for gradient checks)
 #   THREADS - thread counts (DG_THREADS) to run the area at. The first count registers every
 #             test case with ctest on its own ("area[tN]: name"); each further count runs the
 #             whole executable once ("area[tN]: all"), since Catch's discovery runs once per target.
 function(dg_test_area area lib)
   cmake_parse_arguments(ARG "" "" "THREADS" ${ARGN})
-  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  file(GLOB _src CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/test_*.cpp)
+  file(GLOB _all CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${area}/*.cpp)
+  list(REMOVE_ITEM _all ${_src})
+  if(_all)
+    message(FATAL_ERROR "tests/${area}: name test files test_<subject>.cpp (not built otherwise): ${_all}")
+  endif()
   if(NOT _src)
     return()
   endif()
@@ -36,8 +42,10 @@ function(dg_test_area area lib)
     set(ARG_THREADS 2)
   endif()
   list(POP_FRONT ARG_THREADS first)
+  # --warn NoTests: a test spec that matches no case fails instead of passing silently.
   catch_discover_tests(${exe}
     TEST_PREFIX "${area}[t${first}]: "
+    EXTRA_ARGS --warn NoTests
     PROPERTIES ENVIRONMENT "DG_THREADS=${first};OMP_WAIT_POLICY=PASSIVE"
     WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
   foreach(nt ${ARG_THREADS})
@@ -81,6 +89,10 @@ endif()
 add_test(NAME "model[t2]: WavLM Large shapes" COMMAND test_model "[large]" WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
 set_tests_properties("model[t2]: WavLM Large shapes" PROPERTIES LABELS large
                      ENVIRONMENT "DG_THREADS=2;OMP_WAIT_POLICY=PASSIVE")
+
+# Discovery: every Catch test case is a ctest test under its exact name (no ';' in names).
+add_test(NAME test_discovery COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY_DIR} -DCTEST=${CMAKE_CTEST_COMMAND}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_test_discovery.cmake)
 
 # Layering: nothing includes a layer above its own.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/src

@@ -1,5 +1,6 @@
-// The differentiable primitives. Each records a Node with an exact backward pass (see var.hpp).
-// Shapes in comments use the notation of SPEC.md: B batch, M frames, C channels.
+// The differentiable primitives. Each records a Node with an exact backward pass (see var.hpp);
+// each has rows in the op table of tests/autograd/test_op_gradients.cpp.
+// Shapes in comments: B batch, M frames, C channels.
 #pragma once
 #include <vector>
 
@@ -64,7 +65,6 @@ Var dropout(const Var& x, double p, bool training, Generator& gen);
 
 // ---- losses, mean over all elements (ops_loss.cpp) ----
 Var smooth_l1_loss(const Var& pred, const Tensor& target, double beta = 1.0);
-Var huber_loss(const Var& pred, const Tensor& target, double delta = 1.0);
 Var mse_loss(const Var& pred, const Tensor& target);
 
 DG_NAMESPACE_END

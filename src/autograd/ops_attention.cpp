@@ -32,7 +32,7 @@ Var attention_op(const Var& in, const AttentionLayout& s, double p, bool trainin
   attention_forward(s, in.value().data(), mask, nullptr, out.data());
   Tensor vin = in.value();
   return record(out, op, {&in}, [=](const BackwardContext& c) {
-    Tensor din = Tensor::zeros(vin.shape());
+    Tensor din = Tensor::empty(vin.shape());
     attention_backward(s, vin.data(), mask, nullptr, c.grad_output().data(), din.data());
     c.add(0, din);
   });

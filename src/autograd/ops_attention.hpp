@@ -14,7 +14,7 @@ Var rotary(const Var& x, int64_t heads, int64_t pos0);
 // In training with p > 0 the probabilities are dropped out (mask drawn from gen).
 Var packed_self_attention(const Var& qkv, int64_t heads, double p, bool training, Generator& gen);
 
-// The cross-local attention of SPEC §1 step 9, q = k = v = u:
+// The denoiser's cross-local attention, q = k = v = u:
 //   u (B, M, C), `heads` heads of C/heads -> (B, M, C); causal, window w, one window of
 //   look-back, scores scaled by 1/√hd. M must be a multiple of w.
 Var local_self_attention(const Var& u, int64_t heads, int64_t window, double p, bool training, Generator& gen);

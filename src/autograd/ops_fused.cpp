@@ -47,7 +47,7 @@ struct ResidualNorm {
   };
   Grads backward(const Tensor& dy) const {
     const int64_t C = width(), R = rows();
-    Grads g{Tensor::empty(sum.shape()), Tensor::empty(Shape{R, C}), Tensor::zeros(Shape{C}), Tensor::zeros(Shape{C})};
+    Grads g{Tensor::empty(sum.shape()), Tensor::empty(Shape{R, C}), Tensor::empty(Shape{C}), Tensor::empty(Shape{C})};
     add_dropout_layernorm_backward(sum.data(), mask, ln_weight.data(), mean.data(), rstd.data(), dy.data(),
                                    g.dx.data(), g.df.data(), g.dln_weight.data(), g.dln_bias.data(), R, C);
     return g;

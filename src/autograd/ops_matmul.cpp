@@ -54,7 +54,7 @@ Var matmul(const Var& a, const Var& b, bool ta, bool tb) {
     }
     if (c.wants(1)) {
       // dB = op(A)ᵀ · g  (K, N), or gᵀ · op(A) (N, K) when tb; summed over the batch if shared.
-      Tensor db = Tensor::zeros(vb.shape());
+      Tensor db = Tensor::empty(vb.shape());
       if (shared_b && !ta) {
         if (!tb) gemm(true, false, K, N, batch * M, va.data(), g.data(), 0, db.data());
         else gemm(true, false, N, K, batch * M, g.data(), va.data(), 0, db.data());
@@ -62,8 +62,9 @@ Var matmul(const Var& a, const Var& b, bool ta, bool tb) {
         for (int64_t i = 0; i < batch; ++i) {
           const real* ai = va.data() + i * M * K;
           const real* gi = g.data() + i * M * N;
-          if (!tb) gemm(!ta, false, K, N, M, ai, gi, 1, db.data());
-          else gemm(true, ta, N, K, M, gi, ai, 1, db.data());
+          const real beta = i == 0 ? 0 : 1;  // the batch's sum, in this op's own buffer
+          if (!tb) gemm(!ta, false, K, N, M, ai, gi, beta, db.data());
+          else gemm(true, ta, N, K, M, gi, ai, beta, db.data());
         }
       } else {
         if (!tb) gemm_batched(batch, !ta, false, K, N, M, va.data(), M * K, g.data(), M * N, 0, db.data(), K * N);

@@ -38,7 +38,7 @@ Var layer_norm(const Var& x, const Var& weight, const Var& bias, double eps) {
   Tensor vx = X, vw = weight.value();
   return record(y, "layer_norm", {&x, &weight, &bias}, [=](const BackwardContext& c) {
     Tensor dx = Tensor::empty(vx.shape());
-    Tensor dw = Tensor::zeros(Shape{C}), db = Tensor::zeros(Shape{C});
+    Tensor dw = Tensor::empty(Shape{C}), db = Tensor::empty(Shape{C});
     const bool params = c.wants(1) || c.wants(2);
     layernorm_backward(vx.data(), vw.data(), mean.data(), rstd.data(), c.grad_output().data(), dx.data(),
                        params ? dw.data() : nullptr, params ? db.data() : nullptr, rows, C);

@@ -1,6 +1,10 @@
 #include "autograd/var.hpp"
 
 #include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <iomanip>
+#include <iostream>
 #include <unordered_set>
 
 #include "tensor/broadcast.hpp"
@@ -11,8 +15,23 @@ namespace {
 thread_local bool t_grad_enabled = true;
 std::atomic<int64_t> g_live_nodes{0};
 
-void accumulate(VarImpl& v, Tensor g) {
-  DG_CHECK(g.shape() == v.value.shape(), "gradient of shape ", g.shape().str(), " for ", v.value.describe());
+bool env_on(const char* name) {
+  const char* v = std::getenv(name);
+  return v && *v && std::string(v) != "0";
+}
+std::atomic<bool> g_check_gradients{env_on("DG_CHECK_GRADIENTS")};
+
+// Sums a contribution into v's gradient (BackwardContext::add is the only caller; see the rule
+// there). `op` names the op whose backward produced it, for the errors.
+void accumulate(VarImpl& v, Tensor g, const char* op) {
+  DG_CHECK(g.shape() == v.value.shape(), "backward of ", op, ": gradient of shape ", g.shape().str(), " for ",
+           v.value.describe());
+  if (g_check_gradients.load(std::memory_order_relaxed)) {
+    const real* p = g.data();
+    for (int64_t i = 0; i < g.numel(); ++i)
+      DG_CHECK(std::isfinite(p[i]), "backward of ", op, ": non-finite gradient ", p[i], " at element ", i, " for ",
+               v.value.describe());
+  }
   if (!v.grad.defined()) {
     v.grad = std::move(g);
   } else {
@@ -27,6 +46,28 @@ bool any_wants_grad(const std::vector<std::shared_ptr<VarImpl>>& inputs) {
   for (const auto& in : inputs)
     if (in && in->requires_grad) return true;
   return false;
+}
+
+// Iterative post-order DFS from `root`: every VarImpl reachable through grad_fn that wants a
+// gradient, each after all the Vars computed from it when read back to front. shared_ptrs,
+// because releasing a Node in backward() may drop the last other reference to an intermediate.
+std::vector<std::shared_ptr<VarImpl>> post_order(const std::shared_ptr<VarImpl>& root) {
+  std::vector<std::shared_ptr<VarImpl>> order;
+  std::unordered_set<VarImpl*> seen;
+  std::vector<std::pair<std::shared_ptr<VarImpl>, size_t>> stack{{root, 0}};
+  seen.insert(root.get());
+  while (!stack.empty()) {
+    auto& [v, next] = stack.back();
+    Node* node = v->grad_fn.get();
+    if (node && next < node->inputs.size()) {
+      const std::shared_ptr<VarImpl>& in = node->inputs[next++];
+      if (in->requires_grad && seen.insert(in.get()).second) stack.push_back({in, 0});
+    } else {
+      order.push_back(std::move(v));
+      stack.pop_back();
+    }
+  }
+  return order;
 }
 }  // namespace
 
@@ -54,40 +95,34 @@ void Var::backward(const Tensor& grad_output) const {
   DG_CHECK(requires_grad(), "backward() on ", value().describe(),
            ", which does not require grad (computed under no_grad, or from constants only)");
 
-  // Iterative post-order DFS: `order` lists every VarImpl reachable through grad_fn, each
-  // after all the Vars computed from it. It holds shared_ptrs because releasing a Node below
-  // may drop the last other reference to an intermediate.
-  std::vector<std::shared_ptr<VarImpl>> order;
-  std::unordered_set<VarImpl*> seen;
-  std::vector<std::pair<std::shared_ptr<VarImpl>, size_t>> stack{{impl_, 0}};
-  seen.insert(impl_.get());
-  while (!stack.empty()) {
-    auto& [v, next] = stack.back();
-    Node* node = v->grad_fn.get();
-    if (node && next < node->inputs.size()) {
-      const std::shared_ptr<VarImpl>& in = node->inputs[next++];
-      if (in->requires_grad && seen.insert(in.get()).second) stack.push_back({in, 0});
-    } else {
-      order.push_back(std::move(v));
-      stack.pop_back();
-    }
-  }
+  static const bool print = env_on("DG_PRINT_GRAPH");
+  static std::atomic<bool> printed{false};
+  if (print && !printed.exchange(true)) print_graph(*this, std::cerr);
 
-  accumulate(*impl_, grad_output);
+  std::vector<std::shared_ptr<VarImpl>> order = post_order(impl_);
+  accumulate(*impl_, grad_output, "backward() (its grad_output)");
   for (auto it = order.rbegin(); it != order.rend(); ++it) {
     VarImpl* v = it->get();
     std::shared_ptr<Node> node = std::move(v->grad_fn);  // releases the graph as we go
     if (!node) continue;                                 // a leaf: keep its gradient
     if (v->grad.defined() && node->backward) {
-      BackwardContext ctx(v->grad, node->inputs);
-      node->backward(ctx);
+      BackwardContext ctx(v->grad, *node);
+      try {
+        node->backward(ctx);
+      } catch (const Error& e) {
+        const std::string what = e.what();
+        if (what.rfind("backward of ", 0) == 0) throw;  // already names its op
+        DG_FAIL("backward of ", node->op, " (output ", v->value.describe(), "): ", what);
+      }
     }
     v->grad = Tensor();  // an intermediate: its gradient is no longer needed
   }
 }
 
+bool BackwardContext::wants(size_t i) const { return node_.inputs[i]->requires_grad; }
+
 void BackwardContext::add(size_t i, Tensor g) const {
-  if (inputs_[i]->requires_grad) accumulate(*inputs_[i], std::move(g));
+  if (node_.inputs[i]->requires_grad) accumulate(*node_.inputs[i], std::move(g), node_.op);
 }
 
 Node::Node(const char* op_, std::vector<std::shared_ptr<VarImpl>> inputs_, BackwardFn fn)
@@ -96,6 +131,28 @@ Node::Node(const char* op_, std::vector<std::shared_ptr<VarImpl>> inputs_, Backw
 }
 Node::~Node() { g_live_nodes.fetch_sub(1); }
 int64_t Node::live_count() { return g_live_nodes.load(); }
+
+void for_each_node(const Var& root, const std::function<void(const VarImpl& output, const Node& node)>& fn) {
+  if (!root.defined() || !root.requires_grad()) return;
+  const std::vector<std::shared_ptr<VarImpl>> order = post_order(root.shared_impl());
+  for (auto it = order.rbegin(); it != order.rend(); ++it)
+    if ((*it)->grad_fn) fn(**it, *(*it)->grad_fn);
+}
+
+void print_graph(const Var& root, std::ostream& os) {
+  int64_t n = 0;
+  for_each_node(root, [&](const VarImpl& out, const Node& node) {
+    os << std::left << std::setw(32) << node.op << ' ' << out.value.describe() << " <-";
+    for (const auto& in : node.inputs)
+      os << ' ' << in->value.describe() << (in->grad_fn ? "" : in->requires_grad ? " (leaf)" : " (constant)");
+    os << '\n';
+    ++n;
+  });
+  os << n << " nodes\n";
+}
+
+bool gradient_checks() { return g_check_gradients.load(); }
+void set_gradient_checks(bool on) { g_check_gradients.store(on); }
 
 bool grad_enabled() { return t_grad_enabled; }
 NoGradGuard::NoGradGuard() : previous_(t_grad_enabled) { t_grad_enabled = false; }

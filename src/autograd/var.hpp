@@ -2,14 +2,16 @@
 //
 // A Var is a handle to a value Tensor plus what autograd needs: its gradient, whether it
 // wants one, and the Node that produced it. Ops (ops.hpp) compute their value with the tensor
-// kernels and, when recording, attach a Node whose backward function receives the output's
-// gradient and adds the inputs' contributions through BackwardContext::add.
+// kernels and, when recording, attach a Node (named by the op) whose backward function
+// receives the output's gradient and hands each input's contribution to BackwardContext::add,
+// the one place where gradients are summed (the rule is stated there).
 //
 // The graph is owned by its outputs (a Node holds its inputs), so dropping the last output
 // frees the graph. backward() walks it in iterative topological order (no recursion, so deep
 // graphs cannot overflow the stack) and releases it as it goes.
 #pragma once
 #include <functional>
+#include <iosfwd>
 #include <memory>
 #include <string>
 #include <vector>
@@ -40,8 +42,6 @@ class Var {
   const Tensor& grad() const { return impl_->grad; }
   Tensor& grad() { return impl_->grad; }
   bool requires_grad() const { return impl_ && impl_->requires_grad; }
-  void set_requires_grad(bool on) { impl_->requires_grad = on; }
-  bool is_leaf() const { return !impl_->grad_fn; }
 
   const Shape& shape() const { return impl_->value.shape(); }
   int64_t dim(int axis) const { return impl_->value.dim(axis); }
@@ -73,24 +73,29 @@ class Var {
 // What a backward function sees: the output gradient and a way to add input gradients.
 class BackwardContext {
  public:
-  BackwardContext(const Tensor& grad_output, const std::vector<std::shared_ptr<VarImpl>>& inputs)
-      : grad_output_(grad_output), inputs_(inputs) {}
+  BackwardContext(const Tensor& grad_output, const Node& node) : grad_output_(grad_output), node_(node) {}
   const Tensor& grad_output() const { return grad_output_; }
   // Whether input i wants a gradient; skip its computation otherwise.
-  bool wants(size_t i) const { return inputs_[i]->requires_grad; }
-  // Adds g to input i's gradient. g must have the input's shape (reduce broadcasts first with
-  // sum_to_shape) and must not be modified afterwards.
+  bool wants(size_t i) const;
+  // THE RULE FOR BACKWARD FUNCTIONS, which every op follows: compute input i's contribution
+  // into a buffer of your own, written in full (the tensor kernels that compute gradients
+  // overwrite their outputs, never accumulate into memory they are given, so Tensor::empty
+  // is enough), and pass it here. add() is the only place contributions are summed: into the
+  // input's gradient, so an input used twice, or a leaf whose gradient is kept from an
+  // earlier backward(), gets the sum. g must have the input's shape (reduce broadcasts first
+  // with sum_to_shape) and must not be modified afterwards (it may become the gradient).
+  // tests/autograd/test_op_gradients.cpp checks every op of its table against the rule.
   void add(size_t i, Tensor g) const;
 
  private:
   const Tensor& grad_output_;
-  const std::vector<std::shared_ptr<VarImpl>>& inputs_;
+  const Node& node_;
 };
 
 using BackwardFn = std::function<void(const BackwardContext&)>;
 
 struct Node {
-  const char* op;
+  const char* op;  // the op's name: graph dumps, op-named backward errors, the op-table coverage test
   std::vector<std::shared_ptr<VarImpl>> inputs;
   BackwardFn backward;
   Node(const char* op, std::vector<std::shared_ptr<VarImpl>> inputs, BackwardFn fn);
@@ -99,6 +104,19 @@ struct Node {
   Node& operator=(const Node&) = delete;
   static int64_t live_count();  // Nodes alive now (tests: a no_grad forward leaves none)
 };
+
+// The recorded graph behind `root`, each node once, every node before the nodes that computed
+// its inputs (the order backward() runs them in): fn(output, node) for each.
+void for_each_node(const Var& root, const std::function<void(const VarImpl& output, const Node& node)>& fn);
+// One line per node of that graph: its op, output name and shape, and its inputs'.
+// backward() prints its graph to stderr when DG_PRINT_GRAPH=1 is set (the first call only).
+void print_graph(const Var& root, std::ostream& os);
+
+// Whether backward() checks every gradient contribution for NaN and infinity, naming the op
+// that produced it (off by default: one more pass over each gradient; DG_CHECK_GRADIENTS=1
+// turns it on at start-up).
+bool gradient_checks();
+void set_gradient_checks(bool on);
 
 // Gradient recording on/off for this thread (on by default).
 bool grad_enabled();

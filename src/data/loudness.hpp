@@ -7,7 +7,7 @@
 //    (pyloudnorm's Meter): RBJ biquads *designed at the signal's rate* (high shelf +4 dB at
 //    1500 Hz, Q 1/√2; high pass 38 Hz, Q 0.5), 400 ms blocks with 75 % overlap, −70 LUFS
 //    absolute and −10 LU relative gates. The biquads differ from libebur128's at 16 kHz, so the
-//    two disagree by a few hundredths of a LU (see tests/data/loudness.cpp); the reference
+//    two disagree by a few hundredths of a LU (see tests/data/test_speech_audio.cpp); the reference
 //    rounds each filter stage to float32, which is reproduced here.
 #pragma once
 #include <vector>

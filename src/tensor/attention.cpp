@@ -1,6 +1,7 @@
 #include "tensor/attention.hpp"
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <vector>
@@ -117,6 +118,11 @@ void attention_backward(const AttentionLayout& s, const real* in, const DropoutM
       MView dk(din + off + s.k_off, L, hd, Strided(s.in_stride));
       MView dv(din + off + s.v_off, L, hd, Strided(s.in_stride));
       CView dO(dout + b * L * s.out_stride + h * hd, L, hd, Strided(s.out_stride));
+      // This pair owns its head's columns of din: clear them, then accumulate q, k and v
+      // (which may be the same columns).
+      dq.setZero();
+      dk.setZero();
+      dv.setZero();
       if (!probs) {
         MBlock recomputed(scratch.data(), L, L);
         probabilities(s, q, k, recomputed);
@@ -184,6 +190,7 @@ void attention_backward_ref(const AttentionLayout& s, const real* in, const Drop
                             const real* probs, const real* dout, real* din) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   std::vector<double> dp(L), ds(L);
+  std::fill(din, din + s.batch * L * s.in_stride, real(0));
   for (int64_t b = 0; b < s.batch; ++b)
     for (int64_t h = 0; h < H; ++h) {
       const int64_t p = b * H + h;

@@ -47,8 +47,8 @@ void attention_forward(const AttentionLayout& s, const real* in, const DropoutMa
 void attention_forward_rows(const AttentionLayout& s, const real* in, int64_t b, int64_t i0, int64_t i1,
                             real* scratch, real* out);
 // probs: what the forward pass stored, or nullptr to recompute.
-// dout: (B·L, out_stride);  din: (B·L, in_stride), ACCUMULATED (+=) so q, k and v that share
-// columns add up; the caller zeroes it.
+// dout: (B·L, out_stride);  din: (B·L, in_stride), the head columns overwritten (q, k and v
+// that share columns get the sum of their gradients).
 void attention_backward(const AttentionLayout& s, const real* in, const DropoutMask& mask,
                         const real* probs, const real* dout, real* din);
 

@@ -19,8 +19,8 @@ void gelu_dropout_forward_ref(const real* h, const DropoutMask& mask, real* y, i
 void add_dropout_layernorm_forward(const real* x, const real* a, const DropoutMask& mask, const real* weight,
                                    const real* bias, real* sum, real* y, real* mean, real* rstd, int64_t rows,
                                    int64_t C, double eps);
-// dsum (rows, C) is overwritten (it is dx); da = dsum ⊙ mask (may be nullptr);
-// dweight, dbias (C,) accumulated.
+// Every output is overwritten: dsum (rows, C) (it is dx), da = dsum ⊙ mask (may be nullptr),
+// dweight, dbias (C,).
 void add_dropout_layernorm_backward(const real* sum, const DropoutMask& mask, const real* weight, const real* mean,
                                     const real* rstd, const real* dy, real* dsum, real* da, real* dweight,
                                     real* dbias, int64_t rows, int64_t C);

@@ -65,8 +65,8 @@ void layernorm_backward(const real* x, const real* weight, const real* mean, con
         }
       }
       for (int64_t c = c0; c < c1; ++c) {
-        if (dweight) dweight[c] += static_cast<real>(dw[c - c0]);
-        if (dbias) dbias[c] += static_cast<real>(db[c - c0]);
+        if (dweight) dweight[c] = static_cast<real>(dw[c - c0]);
+        if (dbias) dbias[c] = static_cast<real>(db[c - c0]);
       }
     });
   }

@@ -2,12 +2,15 @@
 
 #include <malloc.h>
 
+#include <algorithm>
 #include <cstdlib>
+#include <limits>
 #include <new>
 #include <utility>
 
 #include "tensor/block_cache.hpp"
 #include "tensor/packed_gemm.hpp"
+#include "tensor/storage_poison.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -15,6 +18,7 @@ namespace {
 constexpr size_t kAlign = 64;
 std::atomic<int64_t> g_live{0};
 std::atomic<int64_t> g_peak{0};
+std::atomic<bool> g_poison{false};
 }  // namespace
 
 namespace {
@@ -39,6 +43,8 @@ Storage::Storage(int64_t count) : count_(count) {
     data_ = static_cast<real*>(std::aligned_alloc(kAlign, rounded));
     if (!data_) throw std::bad_alloc();
   }
+  if (g_poison.load(std::memory_order_relaxed)) [[unlikely]]
+    std::fill(data_, data_ + count, std::numeric_limits<real>::quiet_NaN());
   const int64_t now = g_live.fetch_add(static_cast<int64_t>(bytes)) + static_cast<int64_t>(bytes);
   int64_t peak = g_peak.load();
   while (now > peak && !g_peak.compare_exchange_weak(peak, now)) {
@@ -63,5 +69,6 @@ void Storage::drop_pack() const { pack_.reset(); }
 int64_t Storage::live_bytes() { return g_live.load(); }
 int64_t Storage::peak_bytes() { return g_peak.load(); }
 void Storage::reset_peak() { g_peak.store(g_live.load()); }
+void set_storage_poison(bool on) { g_poison.store(on); }
 
 DG_NAMESPACE_END

@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include "common/python_reference.hpp"
+#include "common/tensor_compare.hpp"
 #include "common/test_configs.hpp"
 #include "dsg_import.hpp"
 #include "nn/config_json.hpp"

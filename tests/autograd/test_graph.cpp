@@ -1,11 +1,14 @@
-// Graph mechanics: accumulation, release after backward, no_grad, deep graphs, errors.
+// Graph mechanics: accumulation, release after backward, no_grad, deep graphs, the graph
+// dump, and errors that name their op. Each op's own gradients: test_op_gradients.cpp.
 #include <catch2/catch.hpp>
+#include <cmath>
+#include <sstream>
 
 #include "autograd/ops.hpp"
-#include "gradcheck.hpp"
+#include "common/gradcheck.hpp"
 
 using namespace dg;
-using dgtest::random_tensor;
+using dgtest::random_uniform;
 
 TEST_CASE("graph: leaf gradients accumulate across backward calls until zero_grad") {
   Var w = Var::parameter(Tensor::from({3}, {1, 2, 3}, "w"));
@@ -21,10 +24,10 @@ TEST_CASE("graph: leaf gradients accumulate across backward calls until zero_gra
 
 TEST_CASE("graph: backward releases the graph and intermediate gradients") {
   const int64_t nodes_before = Node::live_count();
-  Var w = Var::parameter(random_tensor({16, 16}, 1));
+  Var w = Var::parameter(random_uniform({16, 16}, 1));
   Var h;
   {
-    Var loss = sum(gelu(matmul(Var(random_tensor({4, 16}, 2)), w)));
+    Var loss = sum(gelu(matmul(Var(random_uniform({4, 16}, 2)), w)));
     h = loss;
     CHECK(Node::live_count() > nodes_before);
     loss.backward();
@@ -35,8 +38,8 @@ TEST_CASE("graph: backward releases the graph and intermediate gradients") {
 }
 
 TEST_CASE("graph: a no_grad forward records nothing and retains no activations") {
-  Var w = Var::parameter(random_tensor({64, 64}, 3));
-  const Tensor x = random_tensor({32, 64}, 4);
+  Var w = Var::parameter(random_uniform({64, 64}, 3));
+  const Tensor x = random_uniform({32, 64}, 4);
   const int64_t nodes_before = Node::live_count();
   const int64_t bytes_before = Storage::live_bytes();
   Var y;
@@ -66,8 +69,8 @@ TEST_CASE("graph: a very deep chain backpropagates without recursion") {
 }
 
 TEST_CASE("graph: only inputs that require grad receive gradients") {
-  Var a = Var::parameter(random_tensor({3}, 5));
-  Var b(random_tensor({3}, 6));  // a constant
+  Var a = Var::parameter(random_uniform({3}, 5));
+  Var b(random_uniform({3}, 6));  // a constant
   sum(a * b).backward();
   CHECK(a.grad().defined());
   CHECK_FALSE(b.grad().defined());
@@ -92,4 +95,73 @@ TEST_CASE("graph: errors name the shapes") {
   CHECK_THROWS_WITH(a.backward(Tensor::zeros({2, 3})), Catch::Contains("does not require grad"));
   CHECK_THROWS_WITH(concat({a, b}, 0), Catch::Contains("does not fit"));
   CHECK_THROWS_WITH(reshape(a, {4, 2}), Catch::Contains("cannot reshape"));
+}
+
+TEST_CASE("graph: a value used by several consumers gets every contribution") {
+  const Tensor a = random_uniform({4, 3}, 7);
+  CHECK_GRADIENTS([](const std::vector<Var>& v) { return v[0] * v[0] + v[0]; }, (std::vector<Tensor>{a}), 1e-6);
+  CHECK_GRADIENTS(
+      [](const std::vector<Var>& v) {
+        Var h = gelu(v[0]);
+        return matmul(h, h, false, true) + sum(h, 1, true);  // h reused by three consumers
+      },
+      (std::vector<Tensor>{a}), 1e-6);
+}
+
+TEST_CASE("graph: a small network end to end against central differences") {
+  const Tensor x = random_uniform({2, 5, 6}, 120), w1 = random_uniform({8, 6}, 121), b1 = random_uniform({8}, 122);
+  const Tensor lw = random_uniform({8}, 123, 0.5, 1.5), lb = random_uniform({8}, 124);
+  const Tensor target = random_uniform({2, 5, 8}, 125);
+  CHECK_GRADIENTS(
+      [&](const std::vector<Var>& v) {
+        Var h = layer_norm(gelu(linear(v[0], v[1], v[2])), v[3], v[4]);
+        Var scores = softmax(matmul(h, h, false, true) * 0.3);
+        return mse_loss(matmul(scores, h) + h, target);
+      },
+      (std::vector<Tensor>{x, w1, b1, lw, lb}), 1e-6);
+}
+
+TEST_CASE("graph: print_graph lists each node once with its op, output and inputs") {
+  Var w = Var::parameter(Tensor::full({3, 2}, 0.5, "w"));
+  Var x(Tensor::full({4, 2}, 1, "x"));
+  Var h = gelu(linear(x, w, Var()));
+  Var loss = sum(h * h);  // h used twice: one node
+  std::ostringstream os;
+  print_graph(loss, os);
+  const std::string g = os.str();
+  INFO(g);
+  CHECK_THAT(g, Catch::StartsWith("sum "));  // the root first, in backward() order
+  CHECK_THAT(g, Catch::Contains("mul ") && Catch::Contains("gelu(4, 3) <- w.out(4, 3)"));
+  CHECK_THAT(g, Catch::Contains("linear") && Catch::Contains("x(4, 2) (constant) w(3, 2) (leaf)"));
+  CHECK_THAT(g, Catch::EndsWith("4 nodes\n"));
+  std::vector<std::string> ops;
+  for_each_node(loss, [&](const VarImpl&, const Node& n) { ops.push_back(n.op); });
+  CHECK(ops == std::vector<std::string>{"sum", "mul", "gelu", "linear"});
+}
+
+TEST_CASE("graph: backward errors name the op whose backward failed") {
+  Var x = Var::parameter(Tensor::zeros({3}, "x"));
+  // A gradient of the wrong shape, handed to add().
+  Var bad = record(x.value().clone(), "wrong_shape_op", {&x},
+                   [](const BackwardContext& c) { c.add(0, Tensor::zeros({7})); });
+  CHECK_THROWS_WITH(sum(bad).backward(), Catch::Contains("backward of wrong_shape_op") &&
+                                             Catch::Contains("(7,)") && Catch::Contains("x(3,)"));
+  // Any other error thrown inside a backward function.
+  Var failing = record(x.value().clone(), "failing_op", {&x},
+                       [](const BackwardContext&) { DG_FAIL("kernel refused"); });
+  CHECK_THROWS_WITH(sum(failing).backward(),
+                    Catch::Contains("backward of failing_op (output ") && Catch::Contains("kernel refused"));
+}
+
+TEST_CASE("graph: with gradient checks on, a non-finite gradient names its op") {
+  Var a = Var::parameter(Tensor::full({2}, 1, "a"));
+  Var b(Tensor::from({2}, {2, 0}, "b"));
+  REQUIRE_FALSE(gradient_checks());
+  sum(a / b).backward();  // off: the infinity passes silently
+  CHECK(std::isinf(a.grad()[1]));
+  set_gradient_checks(true);
+  a.zero_grad();
+  CHECK_THROWS_WITH(sum(a / b).backward(), Catch::Contains("backward of div: non-finite gradient") &&
+                                               Catch::Contains("element 1") && Catch::Contains("a(2,)"));
+  set_gradient_checks(false);
 }

@@ -1,22 +1,13 @@
-// Small helpers the kernel tests share: seeded normal tensors and the largest difference.
+// The largest difference between two tensors (the kernel tests' comparison).
 #pragma once
 #include <catch2/catch.hpp>
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
 
-#include "tensor/rng.hpp"
 #include "tensor/tensor.hpp"
 
 namespace dgtest {
-
-// N(0, 1) values from Generator(seed).
-inline dg::Tensor normal_tensor(const dg::Shape& shape, uint64_t seed) {
-  dg::Generator g(seed);
-  dg::Tensor t = dg::Tensor::empty(shape, "normal");
-  g.normal(t.data(), t.numel());
-  return t;
-}
 
 // max |a − b| over the elements; the two must hold the same number of values.
 inline double max_abs_diff(const dg::Tensor& a, const dg::Tensor& b) {

@@ -1,6 +1,6 @@
 // Small denoiser configurations shared by the test areas (same code as the full model, other sizes).
 #pragma once
-#include "common/tensor_compare.hpp"
+#include "common/random_tensor.hpp"
 #include "nn/denoiser.hpp"
 
 namespace dgtest {
@@ -65,13 +65,13 @@ inline dg::DenoiserConfig small_clip_config(int64_t motion_dim, int64_t audio_di
 inline dg::DenoiserInput random_input(const dg::DenoiserConfig& c, int64_t B, uint64_t seed) {
   using dg::Shape;
   dg::DenoiserInput in;
-  in.x_t = normal_tensor(Shape{B, c.n_poses, c.motion_dim}, seed);
+  in.x_t = random_normal(Shape{B, c.n_poses, c.motion_dim}, seed);
   for (int64_t b = 0; b < B; ++b) in.t.push_back((b * 617 + 3) % 1000);
   in.style = dg::Tensor::zeros(Shape{B, c.style_dim()});
   for (int64_t b = 0; b < B; ++b) in.style[b * c.style_dim() + (b + 1) % c.style_dim()] = 1;
-  in.seed = normal_tensor(Shape{B, c.n_seed, c.motion_dim}, seed + 1);
-  in.audio = normal_tensor(Shape{B, c.n_poses, c.audio_dim}, seed + 2);
-  if (c.has_text()) in.text = normal_tensor(Shape{B, c.n_poses, c.text_dim}, seed + 3);
+  in.seed = random_normal(Shape{B, c.n_seed, c.motion_dim}, seed + 1);
+  in.audio = random_normal(Shape{B, c.n_poses, c.audio_dim}, seed + 2);
+  if (c.has_text()) in.text = random_normal(Shape{B, c.n_poses, c.text_dim}, seed + 3);
   return in;
 }
 

@@ -51,18 +51,12 @@ Tensor run(const GaussianData& d, SamplerKind kind, int64_t steps, double eta, u
 }
 
 
-Tensor randn(const Shape& s, Generator& g) {
-  Tensor t = Tensor::empty(s);
-  g.normal(t.data(), t.numel());
-  return t;
-}
-
 ClipCondition random_condition(const DenoiserConfig& c, Generator& g) {
   ClipCondition cc;
   cc.style = Tensor::zeros(Shape{c.style_dim()});
   cc.style[1] = 1;
-  cc.seed = randn(Shape{c.n_seed, c.motion_dim}, g);
-  cc.audio = randn(Shape{c.n_poses, c.audio_dim}, g);
+  cc.seed = dgtest::random_normal(Shape{c.n_seed, c.motion_dim}, g);
+  cc.audio = dgtest::random_normal(Shape{c.n_poses, c.audio_dim}, g);
   return cc;
 }
 
@@ -185,7 +179,7 @@ TEST_CASE("sampler: guidance with gamma 1 equals the plain conditional pass", "[
   model.eval();
   const DenoiserConfig& c = model.config();
   const ClipCondition cond = random_condition(c, g);
-  const Tensor x = randn(Shape{1, c.n_poses, c.motion_dim}, g);
+  const Tensor x = dgtest::random_normal(Shape{1, c.n_poses, c.motion_dim}, g);
   GuidedDenoiser plain(model, cond, {});
   REQUIRE(plain.batch() == 1);
   const Tensor a = plain(x, 417);
@@ -219,7 +213,7 @@ TEST_CASE("sampler: emotion interpolation is gamma·G(e1) + (1 − gamma)·G(e2)
   ClipCondition e2 = e1;
   e2.style = Tensor::zeros(Shape{c.style_dim()});
   e2.style[2] = 2.0;  // a scaled one-hot (the intensity flag)
-  const Tensor x = randn(Shape{1, c.n_poses, c.motion_dim}, g);
+  const Tensor x = dgtest::random_normal(Shape{1, c.n_poses, c.motion_dim}, g);
   const Tensor a = single_pass(model, e1, x, 90, true), b = single_pass(model, e2, x, 90, true);
   REQUIRE(max_abs_diff(a, b) > 1e-3);
   GuidanceOptions go;

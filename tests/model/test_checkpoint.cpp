@@ -2,20 +2,23 @@
 #include <filesystem>
 #include <fstream>
 
-#include "model_util.hpp"
+#include "common/python_reference.hpp"
+#include "common/test_configs.hpp"
+#include "nn/denoiser.hpp"
 #include "nn/checkpoint.hpp"
 #include "nn/config_json.hpp"
 
 using namespace dg;
-using namespace mtest;
+using dgtest::random_input;
+using dgtest::random_normal;
 
 TEST_CASE("checkpoint round trip: weights, config, AdamW state, RNG state and extra groups") {
-  const std::string dir = scratch_dir("checkpoint_roundtrip");
+  const std::string dir = dgtest::fresh_scratch_dir("checkpoint_roundtrip");
   const DenoiserConfig c = dgtest::gradcheck_config(5);
   Generator init(3);
   Denoiser model(c, init);
   AdamW opt(model.named_parameters(), AdamWOptions{2e-4, 0.8, 0.99, 1e-7, 0.05});
-  for (auto& [n, p] : model.named_parameters()) p.grad() = random_tensor(p.shape(), 5);
+  for (auto& [n, p] : model.named_parameters()) p.grad() = random_normal(p.shape(), 5);
   opt.step();
   opt.step();
   Generator rng(42);
@@ -55,7 +58,7 @@ TEST_CASE("checkpoint round trip: weights, config, AdamW state, RNG state and ex
 }
 
 TEST_CASE("a truncated checkpoint is an error, and saving never leaves a torn file") {
-  const std::string dir = scratch_dir("checkpoint_truncated");
+  const std::string dir = dgtest::fresh_scratch_dir("checkpoint_truncated");
   Generator init(3);
   Denoiser model(dgtest::gradcheck_config(0), init);
   save_checkpoint(dir + "/ck.h5", model);
@@ -75,7 +78,7 @@ TEST_CASE("a truncated checkpoint is an error, and saving never leaves a torn fi
 }
 
 TEST_CASE("a mismatched checkpoint reports every missing, unexpected and mis-shaped name at once") {
-  const std::string dir = scratch_dir("checkpoint_mismatch");
+  const std::string dir = dgtest::fresh_scratch_dir("checkpoint_mismatch");
   const DenoiserConfig c = dgtest::gradcheck_config(0);
   Generator init(3);
   Denoiser model(c, init);

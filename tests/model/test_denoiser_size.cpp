@@ -1,8 +1,9 @@
 // The published model sizes and DSG's parameter names.
+#include <catch2/catch.hpp>
 #include <map>
 #include <set>
 
-#include "model_util.hpp"
+#include "nn/denoiser.hpp"
 
 using namespace dg;
 

@@ -1,28 +1,31 @@
 // The dg-forward contract: inputs checked with errors naming the datasets, outputs written.
 #include "autograd/ops.hpp"
-#include "model_util.hpp"
+#include "common/python_reference.hpp"
+#include "common/test_configs.hpp"
+#include "nn/denoiser.hpp"
 #include "nn/checkpoint.hpp"
 #include "nn/forward_file.hpp"
 
 using namespace dg;
-using namespace mtest;
+using dgtest::random_input;
+using dgtest::random_normal;
 
 TEST_CASE("dg-forward: missing datasets and wrong shapes are errors naming them") {
-  const std::string dir = scratch_dir("forward_file_errors");
+  const std::string dir = dgtest::fresh_scratch_dir("forward_file_errors");
   const DenoiserConfig c = dgtest::gradcheck_config(5);
   Generator init(1);
   Denoiser model(c, init);
   save_checkpoint(dir + "/ck.h5", model);
   {
     H5File f(dir + "/missing.h5", H5File::Mode::Create);
-    f.write("/x_t", random_tensor(Shape{2, 22, 13}, 1));
+    f.write("/x_t", random_normal(Shape{2, 22, 13}, 1));
     f.write("/style", Tensor::zeros(Shape{2, 6}));
   }
   CHECK_THROWS_WITH(run_forward_file(dir + "/ck.h5", dir + "/missing.h5", dir + "/out.h5", false),
                     Catch::Contains("missing input datasets: t seed audio text"));
   DenoiserInput in = random_input(c, 2, 3);
-  in.audio = random_tensor(Shape{2, 22, 9}, 4);
-  in.seed = random_tensor(Shape{2, 3, 13}, 4);
+  in.audio = random_normal(Shape{2, 22, 9}, 4);
+  in.seed = random_normal(Shape{2, 3, 13}, 4);
   {
     H5File f(dir + "/shapes.h5", H5File::Mode::Create);
     write_denoiser_input(f, in, Tensor());
@@ -44,14 +47,14 @@ TEST_CASE("dg-forward: missing datasets and wrong shapes are errors naming them"
 }
 
 TEST_CASE("dg-forward: eval-mode prediction, loss and gradients equal the in-process model") {
-  const std::string dir = scratch_dir("forward_file_values");
+  const std::string dir = dgtest::fresh_scratch_dir("forward_file_values");
   const DenoiserConfig c = dgtest::gradcheck_config(0);
   Generator init(2);
   Denoiser model(c, init);
   save_checkpoint(dir + "/ck.h5", model);
   DenoiserInput in = random_input(c, 3, 5);
   in.force_mask = true;
-  const Tensor target = random_tensor(Shape{3, 22, 13}, 6);
+  const Tensor target = random_normal(Shape{3, 22, 13}, 6);
   {
     H5File f(dir + "/in.h5", H5File::Mode::Create);
     write_denoiser_input(f, in, target);

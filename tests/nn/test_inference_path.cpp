@@ -4,7 +4,7 @@
 
 #include "common/tensor_compare.hpp"
 
-#include "autograd/gradcheck.hpp"
+#include "common/random_tensor.hpp"
 #include "common/test_configs.hpp"
 #include "nn/adamw.hpp"
 #include "nn/denoiser.hpp"
@@ -13,7 +13,7 @@
 
 using namespace dg;
 using dgtest::max_abs_diff;
-using dgtest::random_tensor;
+using dgtest::random_uniform;
 
 namespace {
 
@@ -23,7 +23,7 @@ std::vector<std::unique_ptr<TransformerEncoderLayer>> random_stack(int n, int64_
   for (int i = 0; i < n; ++i) {
     layers.push_back(std::make_unique<TransformerEncoderLayer>(C, H, F, 0.1, init));
     uint64_t seed = 100 + 10 * i;
-    for (auto& [name, p] : layers.back()->named_parameters()) p.value().copy_from(random_tensor(p.shape(), seed++, -0.4, 0.4));
+    for (auto& [name, p] : layers.back()->named_parameters()) p.value().copy_from(random_uniform(p.shape(), seed++, -0.4, 0.4));
     layers.back()->eval();
   }
   return layers;
@@ -37,7 +37,7 @@ TEST_CASE("encoder_inference kernel matches its naive reference, rows split acro
   std::vector<EncoderLayerWeights> w(layers.size());
   for (auto& l : layers) l->pack_weights();
   for (size_t i = 0; i < layers.size(); ++i) REQUIRE(layers[i]->inference_weights(w[i]));
-  const Tensor x0 = random_tensor(Shape{s.batch * s.len, s.width}, 1);
+  const Tensor x0 = random_uniform(Shape{s.batch * s.len, s.width}, 1);
   Tensor x = x0.clone(), r = x0.clone();
   encoder_inference(s, w, x.data());
   encoder_inference_ref(s, w, r.data());
@@ -59,13 +59,13 @@ TEST_CASE("encoder_inference refuses layers whose weights are not packed") {
   auto layers = random_stack(1, s.width, s.heads, s.ff);
   EncoderLayerWeights w{};
   CHECK_FALSE(layers[0]->inference_weights(w));
-  Tensor x = random_tensor(Shape{4, 8}, 2);
+  Tensor x = random_uniform(Shape{4, 8}, 2);
   CHECK_THROWS_WITH(encoder_inference(s, {w}, x.data()), Catch::Contains("layer 0 lacks packed weights"));
 }
 
 TEST_CASE("encoder_forward takes the fused kernel only without a graph, and agrees with the layers") {
   auto layers = random_stack(2, 8, 2, 16);
-  const Tensor xt = random_tensor(Shape{2, 5, 8}, 5);
+  const Tensor xt = random_uniform(Shape{2, 5, 8}, 5);
   Generator g(0);
   Var slow = encoder_forward(layers, Var(xt), g);  // not packed: layer by layer
   for (auto& l : layers) l->pack_weights();

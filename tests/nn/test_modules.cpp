@@ -3,26 +3,26 @@
 #include <set>
 
 #include "autograd/ops.hpp"
-#include "module_gradcheck.hpp"
+#include "common/gradcheck.hpp"
 #include "nn/denoiser.hpp"
 #include "nn/transformer.hpp"
 #include "common/test_configs.hpp"
 
 using namespace dg;
-using dgtest::random_tensor;
+using dgtest::random_uniform;
 
 namespace {
 
 DenoiserInput tiny_input(const DenoiserConfig& c, int64_t B) {
   DenoiserInput in;
-  in.x_t = random_tensor(Shape{B, c.n_poses, c.motion_dim}, 21);
+  in.x_t = random_uniform(Shape{B, c.n_poses, c.motion_dim}, 21);
   in.t = {7, 931, 0, 4999};
   in.t.resize(B);
   in.style = Tensor::zeros(Shape{B, c.style_dim()});
   for (int64_t b = 0; b < B; ++b) in.style[b * c.style_dim() + b % c.style_dim()] = 1;
-  in.seed = random_tensor(Shape{B, c.n_seed, c.motion_dim}, 22);
-  in.audio = random_tensor(Shape{B, c.n_poses, c.audio_dim}, 23);
-  if (c.has_text()) in.text = random_tensor(Shape{B, c.n_poses, c.text_dim}, 24);
+  in.seed = random_uniform(Shape{B, c.n_seed, c.motion_dim}, 22);
+  in.audio = random_uniform(Shape{B, c.n_poses, c.audio_dim}, 23);
+  if (c.has_text()) in.text = random_uniform(Shape{B, c.n_poses, c.text_dim}, 24);
   return in;
 }
 }  // namespace
@@ -38,8 +38,8 @@ TEST_CASE("Linear and LayerNorm: PyTorch names, shapes, initialisation and gradi
   const double bound = 1 / std::sqrt(5.0);
   for (int64_t i = 0; i < 15; ++i) CHECK(std::abs(lin.weight.value()[i]) <= bound);
   for (int64_t i = 0; i < 3; ++i) CHECK(std::abs(lin.bias.value()[i]) <= bound);
-  Tensor x = random_tensor(Shape{2, 4, 5}, 2);
-  CHECK_MODULE_GRADIENTS(lin, [&] { return lin.forward(Var(x)); }, -1, 1e-6);
+  Tensor x = random_uniform(Shape{2, 4, 5}, 2);
+  CHECK_GRADIENTS(lin.named_parameters(), [&] { return lin.forward(Var(x)); }, 1e-6);
 
   LayerNorm ln(6);
   for (int64_t i = 0; i < 6; ++i) {
@@ -47,11 +47,11 @@ TEST_CASE("Linear and LayerNorm: PyTorch names, shapes, initialisation and gradi
     CHECK(ln.bias.value()[i] == 0);
   }
   for (auto& [n, p] : ln.named_parameters()) {
-    Tensor r = random_tensor(p.shape(), 9);
+    Tensor r = random_uniform(p.shape(), 9);
     p.value().copy_from(r);
   }
-  Tensor y = random_tensor(Shape{3, 6}, 4);
-  CHECK_MODULE_GRADIENTS(ln, [&] { return ln.forward(Var(y)); }, -1, 1e-6);
+  Tensor y = random_uniform(Shape{3, 6}, 4);
+  CHECK_GRADIENTS(ln.named_parameters(), [&] { return ln.forward(Var(y)); }, 1e-6);
 }
 
 TEST_CASE("MultiheadAttention: packed in_proj, xavier init, zero biases, gradients") {
@@ -66,12 +66,13 @@ TEST_CASE("MultiheadAttention: packed in_proj, xavier init, zero biases, gradien
   for (int64_t i = 0; i < 24; ++i) CHECK(mha.in_proj_bias.value()[i] == 0);
   for (int64_t i = 0; i < 8; ++i) CHECK(mha.out_proj.bias.value()[i] == 0);
   // Non-zero biases so their gradients are exercised in a generic point.
-  mha.in_proj_bias.value().copy_from(random_tensor(Shape{24}, 5));
-  Tensor x = random_tensor(Shape{2, 5, 8}, 6);
-  mha.eval();
-  CHECK_MODULE_GRADIENTS(mha, [&] { Generator g(1); return mha.forward(Var(x), g); }, -1, 1e-6);
-  mha.train();
-  CHECK_MODULE_GRADIENTS(mha, [&] { Generator g(1); return mha.forward(Var(x), g); }, -1, 1e-6);
+  mha.in_proj_bias.value().copy_from(random_uniform(Shape{24}, 5));
+  Tensor x = random_uniform(Shape{2, 5, 8}, 6);
+  for (bool training : {false, true}) {
+    INFO("training " << training);
+    mha.train(training);
+    CHECK_GRADIENTS(mha.named_parameters(), [&] { Generator g(1); return mha.forward(Var(x), g); }, 1e-6);
+  }
 }
 
 TEST_CASE("TransformerEncoderLayer: torch names and gradients with dropout on") {
@@ -83,12 +84,13 @@ TEST_CASE("TransformerEncoderLayer: torch names and gradients with dropout on") 
                                        "self_attn.out_proj.weight", "self_attn.out_proj.bias", "linear1.weight",
                                        "linear1.bias", "linear2.weight", "linear2.bias", "norm1.weight",
                                        "norm1.bias", "norm2.weight", "norm2.bias"});
-  for (auto& [n, p] : layer.named_parameters()) p.value().copy_from(random_tensor(p.shape(), 31, -0.5, 0.5));
-  Tensor x = random_tensor(Shape{2, 4, 8}, 7);
-  layer.train();
-  CHECK_MODULE_GRADIENTS(layer, [&] { Generator g(5); return layer.forward(Var(x), g); }, -1, 1e-6);
-  layer.eval();
-  CHECK_MODULE_GRADIENTS(layer, [&] { Generator g(5); return layer.forward(Var(x), g); }, -1, 1e-6);
+  for (auto& [n, p] : layer.named_parameters()) p.value().copy_from(random_uniform(p.shape(), 31, -0.5, 0.5));
+  Tensor x = random_uniform(Shape{2, 4, 8}, 7);
+  for (bool training : {true, false}) {
+    INFO("training " << training);
+    layer.train(training);
+    CHECK_GRADIENTS(layer.named_parameters(), [&] { Generator g(5); return layer.forward(Var(x), g); }, 1e-6);
+  }
 }
 
 TEST_CASE("TimestepEmbedder: interleaved sin/cos table and gradients") {
@@ -102,7 +104,7 @@ TEST_CASE("TimestepEmbedder: interleaved sin/cos table and gradients") {
   TimestepEmbedder te(8, 100, init);
   CHECK(te.named_parameters()[0].first == "time_embed.0.weight");
   CHECK(te.named_parameters()[2].first == "time_embed.2.weight");
-  CHECK_MODULE_GRADIENTS(te, [&] { return te.forward({0, 5, 99}); }, -1, 1e-6);
+  CHECK_GRADIENTS(te.named_parameters(), [&] { return te.forward({0, 5, 99}); }, 1e-6);
   CHECK_THROWS_WITH(te.forward({100}), Catch::Contains("outside [0, 100)"));
 }
 
@@ -113,7 +115,7 @@ TEST_CASE("Denoiser at a tiny configuration: every parameter gradient, training 
   model.train();
   DenoiserInput in = tiny_input(c, 3);
   // Masks drawn by the model (training), dropout on; the generator restarts for each evaluation.
-  CHECK_MODULE_GRADIENTS(model, [&] { Generator g(77); return model.forward(in, g); }, 24, 1e-6);
+  CHECK_GRADIENTS(model.named_parameters(), [&] { Generator g(77); return model.forward(in, g); }, 1e-6, {.max_per_var = 24});
 }
 
 TEST_CASE("Denoiser at a tiny configuration: eval, explicit masks and force_mask, without text") {
@@ -124,7 +126,7 @@ TEST_CASE("Denoiser at a tiny configuration: eval, explicit masks and force_mask
   DenoiserInput in = tiny_input(c, 2);
   in.style_keep = Tensor::from(Shape{2}, {1, 0});
   in.seed_keep = Tensor::from(Shape{2}, {0, 1});
-  CHECK_MODULE_GRADIENTS(model, [&] { Generator g(1); return model.forward(in, g); }, 24, 1e-6);
+  CHECK_GRADIENTS(model.named_parameters(), [&] { Generator g(1); return model.forward(in, g); }, 1e-6, {.max_per_var = 24});
   in.force_mask = true;
   Generator g(1);
   Var x0 = model.forward(in, g);
@@ -165,7 +167,7 @@ TEST_CASE("Denoiser rejects inputs that do not fit, naming each") {
   Generator init(9);
   Denoiser model(c, init);
   DenoiserInput in = tiny_input(c, 2);
-  in.audio = random_tensor(Shape{2, c.n_poses, c.audio_dim + 1}, 1);
+  in.audio = random_uniform(Shape{2, c.n_poses, c.audio_dim + 1}, 1);
   in.text = Tensor();
   Generator g(0);
   try {

@@ -1,5 +1,5 @@
 """The Fréchet distance of two feature sets the way FID/FGD reference code computes it, with
-scipy.linalg.sqrtm: the independent value tests/eval/fgd_reference.cpp checks dg-eval against.
+scipy.linalg.sqrtm: the independent value tests/eval/test_fgd_reference.cpp checks dg-eval against.
 
 usage: /usr/bin/python3 fgd_ref.py REAL.npy GENERATED.npy   ->  prints the distance
 Each file is an (n, d) array; covariances are numpy.cov (unbiased)."""

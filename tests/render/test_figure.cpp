@@ -68,7 +68,7 @@ TEST_CASE("figure_from_bvh: a figure turned about the vertical gets its own fron
   check_near(f.facing[0], Vec3(1, 0, 0));
 }
 
-TEST_CASE("views: front shows the figure's left on screen right, side its forward; fitting keeps every frame inside",
+TEST_CASE("views: front shows the figure's left on screen right, side its forward and fitting keeps every frame inside",
           "[render]") {
   const Figure f = figure_from_bvh(dgtest::tpose_bvh(2, 30, [](int k) { return k == 1 ? 90.0 : 0.0; }), "t");
   View front = orient_view(f, ViewSide::Front), side = orient_view(f, ViewSide::Side);

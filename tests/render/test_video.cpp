@@ -120,7 +120,7 @@ TEST_CASE("video: a decoded MP4 frame shows the drawn frame (colours within H.26
   CHECK_THROWS_WITH(decode_video_frame(dir + "/wave.mp4", 30), Catch::Contains("past the last (30 frames)"));
 }
 
-TEST_CASE("video: longer speech is cut to the motion; --start/--duration take a window of both", "[render]") {
+TEST_CASE("video: longer speech is cut to the motion and --start/--duration take a window of both", "[render]") {
   const std::string dir = dgtest::scratch_dir("render_mp4_cut");
   const Figure f = waving(90);  // 3 s
   dgtest::write_speech(dir + "/long.wav", 5.0, 44100);

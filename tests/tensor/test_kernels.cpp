@@ -1,6 +1,7 @@
 // Optimised kernels against their naive references.
 #include <catch2/catch.hpp>
 
+#include "common/random_tensor.hpp"
 #include "common/tensor_compare.hpp"
 #include <cfloat>
 #include <cmath>
@@ -15,14 +16,14 @@
 
 using namespace dg;
 using dgtest::max_abs_diff;
-const auto rand_t = dgtest::normal_tensor;
+using dgtest::random_normal;
 
 TEST_CASE("kernels: gemm matches the naive product for every transpose, small and large") {
   for (auto [M, N, K] : {std::tuple<int, int, int>{3, 5, 7}, {89, 256, 64}, {176, 1024, 256}, {64, 48, 1030}, {131, 20, 600}, {5, 300, 40}})
     for (int ta = 0; ta < 2; ++ta)
       for (int tb = 0; tb < 2; ++tb)
         for (float beta : {0.0f, 1.0f}) {
-          const Tensor A = rand_t({M * K}, 1), B = rand_t({K * N}, 2), C0 = rand_t({M * N}, 3);
+          const Tensor A = random_normal({M * K}, 1), B = random_normal({K * N}, 2), C0 = random_normal({M * N}, 3);
           Tensor C = C0.clone(), R = C0.clone();
           gemm(ta, tb, M, N, K, A.data(), B.data(), beta, C.data());
           gemm_ref(ta, tb, M, N, K, A.data(), B.data(), beta, R.data());
@@ -35,7 +36,7 @@ TEST_CASE("kernels: gemm scales by beta, ignores C when beta is 0, and gives the
   const int M = 100, N = 70, K = 600;  // a partial panel, a partial tile, three depth blocks
   for (int ta = 0; ta < 2; ++ta)
     for (int tb = 0; tb < 2; ++tb) {
-      const Tensor A = rand_t({M * K}, 11), B = rand_t({K * N}, 12), C0 = rand_t({M * N}, 13);
+      const Tensor A = random_normal({M * K}, 11), B = random_normal({K * N}, 12), C0 = random_normal({M * N}, 13);
       Tensor half = C0.clone(), ref = C0.clone();
       gemm(ta, tb, M, N, K, A.data(), B.data(), 0.5f, half.data());
       gemm_ref(ta, tb, M, N, K, A.data(), B.data(), 0.5f, ref.data());
@@ -62,7 +63,7 @@ TEST_CASE("kernels: gemm scales by beta, ignores C when beta is 0, and gives the
 
 TEST_CASE("kernels: batched gemm with a broadcast operand") {
   const int batch = 6, M = 11, N = 22, K = 32;
-  const Tensor A = rand_t({batch * M * K}, 4), B = rand_t({K * N}, 5);
+  const Tensor A = random_normal({batch * M * K}, 4), B = random_normal({K * N}, 5);
   Tensor C = Tensor::zeros({batch * M * N}), R = Tensor::zeros({batch * M * N});
   gemm_batched(batch, false, true, M, N, K, A.data(), M * K, B.data(), 0, 0, C.data(), M * N);
   for (int b = 0; b < batch; ++b)
@@ -76,7 +77,7 @@ TEST_CASE("kernels: broadcasting arithmetic matches the reference on awkward sha
       {{2, 1, 3, 1}, {1, 4, 1, 5}}};
   for (const auto& [sa, sb] : cases)
     for (BinaryOp op : {BinaryOp::Add, BinaryOp::Sub, BinaryOp::Mul, BinaryOp::Div}) {
-      const Tensor a = rand_t(sa, 6), b = rand_t(sb, 7);
+      const Tensor a = random_normal(sa, 6), b = random_normal(sb, 7);
       INFO(sa.str() << " op " << sb.str());
       const Tensor out = binary(op, a, b), ref = binary_ref(op, a, b);
       REQUIRE(out.shape() == ref.shape());
@@ -87,7 +88,7 @@ TEST_CASE("kernels: broadcasting arithmetic matches the reference on awkward sha
 }
 
 TEST_CASE("kernels: sum_to_shape inverts broadcasting") {
-  const Tensor g = rand_t({2, 3, 4}, 8);
+  const Tensor g = random_normal({2, 3, 4}, 8);
   for (const Shape& target : {Shape{2, 3, 4}, Shape{4}, Shape{3, 1}, Shape{1, 3, 4}, Shape{2, 1, 1}, Shape{}}) {
     const Tensor s = sum_to_shape(g, target);
     REQUIRE(s.shape() == target);
@@ -113,7 +114,7 @@ TEST_CASE("kernels: sum_to_shape inverts broadcasting") {
 
 TEST_CASE("kernels: softmax with an additive -FLT_MAX mask matches the reference") {
   const int rows = 2 * 4 * 22, cols = 22;
-  const Tensor x = rand_t({rows * cols}, 9);
+  const Tensor x = random_normal({rows * cols}, 9);
   Tensor mask = Tensor::zeros({22 * 22});
   for (int i = 0; i < 22; ++i)
     for (int j = 0; j < 22; ++j)
@@ -128,7 +129,7 @@ TEST_CASE("kernels: softmax with an additive -FLT_MAX mask matches the reference
 
 TEST_CASE("kernels: fused layernorm matches the two-pass reference") {
   const int rows = 89, C = 256;
-  const Tensor x = rand_t({rows * C}, 10), w = rand_t({C}, 11), b = rand_t({C}, 12);
+  const Tensor x = random_normal({rows * C}, 10), w = random_normal({C}, 11), b = random_normal({C}, 12);
   Tensor y = Tensor::empty({rows * C}), r = Tensor::empty({rows * C});
   Tensor mean = Tensor::empty({rows}), rstd = Tensor::empty({rows});
   layernorm_forward(x.data(), w.data(), b.data(), y.data(), mean.data(), rstd.data(), rows, C, 1e-5);
@@ -137,7 +138,7 @@ TEST_CASE("kernels: fused layernorm matches the two-pass reference") {
 }
 
 TEST_CASE("kernels: reductions over an axis and over everything") {
-  const Tensor x = rand_t({3, 4, 5}, 13);
+  const Tensor x = random_normal({3, 4, 5}, 13);
   const Tensor s = sum_axis(x, 1, false);
   REQUIRE(s.shape() == Shape{3, 5});
   double expect = 0;

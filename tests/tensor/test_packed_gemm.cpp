@@ -1,5 +1,6 @@
 #include <catch2/catch.hpp>
 
+#include "common/random_tensor.hpp"
 #include "common/tensor_compare.hpp"
 #include <cmath>
 #include <tuple>
@@ -11,7 +12,7 @@
 
 using namespace dg;
 using dgtest::max_abs_diff;
-using dgtest::normal_tensor;
+using dgtest::random_normal;
 
 TEST_CASE("packed gemm: matches the naive product on edge tiles, partial panels and the model's shapes") {
   using packed_gemm::kPanelCols;
@@ -23,7 +24,7 @@ TEST_CASE("packed gemm: matches the naive product on edge tiles, partial panels 
       {88, 256, 1141},  {178, 64, 1024}, {7, 5, 300}};
   for (auto [M, N, K] : shapes)
     for (bool bias : {false, true}) {
-      const Tensor A = normal_tensor({M, K}, 1), W = normal_tensor({N, K}, 2), b = normal_tensor({N}, 3);
+      const Tensor A = random_normal({M, K}, 1), W = random_normal({N, K}, 2), b = random_normal({N}, 3);
       Tensor C = Tensor::full({M, N}, NAN), R = Tensor::empty({M, N});
       const PackedMatrix P(W.data(), N, K);
       REQUIRE(P.panels() == (N + kPanelCols - 1) / kPanelCols);
@@ -36,7 +37,7 @@ TEST_CASE("packed gemm: matches the naive product on edge tiles, partial panels 
 
 TEST_CASE("packed gemm: strided rows of A and C, and agreement with the general gemm") {
   const int M = 30, N = 70, K = 40, lda = 50, ldc = 90;
-  const Tensor A = normal_tensor({M, lda}, 4), W = normal_tensor({N, K}, 5);
+  const Tensor A = random_normal({M, lda}, 4), W = random_normal({N, K}, 5);
   Tensor C = Tensor::full({M, ldc}, 7), R = Tensor::full({M, ldc}, 7), G = Tensor::empty({M, N});
   const PackedMatrix P(W.data(), N, K);
   gemm_packed(M, A.data(), lda, P, nullptr, C.data(), ldc);

@@ -100,7 +100,7 @@ TEST_CASE("write_h5_atomically: an error inside keeps the previous file and remo
   CHECK(f.read_i64("/v") == std::vector<int64_t>{1, 2});
 }
 
-TEST_CASE("H5File::close reports success once; a closed file refuses further use", "[robust][write]") {
+TEST_CASE("H5File::close reports success once and a closed file refuses further use", "[robust][write]") {
   const Scratch d("h5_close");
   dg::H5File f(d / "c.h5", dg::H5File::Mode::Create);
   f.write_i64("/v", {7}, dg::Shape{1});
@@ -111,7 +111,7 @@ TEST_CASE("H5File::close reports success once; a closed file refuses further use
   CHECK(g.read_i64("/v") == std::vector<int64_t>{7});
 }
 
-TEST_CASE("stale temporaries of dead processes are removed; live writers' and other kinds are kept", "[robust][write]") {
+TEST_CASE("stale temporaries of dead processes are removed but live writers' and other kinds are kept", "[robust][write]") {
   const Scratch d("stale");
   const pid_t dead = dead_pid();
   const std::string stale_h5 = d / ("ckpt-00000003.h5.tmp." + std::to_string(dead));

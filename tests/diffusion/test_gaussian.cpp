@@ -1,6 +1,7 @@
 // The diffusion step math: forward noising, posterior, DDPM / DDIM steps, guidance, the loss.
 #include <catch2/catch.hpp>
 
+#include "common/random_tensor.hpp"
 #include "common/tensor_compare.hpp"
 #include <cmath>
 
@@ -9,7 +10,7 @@
 
 using namespace dg;
 using dgtest::max_abs_diff;
-const auto randn = dgtest::normal_tensor;
+using dgtest::random_normal;
 
 TEST_CASE("sample_timesteps is uniform over the steps", "[diffusion]") {
   Generator g(7);
@@ -27,7 +28,7 @@ TEST_CASE("sample_timesteps is uniform over the steps", "[diffusion]") {
 
 TEST_CASE("q_sample mixes x0 and noise per row", "[diffusion]") {
   const NoiseSchedule s = cosine_schedule(1000);
-  const Tensor x0 = randn({3, 4, 5}, 1), noise = randn({3, 4, 5}, 2);
+  const Tensor x0 = random_normal({3, 4, 5}, 1), noise = random_normal({3, 4, 5}, 2);
   const std::vector<int64_t> t{0, 499, 999};
   const Tensor xt = q_sample(s, x0, t, noise);
   for (int64_t b = 0; b < 3; ++b)
@@ -42,7 +43,7 @@ TEST_CASE("q_sample mixes x0 and noise per row", "[diffusion]") {
 
 TEST_CASE("DDPM step: posterior mean plus sigma noise, no noise at t = 0", "[diffusion]") {
   const NoiseSchedule s = cosine_schedule(1000);
-  const Tensor x0 = randn({2, 3, 4}, 3), xt = randn({2, 3, 4}, 4), z = randn({2, 3, 4}, 5);
+  const Tensor x0 = random_normal({2, 3, 4}, 3), xt = random_normal({2, 3, 4}, 4), z = random_normal({2, 3, 4}, 5);
   const std::vector<int64_t> t{0, 500};
   const Tensor mean = posterior_mean(s, x0, xt, t);
   const Tensor next = ddpm_step(s, x0, xt, t, z);
@@ -60,7 +61,7 @@ TEST_CASE("DDIM with eta = 0 moves an exact x0 along its own noise", "[diffusion
   // With x̂0 = x0 and x_t = q_sample(x0, t, ε), a deterministic DDIM step lands on
   // q_sample(x0, t−1, ε): the same noise, one step less of it.
   const NoiseSchedule s = respace(cosine_schedule(1000), space_timesteps(1000, 50));
-  const Tensor x0 = randn({2, 6}, 6), eps = randn({2, 6}, 7);
+  const Tensor x0 = random_normal({2, 6}, 6), eps = random_normal({2, 6}, 7);
   const std::vector<int64_t> t{30, 1}, tm1{29, 0};
   const Tensor xt = q_sample(s, x0, t, eps);
   const Tensor recovered = eps_from_x0(s, xt, t, x0);
@@ -73,7 +74,7 @@ TEST_CASE("DDIM with eta = 0 moves an exact x0 along its own noise", "[diffusion
 
 TEST_CASE("DDIM with eta = 1 on the full schedule is the DDPM posterior", "[diffusion]") {
   const NoiseSchedule s = cosine_schedule(1000);
-  const Tensor x0 = randn({4, 8}, 8), xt = randn({4, 8}, 9), z = randn({4, 8}, 10);
+  const Tensor x0 = random_normal({4, 8}, 8), xt = random_normal({4, 8}, 9), z = random_normal({4, 8}, 10);
   const std::vector<int64_t> t{1, 200, 700, 998};
   // Mean (noise 0) equals the posterior mean; the noise scale equals the posterior σ.
   const Tensor zero = Tensor::zeros({4, 8});
@@ -84,7 +85,7 @@ TEST_CASE("DDIM with eta = 1 on the full schedule is the DDPM posterior", "[diff
 }
 
 TEST_CASE("guidance combines two predictions", "[diffusion]") {
-  const Tensor a = randn({2, 5}, 11), b = randn({2, 5}, 12);
+  const Tensor a = random_normal({2, 5}, 11), b = random_normal({2, 5}, 12);
   CHECK(max_abs_diff(guide(a, b, 1.0), a) == 0.0);
   CHECK(max_abs_diff(guide(a, b, 0.0), b) == 0.0);
   const Tensor g2 = guide(a, b, 2.0);

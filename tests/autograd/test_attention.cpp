@@ -1,24 +1,25 @@
-// The fused attention and rotary kernels against their naive references, and the ops'
-// gradients by central differences.
+// Attention and rotary: the fused kernels' forward and backward passes against their naive
+// references, and the ops' errors. Their gradients by central differences are the
+// self_attention, local_attention and rotary rows of the op table (test_op_gradients.cpp).
 #include <catch2/catch.hpp>
-
-#include "common/tensor_compare.hpp"
 #include <cfloat>
+#include <cmath>
 
-#include "autograd/gradcheck.hpp"
 #include "autograd/ops_attention.hpp"
+#include "common/random_tensor.hpp"
+#include "common/tensor_compare.hpp"
 #include "tensor/attention.hpp"
 #include "tensor/rotary.hpp"
 
 using namespace dg;
 using dgtest::max_abs_diff;
-using dgtest::random_tensor;
+using dgtest::random_uniform;
 
 namespace {
 
 void compare_with_reference(const AttentionLayout& s, bool with_dropout) {
   const int64_t B = s.batch, L = s.len, H = s.heads, C = H * s.head_dim;
-  Tensor in = random_tensor(Shape{B * L, s.in_stride}, 1, -2, 2);
+  Tensor in = random_uniform(Shape{B * L, s.in_stride}, 1, -2, 2);
   Generator g(7);
   const DropoutMask kp = DropoutMask::draw(g, 0.2, with_dropout);
   Tensor p1 = Tensor::empty(Shape{B, H, L, L}), p2 = p1.clone();
@@ -27,13 +28,15 @@ void compare_with_reference(const AttentionLayout& s, bool with_dropout) {
   attention_forward_ref(s, in.data(), kp, p2.data(), o2.data());
   CHECK(max_abs_diff(p1, p2) < 1e-12);
   CHECK(max_abs_diff(o1, o2) < 1e-12);
-  Tensor dout = random_tensor(Shape{B * L, C}, 3);
-  Tensor d1 = Tensor::zeros(in.shape()), d2 = Tensor::zeros(in.shape());
+  Tensor dout = random_uniform(Shape{B * L, C}, 3);
+  // The gradient buffers start as NaN: the kernels overwrite them (the rule in autograd/var.hpp).
+  const real nan = std::nan("");
+  Tensor d1 = Tensor::full(in.shape(), nan), d2 = Tensor::full(in.shape(), nan);
   attention_backward(s, in.data(), kp, p1.data(), dout.data(), d1.data());
   attention_backward_ref(s, in.data(), kp, p2.data(), dout.data(), d2.data());
   CHECK(max_abs_diff(d1, d2) < 1e-12);
   // Without stored probabilities: the forward pass keeps none, the backward pass recomputes.
-  Tensor o3 = Tensor::empty(o1.shape()), d3 = Tensor::zeros(in.shape());
+  Tensor o3 = Tensor::empty(o1.shape()), d3 = Tensor::full(in.shape(), nan);
   attention_forward(s, in.data(), kp, nullptr, o3.data());
   attention_backward(s, in.data(), kp, nullptr, dout.data(), d3.data());
   CHECK(max_abs_diff(o3, o1) < 1e-14);
@@ -49,12 +52,12 @@ void compare_with_reference(const AttentionLayout& s, bool with_dropout) {
 }
 }  // namespace
 
-TEST_CASE("packed self-attention kernel matches the naive reference") {
+TEST_CASE("attention: the packed self-attention kernel matches the naive reference") {
   compare_with_reference(AttentionLayout::packed(2, 9, 2, 4), false);
   compare_with_reference(AttentionLayout::packed(2, 9, 2, 4), true);
 }
 
-TEST_CASE("cross-local attention kernel matches the naive reference (window, causal, look-back)") {
+TEST_CASE("attention: the cross-local attention kernel matches the naive reference (window, causal, look-back)") {
   compare_with_reference(AttentionLayout::shared(2, 33, 2, 4, 11), false);
   compare_with_reference(AttentionLayout::shared(1, 22, 3, 2, 11), true);
   // The first key of each query: windows of 11, one window back.
@@ -66,9 +69,9 @@ TEST_CASE("cross-local attention kernel matches the naive reference (window, cau
   CHECK(attention_first_key(40, 11) == 22);
 }
 
-TEST_CASE("rotary kernel matches the reference and its inverse undoes it") {
+TEST_CASE("attention: the rotary kernel matches the reference and its inverse undoes it") {
   const int64_t B = 2, L = 5, H = 3, hd = 4;
-  Tensor x = random_tensor(Shape{B, L, H * hd}, 5);
+  Tensor x = random_uniform(Shape{B, L, H * hd}, 5);
   Tensor y1 = Tensor::empty(x.shape()), y2 = Tensor::empty(x.shape()), back = Tensor::empty(x.shape());
   RotaryTable t = make_rotary_table(L, hd, 2);
   rotary_apply(t, x.data(), y1.data(), B, H, false);
@@ -82,33 +85,13 @@ TEST_CASE("rotary kernel matches the reference and its inverse undoes it") {
   CHECK(y1[2] == Approx(u2 * std::cos(2.0) + u1 * std::sin(2.0)).epsilon(1e-12));
 }
 
-TEST_CASE("gradients of rotary, packed and local attention ops") {
-  Generator gen(11);
-  CHECK_GRADIENTS([](const std::vector<Var>& v) { return rotary(v[0], 2, 1); },
-                  std::vector<Tensor>{random_tensor(Shape{2, 3, 8}, 1)}, 1e-6);
-  CHECK_GRADIENTS([&](const std::vector<Var>& v) { return packed_self_attention(v[0], 2, 0.0, false, gen); },
-                  std::vector<Tensor>{random_tensor(Shape{2, 5, 12}, 2)}, 1e-6);
-  CHECK_GRADIENTS([&](const std::vector<Var>& v) {
-                    Generator g(3);  // the same dropout mask every evaluation
-                    return packed_self_attention(v[0], 2, 0.3, true, g);
-                  },
-                  std::vector<Tensor>{random_tensor(Shape{2, 5, 12}, 2)}, 1e-6);
-  CHECK_GRADIENTS([&](const std::vector<Var>& v) {
-                    Generator g(4);
-                    return local_self_attention(v[0], 2, 11, 0.2, true, g);
-                  },
-                  std::vector<Tensor>{random_tensor(Shape{2, 22, 4}, 3)}, 1e-6);
-  CHECK_GRADIENTS([&](const std::vector<Var>& v) { return local_self_attention(v[0], 1, 11, 0.1, false, gen); },
-                  std::vector<Tensor>{random_tensor(Shape{1, 33, 4}, 4)}, 1e-6);
-}
-
-TEST_CASE("cross-local attention rejects a length that is not a multiple of the window") {
+TEST_CASE("attention: the cross-local attention rejects a length that is not a multiple of the window") {
   Generator gen(0);
-  Var u(random_tensor(Shape{1, 20, 4}, 1));
+  Var u(random_uniform(Shape{1, 20, 4}, 1));
   CHECK_THROWS_WITH(local_self_attention(u, 2, 11, 0.0, false, gen), Catch::Contains("multiple of the attention window"));
 }
 
-TEST_CASE("regenerated dropout masks: block fill equals element-wise draws, rate and scale") {
+TEST_CASE("attention: regenerated dropout masks: block fill equals element-wise draws, rate and scale") {
   Generator g(5);
   const DropoutMask m = DropoutMask::draw(g, 0.25, true);
   std::vector<real> a(1000);

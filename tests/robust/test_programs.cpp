@@ -69,7 +69,7 @@ TEST_CASE("dg-prepare bvh: malformed .npy features", "[robust][programs][dg-prep
   expect_program_fails("dg-prepare", "bvh " + (d / "nan.npy") + " -o " + out, "nan.npy", out);
 }
 
-TEST_CASE("dg-prepare dataset: a folder with one broken take names it; --strict stops there", "[robust][programs][dg-prepare]") {
+TEST_CASE("dg-prepare dataset: a folder with one broken take names it and --strict stops there", "[robust][programs][dg-prepare]") {
   const Scratch d("prog_dataset");
   const auto syn = run_program("dg-prepare", "--synthetic " + (d / "syn") + " --train-takes 1 --valid-takes 0 --seconds 6");
   INFO(syn.output);
