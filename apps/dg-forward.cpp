@@ -4,7 +4,7 @@
 //   dg-forward --checkpoint CK.h5 --input IN.h5 --output OUT.h5 [--grad]
 //   dg-forward --init CK.h5 [--config RUN.yaml | CFG.json | '{"text_dim": 300}'] [--seed S]
 //
-// The first form runs the model in eval mode (see nn/forward_file.hpp for the datasets); the
+// The first form runs the model in eval mode (see diffusion/forward_file.hpp for the datasets); the
 // second writes a freshly initialised checkpoint (PyTorch default initialisation).
 #include <cxxopts.hpp>
 #include <fstream>
@@ -15,7 +15,7 @@
 #include "config.hpp"
 #include "nn/checkpoint.hpp"
 #include "nn/config_json.hpp"
-#include "nn/forward_file.hpp"
+#include "diffusion/forward_file.hpp"
 
 namespace {
 

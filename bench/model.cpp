@@ -14,9 +14,13 @@
 #include "autograd/ops.hpp"
 #include "bench_util.hpp"
 #include "cli.hpp"
+#include "diffusion/condition_masks.hpp"
+#include "diffusion/gaussian.hpp"
+#include "diffusion/trainer.hpp"
 #include "nn/adamw.hpp"
 #include "nn/denoiser.hpp"
 #include "tensor/threads.hpp"
+#include "tensor/timing.hpp"
 
 namespace {
 using namespace dg;
@@ -34,12 +38,6 @@ DenoiserInput make_input(const DenoiserConfig& c, int64_t B, uint64_t seed) {
   in.audio = Tensor::empty(Shape{B, c.n_poses, c.audio_dim});  // (B, M, A)
   g.normal(in.audio.data(), in.audio.numel());
   return in;
-}
-
-double process_cpu_seconds() {
-  timespec t;
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
 }
 
 // Median wall seconds per call after a warm-up; *cpu receives the mean process CPU seconds
@@ -82,7 +80,13 @@ int run(int argc, char** argv) {
   o.lr = 3e-5;
   o.weight_decay = 0;
   AdamW opt(model.named_parameters(), o);
-  const DenoiserInput train_in = make_input(config, B, 2);
+  DenoiserInput train_in = make_input(config, B, 2);
+  // Condition dropout as the trainer draws it (diffusion/condition_masks), at its default rates.
+  const TrainerOptions rates;
+  Generator mask_gen(4);
+  const ConditionMasks masks = sample_condition_masks(B, rates.p_drop_style, rates.p_drop_seed, mask_gen);
+  train_in.style_keep = masks.style_keep;
+  train_in.seed_keep = masks.seed_keep;
   Tensor target = Tensor::empty(Shape{B, config.n_poses, config.motion_dim});  // (B, M, D)
   gen.normal(target.data(), target.numel());
 
@@ -91,7 +95,7 @@ int run(int argc, char** argv) {
   const double step = median_seconds(
       [&] {
         opt.zero_grad();
-        Var loss = denoiser_loss(model.forward(train_in, gen), target);
+        Var loss = x0_loss(model.forward(train_in, gen), target);
         loss.backward();
         opt.step();
       },
@@ -110,6 +114,49 @@ int run(int argc, char** argv) {
     fwd_cpu_ms[b] = 1e3 * cpu;
   }
   const double rss = bench::peak_rss_mib();
+
+  // The encoder layer's copies at the model's shapes (L = M + 1 tokens): what each fused form
+  // saves over the one below it. Process CPU ms per call (all threads), the load-robust measure.
+  //   training (batch B, forward + backward): composed from primitives vs the fused layer
+  //   eval (batch 1, no graph, packed weights): the fused layer, layer by layer, vs the
+  //   single-parallel-region inference kernel (encoder_forward takes it)
+  const int64_t L = config.n_poses + 1, C = config.latent_dim;
+  auto encoder_cpu_ms = [&](int64_t batch, bool training, int reps, const std::function<Var(const Var&)>& stack) {
+    Tensor x = Tensor::empty(Shape{batch, L, C});  // (B, L, C)
+    Generator gx(5);
+    gx.normal(x.data(), x.numel());
+    model.train(training);
+    double cpu = 0;
+    median_seconds(
+        [&] {
+          if (!training) {
+            NoGradGuard ng;
+            stack(Var(x));
+            return;
+          }
+          Var in(x, true);
+          sum(stack(in)).backward();
+        },
+        reps, &cpu);
+    model.eval();
+    return 1e3 * cpu;
+  };
+  const auto composed = [&](const Var& x) {
+    Var s = x;
+    for (const auto& layer : model.layers) s = layer->forward_composed(s, gen);
+    return s;
+  };
+  const auto fused = [&](const Var& x) {
+    Var s = x;
+    for (const auto& layer : model.layers) s = layer->forward(s, gen);
+    return s;
+  };
+  const auto kernel = [&](const Var& x) { return encoder_forward(model.layers, x, gen); };
+  const double enc_train_composed = encoder_cpu_ms(B, true, steps, composed);
+  const double enc_train_fused = encoder_cpu_ms(B, true, steps, fused);
+  const double enc_eval_composed = encoder_cpu_ms(1, false, 30, composed);
+  const double enc_eval_fused = encoder_cpu_ms(1, false, 30, fused);
+  const double enc_eval_kernel = encoder_cpu_ms(1, false, 30, kernel);
 
   std::string ref;
   if (!args.count("no-torch") && bench::torch_available())
@@ -135,10 +182,18 @@ int run(int argc, char** argv) {
   std::printf("%-36s %12.2f %12.2f %9.2fx\n", "forward batch 1 CPU ms (all threads)", fwd_cpu_ms[1], t_b1_cpu,
               fwd_cpu_ms[1] / t_b1_cpu);
   std::printf("(CPU time is the load-robust measure when other processes share the cores)\n");
+  std::printf("encoder stack (%lld layers), CPU ms per call: training batch %lld: composed %.1f, fused %.1f (%.2fx); "
+              "eval batch 1: composed %.2f, fused %.2f, inference kernel %.2f (%.2fx over fused)\n",
+              static_cast<long long>(config.layers), static_cast<long long>(B), enc_train_composed, enc_train_fused,
+              enc_train_composed / enc_train_fused, enc_eval_composed, enc_eval_fused, enc_eval_kernel,
+              enc_eval_fused / enc_eval_kernel);
   if (!have) std::printf("(PyTorch reference not run: %s)\n", args.count("no-torch") ? "--no-torch" : "python3-torch not importable");
   std::printf("train_samples_per_s=%.3f\nforward_ms_b1=%.3f\nforward_ms_b2=%.3f\npeak_rss_mb=%.1f\n", train_sps, fwd_ms[1],
               fwd_ms[2], rss);
   std::printf("train_cpu_s_per_step=%.3f\nforward_cpu_ms_b1=%.3f\n", step_cpu, fwd_cpu_ms[1]);
+  std::printf("encoder_train_cpu_ms_composed=%.2f\nencoder_train_cpu_ms_fused=%.2f\nencoder_eval_cpu_ms_composed=%.3f\n"
+              "encoder_eval_cpu_ms_fused=%.3f\nencoder_eval_cpu_ms_kernel=%.3f\n",
+              enc_train_composed, enc_train_fused, enc_eval_composed, enc_eval_fused, enc_eval_kernel);
   if (have)
     std::printf("torch_train_samples_per_s=%.3f\ntorch_forward_ms_b1=%.3f\ntorch_forward_ms_b2=%.3f\ntorch_peak_rss_mb=%.1f\n"
                 "torch_train_cpu_s_per_step=%.3f\ntorch_forward_cpu_ms_b1=%.3f\n",

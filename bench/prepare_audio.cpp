@@ -12,12 +12,9 @@
 #include "data/speech_feature.hpp"
 #include "tensor/rng.hpp"
 #include "tensor/threads.hpp"
+#include "tensor/timing.hpp"
 
 namespace {
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-bench audio", "speed of the speech feature pipeline");
@@ -45,16 +42,16 @@ int run(int argc, char** argv) {
   const std::clock_t cpu0 = std::clock();
   auto t0 = std::chrono::steady_clock::now();
   std::vector<float> y = dg::resample(x, source_rate, 16000);
-  const double t_resample = seconds_since(t0);
+  const double t_resample = dg::seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
   dg::normalize_loudness_ebur128(y, 16000, -23.0);
-  const double t_ebur128 = seconds_since(t0);
+  const double t_ebur128 = dg::seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
   const double lufs = dg::bs1770_loudness_pyloudnorm(y, 16000);
-  const double t_bs1770 = seconds_since(t0);
+  const double t_bs1770 = dg::seconds_since(t0);
   t0 = std::chrono::steady_clock::now();
   const dg::FeatureMatrix f = dg::zeggs_speech_feature(y, 20, dg::frames_covered(y.size(), 16000, 20));
-  const double t_feature = seconds_since(t0);
+  const double t_feature = dg::seconds_since(t0);
   const double cpu = double(std::clock() - cpu0) / CLOCKS_PER_SEC;
 
   auto line = [&](const char* what, double t) {

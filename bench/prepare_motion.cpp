@@ -13,6 +13,7 @@
 #include "data/motion_features.hpp"
 #include "tensor/error.hpp"
 #include "tensor/threads.hpp"
+#include "tensor/timing.hpp"
 
 namespace {
 
@@ -24,7 +25,7 @@ double best_seconds(int repeat, Fn&& fn) {
   for (int r = 0; r < repeat; ++r) {
     const auto t0 = Clock::now();
     fn();
-    best = std::min(best, std::chrono::duration<double>(Clock::now() - t0).count());
+    best = std::min(best, dg::seconds_since(t0));
   }
   return best;
 }

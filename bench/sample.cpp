@@ -13,13 +13,10 @@
 #include "cli.hpp"
 #include "diffusion/sequence_sampler.hpp"
 #include "tensor/threads.hpp"
+#include "tensor/timing.hpp"
 
 namespace {
 using namespace dg;
-
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
 
 struct Timed {
   double compute_s, motion_s;

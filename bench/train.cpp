@@ -14,22 +14,16 @@
 #include "bench_util.hpp"
 #include "cli.hpp"
 #include "config.hpp"
-#include "diffusion/condition_masks.hpp"
 #include "diffusion/gaussian.hpp"
 #include "diffusion/trainer.hpp"
 #include "diffusion/window_sampler.hpp"
 #include "tensor/threads.hpp"
 #include "window_dataset.hpp"
+#include "tensor/timing.hpp"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -37,13 +31,7 @@ double median(std::vector<double> v) {
 }
 
 int run(int argc, char** argv) {
-  std::vector<std::string> sets;
-  int out = 1;
-  for (int i = 1; i < argc; ++i) {  // --set values may contain commas; keep them away from cxxopts
-    if (std::string(argv[i]) == "--set" && i + 1 < argc) sets.push_back(argv[++i]);
-    else argv[out++] = argv[i];
-  }
-  argc = out;
+  const std::vector<std::string> sets = dg::cli::take_set_options(argc, argv);
   cxxopts::Options opts("dg-bench train", "trainer end-to-end samples/s vs the bare model step");
   opts.add_options()("config", "run configuration", cxxopts::value<std::string>()->default_value("configs/quickstart.yaml"))(
       "set", "override a configuration key (repeatable)")(
@@ -72,22 +60,10 @@ int run(int argc, char** argv) {
                       dg::TrainerOptions{tc.p_style_mask, tc.p_seed_mask});
   dg::WindowSampler sampler(data.size(), tc.batch_size, 3);
 
-  // The bare step's inputs, built once.
+  // The bare step's inputs, built once, as the trainer builds them.
   const dg::TrainBatch fixed = data.batch(sampler.next_batch());
-  const dg::NoiseSchedule schedule = dg::cosine_schedule(config.diffusion.steps);
   dg::Generator g(4);
-  dg::DenoiserInput in;
-  in.t = dg::sample_timesteps(fixed.batch(), schedule.steps(), g);
-  dg::Tensor noise = dg::Tensor::empty(fixed.motion.shape());
-  g.normal(noise.data(), noise.numel());
-  in.x_t = dg::q_sample(schedule, fixed.motion, in.t, noise);
-  in.style = fixed.style;
-  in.seed = dg::seed_frames(fixed.motion, mc.n_seed);
-  in.audio = fixed.audio;
-  in.text = fixed.text;
-  const dg::ConditionMasks masks = dg::sample_condition_masks(fixed.batch(), 0.1, 0.1, g);
-  in.style_keep = masks.style_keep;
-  in.seed_keep = masks.seed_keep;
+  const dg::DenoiserInput in = trainer.make_input(fixed, g, true);
   model.train();
   const auto bare_step = [&] {
     optim.zero_grad();
@@ -99,7 +75,7 @@ int run(int argc, char** argv) {
   const auto trainer_step = [&] {
     const auto t0 = Clock::now();
     const dg::TrainBatch b = data.batch(sampler.next_batch());
-    data_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+    data_seconds += dg::seconds_since(t0);
     trainer.step(b);
   };
   const int steps = args["steps"].as<int>(), rounds = args["rounds"].as<int>();
@@ -107,11 +83,11 @@ int run(int argc, char** argv) {
   // load. The two modes alternate step by step, so a change in load hits both alike.
   std::vector<double> bare_cpu, full_cpu;
   const auto time_one = [&](const std::function<void()>& fn, std::vector<double>& wall, std::vector<double>& cpu) {
-    const double c0 = cpu_seconds();
+    const double c0 = dg::process_cpu_seconds();
     const auto t0 = Clock::now();
     fn();
-    wall.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-    cpu.push_back(cpu_seconds() - c0);
+    wall.push_back(dg::seconds_since(t0));
+    cpu.push_back(dg::process_cpu_seconds() - c0);
   };
   bare_step();  // warm-up: allocations, first-touch pages
   trainer_step();

@@ -15,6 +15,7 @@
 #include "data/transcribe.hpp"
 #include "data/transcript_score.hpp"
 #include "tensor/error.hpp"
+#include "tensor/timing.hpp"
 
 namespace {
 
@@ -31,11 +32,11 @@ Run decode(const TranscriberOptions& o, const Audio& speech) {
   Run r;
   auto t0 = std::chrono::steady_clock::now();
   Transcriber t(o);
-  r.load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.load_s = seconds_since(t0);
   const std::clock_t c0 = std::clock();
   t0 = std::chrono::steady_clock::now();
   r.words = t.transcribe(speech);
-  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  r.wall_s = seconds_since(t0);
   r.cpu_s = double(std::clock() - c0) / CLOCKS_PER_SEC;
   return r;
 }

@@ -15,6 +15,7 @@
 #include "tensor/rng.hpp"
 #include "tensor/storage.hpp"
 #include "tensor/threads.hpp"
+#include "tensor/timing.hpp"
 
 namespace {
 
@@ -50,7 +51,7 @@ int run(int argc, char** argv) {
 
   const auto t_load = std::chrono::steady_clock::now();
   const auto m = dg::WavLM::load(model);
-  const double load_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_load).count();
+  const double load_s = dg::seconds_since(t_load);
   std::printf("dg-bench wavlm: %s (sha256 %s), %lld samples -> %lld frames, %d threads\n", model.c_str(),
               m->sha256().substr(0, 16).c_str(), static_cast<long long>(n),
               static_cast<long long>(m->config().frames_for(n)), dg::num_threads());
@@ -60,7 +61,7 @@ int run(int argc, char** argv) {
     const std::clock_t c0 = std::clock();
     const auto t0 = std::chrono::steady_clock::now();
     m->extract_features(wav.data(), n);
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    best = std::min(best, dg::seconds_since(t0));
     best_cpu = std::min(best_cpu, double(std::clock() - c0) / CLOCKS_PER_SEC);
   }
   const double rss = dg::bench::peak_rss_mib();

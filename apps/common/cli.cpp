@@ -93,6 +93,24 @@ cxxopts::ParseResult parse(cxxopts::Options& opts, int argc, char** argv, const 
 
 int max_threads() { return 4 * omp_get_num_procs(); }
 
+std::vector<std::string> take_set_options(int& argc, char** argv) {
+  std::vector<std::string> sets;
+  int out = 1;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    if (a == "--set") {
+      DG_USAGE_CHECK(i + 1 < argc, "--set needs section.key=value");
+      sets.push_back(argv[++i]);
+    } else if (a.rfind("--set=", 0) == 0) {
+      sets.push_back(a.substr(6));
+    } else {
+      argv[out++] = argv[i];
+    }
+  }
+  argc = out;
+  return sets;
+}
+
 bool parse_number(const std::string& text, double& value) {
   size_t used = 0;
   try {

@@ -59,6 +59,12 @@ void apply_threads_option(const cxxopts::ParseResult& args, const std::string& o
 // The largest --threads accepted on this machine.
 int max_threads();
 
+// Takes every `--set section.key=value` (and `--set=...`) out of argv and returns the values in
+// order; argc shrinks to what is left. Done before cxxopts sees argv, since cxxopts would
+// split list values such as model.styles=[A,B] at the comma. "--set" without a value is a
+// usage error.
+std::vector<std::string> take_set_options(int& argc, char** argv);
+
 // `text` as a number if all of it is one ("0.9", "1e-3"), for list options and CSV fields.
 bool parse_number(const std::string& text, double& value);
 

@@ -171,24 +171,15 @@ std::string known_keys(const std::vector<Field>& fields) {
 void validate(Config& c) {
   const std::string& src = c.source;
   const DenoiserConfig& m = c.model;
-  DG_CHECK(m.style_latent < m.latent_dim, src, ": model.style_latent (", m.style_latent,
-           ") must be smaller than model.latent_dim (", m.latent_dim, "); the seed gets the rest");
-  DG_CHECK(m.latent_dim % m.heads == 0, src, ": model.latent_dim (", m.latent_dim, ") must be a multiple of model.heads (",
-           m.heads, ")");
-  DG_CHECK(m.latent_dim % m.local_heads == 0 && (m.latent_dim / m.local_heads) % 2 == 0, src, ": model.latent_dim (",
-           m.latent_dim, ") must split into model.local_heads (", m.local_heads, ") heads of even width (rotary)");
-  DG_CHECK(m.n_poses % m.attention_window == 0, src, ": model.n_poses (", m.n_poses,
-           ") must be a multiple of model.attention_window (", m.attention_window, ")");
-  DG_CHECK(m.n_seed < m.n_poses, src, ": model.n_seed (", m.n_seed, ") must be smaller than model.n_poses (", m.n_poses, ")");
   DG_CHECK(c.diffusion.steps <= m.max_timesteps, src, ": diffusion.steps (", c.diffusion.steps,
            ") exceeds model.max_timesteps (", m.max_timesteps, "), the rows of the timestep table");
   // The model's input widths follow the data.
   c.model.audio_dim = c.data.audio_dim;
   c.model.text_dim = c.data.text ? c.data.text_dim : 0;
   try {
-    c.model.validate();
+    c.model.validate("model.");  // the model's own rules, one place (nn/denoiser_config)
   } catch (const Error& e) {
-    DG_FAIL(src, ": model section: ", e.what());
+    DG_FAIL(src, ": ", e.what());
   }
 }
 

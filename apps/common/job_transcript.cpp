@@ -8,16 +8,6 @@
 
 namespace dg {
 
-namespace {
-
-bool is_sound_file(const std::string& path) {
-  std::string e = std::filesystem::path(path).extension().string();
-  for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return e != ".npy" && e != ".h5" && e != ".hdf5";
-}
-
-}  // namespace
-
 JobTranscriber::JobTranscriber(TranscriberOptions options, bool requested, bool progress, bool have_word_vectors)
     : options_(std::move(options)), requested_(requested), progress_(progress), have_word_vectors_(have_word_vectors) {}
 
@@ -34,7 +24,7 @@ std::string JobTranscriber::words_for(const SamplingModel& model, const SampleJo
     DG_CHECK(!requested_, "--transcribe: give --word-vectors too (", model.path, " takes the words as fastText vectors)");
     return "";
   }
-  if (!is_sound_file(job.audio)) {
+  if (is_feature_file(job.audio)) {
     DG_CHECK(!requested_, "--transcribe needs the speech as a sound file, not the features in ", job.audio);
     return "";
   }

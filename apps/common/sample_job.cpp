@@ -17,6 +17,7 @@
 #include "data/word_vectors.hpp"
 #include "tensor/error.hpp"
 #include "tensor/npy.hpp"
+#include "tensor/timing.hpp"
 
 namespace dg {
 
@@ -35,11 +36,6 @@ std::string extension(const std::string& path) {
   std::string e = std::filesystem::path(path).extension().string();
   for (char& c : e) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
   return e;
-}
-
-bool is_feature_file(const std::string& path) {
-  const std::string e = extension(path);
-  return e == ".npy" || e == ".h5" || e == ".hdf5";
 }
 
 // The frame rate of precomputed speech features: --audio-fps, else the rate the training set's
@@ -77,8 +73,7 @@ Speech wavlm_speech(const SamplingModel& m, const std::string& path, const std::
   DG_CHECK(wavlm.config().encoder_embed_dim == m.config().audio_dim, wavlm_path, " gives ",
            wavlm.config().encoder_embed_dim, "-d features, but ", m.path, " takes ", m.config().audio_dim, "-d input");
   const Tensor f = wavlm_speech_features(wavlm, path, WavLMMode::Whole);  // (T, D) at 50 fps
-  FeatureMatrix src(f.dim(0), f.dim(1));
-  for (int64_t i = 0; i < f.numel(); ++i) src.data()[i] = f[i];
+  const FeatureMatrix src = to_feature_matrix(f);
   Speech sp;
   sp.seconds = src.rows() / 50.0;
   const int64_t n = std::max<int64_t>(1, static_cast<int64_t>(std::floor(sp.seconds * kMotionFps + 1e-9)));
@@ -125,12 +120,6 @@ Speech read_model_speech(const SamplingModel& m, const std::string& path, const 
   return sp;
 }
 
-Tensor to_tensor(const FeatureMatrix& m, const std::string& name) {
-  Tensor t = Tensor::empty(Shape{m.rows(), m.cols()}, name);  // (rows, cols)
-  for (int64_t i = 0; i < m.size(); ++i) t[i] = static_cast<real>(m.data()[i]);
-  return t;
-}
-
 // Word vectors on the frame grid, or undefined for models without text.
 Tensor read_text(const SamplingModel& m, const SampleJob& job, const SampleSettings& s, double seconds,
                  int64_t frames) {
@@ -165,11 +154,12 @@ Tensor style_vector(const SamplingModel& m, const std::string& emotion, double i
   return e;
 }
 
-double seconds_since(std::chrono::steady_clock::time_point t0) {
-  return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
 }  // namespace
+
+bool is_feature_file(const std::string& path) {
+  const std::string e = extension(path);
+  return e == ".npy" || e == ".h5" || e == ".hdf5";
+}
 
 SampleSettings resolve_settings(const SamplingModel& m, SampleSettings s) {
   if (s.sampler.steps == 0) s.sampler.steps = s.sampler.kind == SamplerKind::Ddim ? std::min<int64_t>(50, m.diffusion.steps)

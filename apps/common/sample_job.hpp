@@ -47,6 +47,10 @@ struct JobResult {
 // and the model's T for DDPM, and may not exceed T; --word-vectors defaults to the file the
 // training set was built with; a --audio-fps unlike the training set's is noted.
 SampleSettings resolve_settings(const SamplingModel& model, SampleSettings settings);
+
+// Whether --audio names speech features (.npy, .h5, .hdf5) rather than a sound file.
+bool is_feature_file(const std::string& path);
+
 // Everything about one job that can be checked before sampling: value ranges, the inputs exist,
 // the emotions are the model's, the outputs' folders exist and are writable, their extensions.
 void check_job(const SamplingModel& model, const SampleJob& job, const SampleSettings& settings);

@@ -14,6 +14,7 @@
 #include "tensor/error.hpp"
 #include "tensor/h5.hpp"
 #include "tensor/threads.hpp"
+#include "tensor/timing.hpp"
 
 namespace {
 using namespace dg;
@@ -123,7 +124,7 @@ int run(int argc, char** argv) {
     recent = step == 1 ? l : 0.95 * recent + 0.05 * l;
     if (step % 100 == 0 || step == steps)
       std::printf("step %6lld  loss %.5f  (%.1f s)\n", static_cast<long long>(step), recent,
-                  std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+                  seconds_since(t0));
     if ((every > 0 && step % every == 0) || step == steps) save_gesture_encoder(out, model, stats, step);
   }
   model.eval();

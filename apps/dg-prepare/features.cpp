@@ -12,6 +12,7 @@
 #include "data/norm_stats.hpp"
 #include "tensor/error.hpp"
 #include "tensor/npy.hpp"
+#include "tensor/timing.hpp"
 
 namespace {
 
@@ -66,7 +67,7 @@ int run(int argc, char** argv) {
     dg::write_csv_matrix(out, f.frames, f.dim, f.values);
   else
     dg::write_npy(out, dg::Shape({f.frames, f.dim}), f.values, !args.count("f32"));
-  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const double secs = dg::seconds_since(start);
   const char* how = plan.kind == dg::RatePlan::Native ? "native rate"
                     : plan.kind == dg::RatePlan::Decimate ? "decimated"
                                                           : "resampled (slerp)";

@@ -10,6 +10,7 @@
 #include "cli.hpp"
 #include "data/synthetic_dataset.hpp"
 #include "tensor/error.hpp"
+#include "tensor/timing.hpp"
 
 namespace dg::prepare {
 
@@ -48,7 +49,7 @@ void run_synthetic(const cxxopts::ParseResult& args) {
   const std::string dir = args["synthetic"].as<std::string>();
   const auto t0 = std::chrono::steady_clock::now();
   const int n = write_synthetic_dataset(dir, o);
-  const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  const double s = seconds_since(t0);
   std::printf("wrote %d synthetic takes (%.1f min, 6 styles, seed %llu, skeleton: %s) to %s in %.1f s\n", n,
               n * o.seconds / 60.0, static_cast<unsigned long long>(o.seed),
               o.skeleton_bvh.empty() ? "built-in" : o.skeleton_bvh.c_str(), dir.c_str(), s);

@@ -25,34 +25,13 @@
 #include "tensor/atomic_file.hpp"
 #include "tensor/threads.hpp"
 #include "window_dataset.hpp"
+#include "tensor/timing.hpp"
 
 namespace dg {
 namespace {
 
 namespace fs = std::filesystem;
 using Clock = std::chrono::steady_clock;
-
-double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
-
-// `--set k=v` is taken out of argv before cxxopts sees it: cxxopts would split list values
-// such as model.styles=[A,B] at the comma.
-std::vector<std::string> take_overrides(int& argc, char** argv) {
-  std::vector<std::string> sets;
-  int out = 1;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--set") {
-      DG_CHECK(i + 1 < argc, "--set needs section.key=value");
-      sets.push_back(argv[++i]);
-    } else if (a.rfind("--set=", 0) == 0) {
-      sets.push_back(a.substr(6));
-    } else {
-      argv[out++] = argv[i];
-    }
-  }
-  argc = out;
-  return sets;
-}
 
 // The sampler needs these to turn outputs back into motion; they travel in every checkpoint.
 void write_run_metadata(H5File& ck, const Config& config, const std::string& dataset_path) {
@@ -119,7 +98,7 @@ const cli::Usage kUsage{
 
 int run(int argc, char** argv) {
   std::cout << std::unitbuf;  // progress goes to stderr: keep both streams in order in a log
-  const std::vector<std::string> overrides = take_overrides(argc, argv);
+  const std::vector<std::string> overrides = cli::take_set_options(argc, argv);
   cxxopts::Options opts("dg-train", "train the gesture diffusion model on a dg-prepare dataset");
   opts.add_options()("c,config", "YAML run configuration (or give it as the first argument)",
                      cxxopts::value<std::string>())(

@@ -8,6 +8,7 @@
 #include "tensor/error.hpp"
 #include "tensor/h5.hpp"
 #include "tensor/threads.hpp"
+#include "tensor/timing.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -106,7 +107,7 @@ DatasetBuildReport build_dataset(std::vector<ClipSource> sources, DatasetBuildOp
              report.failures.empty() ? "" : report.failures[0].second);
     writer->finish();
   });
-  report.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+  report.wall_seconds = seconds_since(t0);
   return report;
 }
 

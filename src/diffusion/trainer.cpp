@@ -27,8 +27,7 @@ Trainer::Trainer(Denoiser& model, AdamW& optim, Generator& rng, NoiseSchedule sc
            " steps but the model's timestep table only ", model.config().max_timesteps);
 }
 
-// The noisy input and its conditions; the noise and timesteps come from `gen`.
-DenoiserInput Trainer::make_input(const TrainBatch& batch, Generator& gen, Tensor* x0_out) const {
+DenoiserInput Trainer::make_input(const TrainBatch& batch, Generator& gen, bool condition_dropout) const {
   const Tensor& x0 = batch.motion;  // (B, M, D)
   const int64_t B = batch.batch();
   DenoiserInput in;
@@ -42,19 +41,19 @@ DenoiserInput Trainer::make_input(const TrainBatch& batch, Generator& gen, Tenso
   in.seed = seed_frames(x0, model_.config().n_seed);
   in.audio = batch.audio;
   in.text = batch.text;
-  *x0_out = x0;
+  if (condition_dropout) {
+    ConditionMasks masks = sample_condition_masks(B, options_.p_drop_style, options_.p_drop_seed, gen);
+    in.style_keep = masks.style_keep;
+    in.seed_keep = masks.seed_keep;
+  }
   return in;
 }
 
 double Trainer::step(const TrainBatch& batch) {
   model_.train();
-  Tensor x0;
-  DenoiserInput in = make_input(batch, rng_, &x0);
-  const ConditionMasks masks = sample_condition_masks(batch.batch(), options_.p_drop_style, options_.p_drop_seed, rng_);
-  in.style_keep = masks.style_keep;
-  in.seed_keep = masks.seed_keep;
+  const DenoiserInput in = make_input(batch, rng_, true);
   optim_.zero_grad();
-  Var loss = x0_loss(model_.forward(in, rng_), x0);
+  Var loss = x0_loss(model_.forward(in, rng_), batch.motion);
   const double value = loss.item();
   loss.backward();
   optim_.step();
@@ -65,9 +64,8 @@ double Trainer::evaluate(const TrainBatch& batch, Generator& gen) {
   const bool was_training = model_.training();
   model_.eval();
   NoGradGuard no_grad;
-  Tensor x0;
-  const DenoiserInput in = make_input(batch, gen, &x0);
-  const double value = x0_loss(model_.forward(in, gen), x0).item();
+  const DenoiserInput in = make_input(batch, gen, false);
+  const double value = x0_loss(model_.forward(in, gen), batch.motion).item();
   model_.train(was_training);
   return value;
 }

@@ -23,8 +23,10 @@ struct TrainBatch {
   int64_t batch() const { return motion.dim(0); }
 };
 
+// Condition dropout (classifier-free training): the only place its rates live. dg-train sets
+// them from train.p_style_mask and train.p_seed_mask; the model itself never drops a condition.
 struct TrainerOptions {
-  double p_drop_style = 0.1;  // independent Bernoulli rates of condition dropout
+  double p_drop_style = 0.1;  // independent Bernoulli rates, per sample
   double p_drop_seed = 0.1;
 };
 
@@ -49,11 +51,16 @@ class Trainer {
   // drawn from `gen` instead of the training generator, so validating never changes training.
   double evaluate(const TrainBatch& batch, Generator& gen);
 
+  // The model input for `batch`, drawn from `gen` in this order: t (B), ε (B·M·D), x_t, then
+  // with condition_dropout the style and seed keep-masks (B each, condition_masks.hpp). The
+  // target is batch.motion. step() uses it with the training generator; benchmarks use it to
+  // build a fixed batch.
+  DenoiserInput make_input(const TrainBatch& batch, Generator& gen, bool condition_dropout) const;
+
   const NoiseSchedule& schedule() const { return schedule_; }
   int64_t step_count() const { return optim_.step_count(); }
 
  private:
-  DenoiserInput make_input(const TrainBatch& batch, Generator& gen, Tensor* x0_out) const;
   Denoiser& model_;
   AdamW& optim_;
   Generator& rng_;

@@ -50,7 +50,6 @@ const std::vector<std::pair<std::string, Field>>& fields() {
       {"attention_window", scalar(&DenoiserConfig::attention_window)},
       {"local_residual", flag(&DenoiserConfig::local_residual)},
       {"dropout", scalar(&DenoiserConfig::dropout)},
-      {"cond_mask_prob", scalar(&DenoiserConfig::cond_mask_prob)},
       {"max_timesteps", scalar(&DenoiserConfig::max_timesteps)},
       {"styles",
        {[](const DenoiserConfig& c) {
@@ -85,6 +84,9 @@ DenoiserConfig config_from_json(const std::string& json, const std::string& wher
   DenoiserConfig c;
   for (const auto& kv : root) {
     const std::string key = kv.first.as<std::string>();
+    // Checkpoints written before condition dropout became the trainer's alone carry the
+    // model's unused copy of its rate; the rate that trained them is in run_config (train.p_*_mask).
+    if (key == "cond_mask_prob") continue;
     const Field* field = nullptr;
     for (const auto& [k, f] : fields())
       if (k == key) field = &f;

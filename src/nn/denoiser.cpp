@@ -11,18 +11,11 @@ const DenoiserConfig& validated(const DenoiserConfig& c) {
   return c;
 }
 
-// keep (B,) from an explicit mask, or drawn in training, or all ones.
-Tensor condition_keep(const Tensor& given, int64_t B, bool force_mask, bool training, double p, Generator& gen,
-                      const char* what) {
+// keep (B,): all zeros under force_mask, else the given mask, else all ones.
+Tensor condition_keep(const Tensor& given, int64_t B, bool force_mask, const char* what) {
   Tensor keep = Tensor::full(Shape{B}, 1, std::string(what) + "_keep");  // (B,)
-  if (force_mask) {
-    keep.fill(0);
-  } else if (given.defined()) {
-    DG_CHECK(given.numel() == B, what, "_keep must have one value per sample (", B, "), got ", given.describe());
-    keep.copy_from(given);
-  } else if (training && p > 0) {
-    gen.bernoulli(keep.data(), B, 1.0 - p);
-  }
+  if (force_mask) keep.fill(0);
+  else if (given.defined()) keep.copy_from(given);  // (B,), as check_denoiser_input made sure
   return keep;
 }
 }  // namespace
@@ -54,16 +47,15 @@ Denoiser::Denoiser(const DenoiserConfig& config, Generator& init)
   register_module("output_process.poseFinal", pose_final);
 }
 
-void Denoiser::check_input(const DenoiserInput& in) const {
-  const DenoiserConfig& c = config_;
-  const int64_t B = in.x_t.defined() && in.x_t.ndim() >= 1 ? in.x_t.dim(0) : -1;
+void check_denoiser_input(const DenoiserConfig& c, const DenoiserInput& in, const Tensor& target) {
+  const int64_t B = in.x_t.defined() && in.x_t.ndim() == 3 ? in.x_t.dim(0) : -1;
+  DG_CHECK(B > 0, "denoiser input x_t must be (B, M, D) with B > 0, got ",
+           in.x_t.defined() ? in.x_t.shape().str() : std::string("nothing"));
   std::string bad;
   auto expect = [&](const Tensor& t, const char* name, const Shape& want) {
     if (!t.defined()) bad += std::string("\n  ") + name + ": missing, expected " + want.str();
     else if (t.shape() != want) bad += std::string("\n  ") + name + ": got " + t.shape().str() + ", expected " + want.str();
   };
-  DG_CHECK(B > 0, "denoiser input x_t must be (B, M, D) with B > 0, got ",
-           in.x_t.defined() ? in.x_t.shape().str() : std::string("nothing"));
   expect(in.x_t, "x_t", Shape{B, c.n_poses, c.motion_dim});
   if (static_cast<int64_t>(in.t.size()) != B)
     bad += "\n  t: got " + std::to_string(in.t.size()) + " steps, expected " + std::to_string(B);
@@ -72,16 +64,20 @@ void Denoiser::check_input(const DenoiserInput& in) const {
   expect(in.audio, "audio", Shape{B, c.n_poses, c.audio_dim});
   if (c.has_text()) expect(in.text, "text", Shape{B, c.n_poses, c.text_dim});
   else if (in.text.defined()) bad += "\n  text: given, but the model has no text path";
+  if (in.style_keep.defined()) expect(in.style_keep, "style_keep", Shape{B});
+  if (in.seed_keep.defined()) expect(in.seed_keep, "seed_keep", Shape{B});
+  if (target.defined()) expect(target, "target", Shape{B, c.n_poses, c.motion_dim});
   DG_CHECK(bad.empty(), "denoiser inputs do not fit the model:", bad);
 }
+
+void Denoiser::check_input(const DenoiserInput& in) const { check_denoiser_input(config_, in); }
 
 Var Denoiser::forward(const DenoiserInput& in, Generator& gen) const {
   check_input(in);
   const DenoiserConfig& c = config_;
   const int64_t B = in.x_t.dim(0), M = c.n_poses, N = c.n_seed, D = c.motion_dim, C = c.latent_dim;
-  const double p = c.cond_mask_prob;
-  Tensor style_keep = condition_keep(in.style_keep, B, in.force_mask, training(), p, gen, "style");
-  Tensor seed_keep = condition_keep(in.seed_keep, B, in.force_mask, training(), p, gen, "seed");
+  Tensor style_keep = condition_keep(in.style_keep, B, in.force_mask, "style");
+  Tensor seed_keep = condition_keep(in.seed_keep, B, in.force_mask, "seed");
 
   // 1-4: the global token z (B, C) = concat(E, S) + T
   Var T = embed_timestep.forward(in.t);                                          // (B, C)
@@ -112,7 +108,5 @@ Var Denoiser::forward(const DenoiserInput& in, Generator& gen) const {
   // 12: drop the token, project to motion
   return pose_final.forward(narrow(s, 1, 1, M));                                 // (B, M, D)
 }
-
-Var denoiser_loss(const Var& x0_hat, const Tensor& target) { return smooth_l1_loss(x0_hat, target, 1.0); }
 
 DG_NAMESPACE_END

@@ -20,8 +20,8 @@ struct DenoiserInput {
   Tensor seed;             // (B, N, D) seed frames
   Tensor audio;            // (B, M, A) speech features
   Tensor text;             // (B, M, V) word vectors; only when the model has text
-  // Condition masks, 1 = keep, 0 = drop, (B,) each. Undefined: drawn (Bernoulli, p =
-  // cond_mask_prob, style then seed) from the generator in training mode, all kept in eval.
+  // Condition masks, 1 = keep, 0 = drop, (B,) each; undefined = all kept. The model never draws
+  // them: training's condition dropout is drawn by diffusion/condition_masks (Trainer::make_input).
   Tensor style_keep, seed_keep;
   bool force_mask = false;  // drop style and seed for every sample (the unconditional pass)
 };
@@ -31,9 +31,9 @@ class Denoiser : public Module {
   Denoiser(const DenoiserConfig& config, Generator& init);
   const DenoiserConfig& config() const { return config_; }
 
-  // -> x̂0 (B, M, D). `gen` supplies dropout and condition masks in training mode.
+  // -> x̂0 (B, M, D). `gen` supplies the dropout masks in training mode.
   Var forward(const DenoiserInput& in, Generator& gen) const;
-  // Throws a dg::Error naming every input whose shape does not fit the model.
+  // check_denoiser_input with this model's configuration.
   void check_input(const DenoiserInput& in) const;
 
   TimestepEmbedder embed_timestep;
@@ -50,7 +50,8 @@ class Denoiser : public Module {
   DenoiserConfig config_;
 };
 
-// The training loss of SPEC §2: smooth-L1 (δ = 1), mean over every element.
-Var denoiser_loss(const Var& x0_hat, const Tensor& target);
+// Throws a dg::Error naming every input whose shape does not fit `config`, and the training
+// target (B, M, D) when one is given.
+void check_denoiser_input(const DenoiserConfig& config, const DenoiserInput& in, const Tensor& target = Tensor());
 
 DG_NAMESPACE_END

@@ -5,11 +5,13 @@
 
 DG_NAMESPACE_BEGIN
 
-void DenoiserConfig::validate() const {
-  auto positive = [](int64_t v, const char* name) { DG_CHECK(v > 0, "config: ", name, " must be > 0, got ", v); };
+void DenoiserConfig::validate(const std::string& keys) const {
+  // key("heads") names a field as the caller's reader does ("model.heads" in a run configuration).
+  const auto key = [&](const char* name) { return (keys.empty() ? std::string("config: ") : std::string()) + keys + name; };
+  auto positive = [&](int64_t v, const char* name) { DG_CHECK(v > 0, key(name), " must be > 0, got ", v); };
   positive(motion_dim, "motion_dim");
   positive(audio_dim, "audio_dim");
-  DG_CHECK(text_dim >= 0, "config: text_dim must be >= 0, got ", text_dim);
+  DG_CHECK(text_dim >= 0, key("text_dim"), " must be >= 0, got ", text_dim);
   positive(n_poses, "n_poses");
   positive(n_seed, "n_seed");
   positive(latent_dim, "latent_dim");
@@ -20,22 +22,22 @@ void DenoiserConfig::validate() const {
   positive(local_heads, "local_heads");
   positive(attention_window, "attention_window");
   positive(max_timesteps, "max_timesteps");
-  DG_CHECK(style_latent > 0 && style_latent < latent_dim, "config: style_latent must be in (0, latent_dim = ",
-           latent_dim, "), got ", style_latent);
-  DG_CHECK(!styles.empty(), "config: styles must not be empty");
-  DG_CHECK(latent_dim % 2 == 0, "config: latent_dim must be even (sin/cos pairs), got ", latent_dim);
-  DG_CHECK(latent_dim % heads == 0, "config: latent_dim ", latent_dim, " is not a multiple of heads ", heads);
-  DG_CHECK(latent_dim % local_heads == 0 && (latent_dim / local_heads) % 2 == 0, "config: latent_dim ", latent_dim,
-           " must split into local_heads = ", local_heads, " heads of even width");
-  DG_CHECK(n_poses % attention_window == 0, "config: n_poses = ", n_poses,
-           " must be a multiple of attention_window = ", attention_window);
-  DG_CHECK(dropout >= 0 && dropout < 1, "config: dropout must be in [0, 1), got ", dropout);
-  DG_CHECK(cond_mask_prob >= 0 && cond_mask_prob <= 1, "config: cond_mask_prob must be in [0, 1], got ",
-           cond_mask_prob);
+  DG_CHECK(style_latent > 0 && style_latent < latent_dim, key("style_latent"), " (", style_latent,
+           ") must be in (0, ", keys, "latent_dim = ", latent_dim, "); the seed gets the rest");
+  DG_CHECK(!styles.empty(), key("styles"), " must not be empty");
+  DG_CHECK(latent_dim % 2 == 0, key("latent_dim"), " must be even (sin/cos pairs), got ", latent_dim);
+  DG_CHECK(latent_dim % heads == 0, key("latent_dim"), " (", latent_dim, ") must be a multiple of ", keys, "heads (",
+           heads, ")");
+  DG_CHECK(latent_dim % local_heads == 0 && (latent_dim / local_heads) % 2 == 0, key("latent_dim"), " (", latent_dim,
+           ") must split into ", keys, "local_heads (", local_heads, ") heads of even width (rotary)");
+  DG_CHECK(n_poses % attention_window == 0, key("n_poses"), " (", n_poses, ") must be a multiple of ", keys,
+           "attention_window (", attention_window, ")");
+  DG_CHECK(n_seed < n_poses, key("n_seed"), " (", n_seed, ") must be smaller than ", keys, "n_poses (", n_poses, ")");
+  DG_CHECK(dropout >= 0 && dropout < 1, key("dropout"), " must be in [0, 1), got ", dropout);
   // Sizes from a file: refuse a model that cannot be held before building it (a typo such as
   // latent_dim: 1000000 would otherwise die in std::bad_alloc, or after a minute of work).
-  auto at_most = [](int64_t v, int64_t max, const char* name) {
-    DG_CHECK(v <= max, "config: ", name, " = ", v, " is too large (at most ", max, ")");
+  auto at_most = [&](int64_t v, int64_t max, const char* name) {
+    DG_CHECK(v <= max, key(name), " = ", v, " is too large (at most ", max, ")");
   };
   at_most(motion_dim, 1 << 20, "motion_dim");
   at_most(audio_dim, 1 << 20, "audio_dim");

@@ -30,15 +30,15 @@ struct DenoiserConfig {
   // checkpoints load either way, and false reproduces DSG exactly.
   bool local_residual = false;
   double dropout = 0.1;
-  double cond_mask_prob = 0.1;  // training: Bernoulli drop of style and of seed, independently
   int64_t max_timesteps = 5000;  // rows of the sinusoidal timestep table
   std::vector<std::string> styles = {"Happy", "Sad", "Neutral", "Old", "Angry", "Relaxed"};
 
   int64_t style_dim() const { return static_cast<int64_t>(styles.size()); }
   int64_t seed_latent() const { return latent_dim - style_latent; }
   bool has_text() const { return text_dim > 0; }
-  // Throws a dg::Error naming the first inconsistent field.
-  void validate() const;
+  // Throws a dg::Error naming the first inconsistent field, as "config: heads" or, with
+  // keys = "model.", as the run configuration names it ("model.heads").
+  void validate(const std::string& keys = "") const;
 };
 
 DG_NAMESPACE_END

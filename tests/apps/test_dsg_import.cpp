@@ -7,7 +7,7 @@
 #include "common/test_configs.hpp"
 #include "dsg_import.hpp"
 #include "nn/config_json.hpp"
-#include "nn/forward_file.hpp"
+#include "diffusion/forward_file.hpp"
 #include "sampling_model.hpp"
 #include "tensor/h5.hpp"
 

@@ -156,3 +156,49 @@ TEST_CASE("trainer: the seed is the first frames of each window", "[diffusion]")
   CHECK(s[6] == 12);  // window 1 starts at 4·3
   CHECK(s[11] == 17);
 }
+
+TEST_CASE("trainer: condition dropout is drawn once, by make_input, at the trainer's rates", "[diffusion]") {
+  const DenoiserConfig c = dgtest::trainable_config();
+  const ToyData data(c, 400);
+  Generator init(1), rng(2);
+  Denoiser model(c, init);
+  AdamW optim(model.named_parameters(), AdamWOptions{});
+  Trainer trainer(model, optim, rng, cosine_schedule(1000), TrainerOptions{0.25, 0.5});
+  std::vector<int64_t> ids(400);
+  for (int64_t i = 0; i < 400; ++i) ids[static_cast<size_t>(i)] = i;
+  const TrainBatch batch = data.batch(ids);
+  Generator a(7);
+  const DenoiserInput in = trainer.make_input(batch, a, true);
+  REQUIRE(in.style_keep.shape() == Shape({400}));
+  REQUIRE(in.seed_keep.shape() == Shape({400}));
+  double style_dropped = 0, seed_dropped = 0;
+  for (int64_t i = 0; i < 400; ++i) {
+    style_dropped += in.style_keep[i] == 0;
+    seed_dropped += in.seed_keep[i] == 0;
+  }
+  // Binomial(400, p): four standard deviations are 35 and 40 samples.
+  CHECK(std::abs(style_dropped - 100) < 35);
+  CHECK(std::abs(seed_dropped - 200) < 40);
+  // The masks come after t and ε from the same stream: without them the draws are a prefix.
+  Generator b(7);
+  const DenoiserInput plain = trainer.make_input(batch, b, false);
+  CHECK(!plain.style_keep.defined());
+  CHECK(!plain.seed_keep.defined());
+  CHECK(plain.t == in.t);
+  CHECK(plain.x_t.to_vector() == in.x_t.to_vector());
+  CHECK(b.offset() < a.offset());
+  // The model draws nothing of its own: in training mode, without masks, every condition is
+  // kept, exactly as with all-ones masks (dropout off so that the two calls can be compared).
+  DenoiserConfig no_dropout = c;
+  no_dropout.dropout = 0;
+  Generator init2(1);
+  Denoiser m2(no_dropout, init2);
+  m2.train();
+  DenoiserInput ones = plain;
+  ones.style_keep = Tensor::full(Shape{400}, 1);
+  ones.seed_keep = Tensor::full(Shape{400}, 1);
+  NoGradGuard ng;
+  Generator g1(3), g2(3);
+  CHECK(m2.forward(plain, g1).value().to_vector() == m2.forward(ones, g2).value().to_vector());
+  CHECK(g1.offset() == g2.offset());
+}

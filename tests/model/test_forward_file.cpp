@@ -2,7 +2,8 @@
 #include "autograd/ops.hpp"
 #include "model_util.hpp"
 #include "nn/checkpoint.hpp"
-#include "nn/forward_file.hpp"
+#include "diffusion/forward_file.hpp"
+#include "diffusion/gaussian.hpp"
 
 using namespace dg;
 using namespace mtest;
@@ -60,7 +61,7 @@ TEST_CASE("dg-forward: eval-mode prediction, loss and gradients equal the in-pro
   model.eval();
   Generator gen(0);
   Var x0 = model.forward(in, gen);
-  Var loss = denoiser_loss(x0, target);
+  Var loss = x0_loss(x0, target);
   loss.backward();
   H5File out(dir + "/out.h5", H5File::Mode::Read);
   const Tensor got = out.read("/x0_hat");

@@ -6,7 +6,8 @@
 #include "model_util.hpp"
 #include "nn/adamw.hpp"
 #include "nn/checkpoint.hpp"
-#include "nn/forward_file.hpp"
+#include "diffusion/forward_file.hpp"
+#include "diffusion/gaussian.hpp"
 
 using namespace dg;
 using namespace mtest;
@@ -114,7 +115,7 @@ TEST_CASE("parity with PyTorch: losses of 5 AdamW steps") {
   std::vector<double> ours;
   for (int step = 0; step < 5; ++step) {
     opt.zero_grad();
-    Var loss = denoiser_loss(model.forward(in, gen), target);
+    Var loss = x0_loss(model.forward(in, gen), target);
     loss.backward();
     ours.push_back(loss.item());
     opt.step();

@@ -112,7 +112,9 @@ TEST_CASE("Denoiser at a tiny configuration: every parameter gradient, training 
   Denoiser model(c, init);
   model.train();
   DenoiserInput in = tiny_input(c, 3);
-  // Masks drawn by the model (training), dropout on; the generator restarts for each evaluation.
+  in.style_keep = Tensor::from(Shape{3}, {1, 0, 1});  // condition dropout as the trainer draws it
+  in.seed_keep = Tensor::from(Shape{3}, {0, 1, 1});
+  // Dropout on; the generator restarts for each evaluation.
   CHECK_MODULE_GRADIENTS(model, [&] { Generator g(77); return model.forward(in, g); }, 24, 1e-6);
 }
 

@@ -4,7 +4,7 @@
 // Input file: x_t (B, M, D) float32, t (B,) int64, style (B, S), seed (B, N, D), audio
 // (B, M, A), text (B, M, V) when the model has text, optional target (B, M, D), optional
 // style_keep / seed_keep (B,) explicit condition masks, integer root attribute force_mask.
-// Output file: x0_hat (B, M, D); with gradients also loss (scalar, smooth-L1 δ = 1, mean)
+// Output file: x0_hat (B, M, D); with gradients also loss (scalar, the training loss x0_loss)
 // and grad/<dotted name> for every parameter.
 #pragma once
 #include <string>

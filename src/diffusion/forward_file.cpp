@@ -1,5 +1,6 @@
-#include "nn/forward_file.hpp"
+#include "diffusion/forward_file.hpp"
 
+#include "diffusion/gaussian.hpp"
 #include "nn/checkpoint.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -23,32 +24,14 @@ DenoiserInput read_denoiser_input(const H5File& f, const DenoiserConfig& c, Tens
   if (f.is_dataset("/style_keep")) in.style_keep = f.read("/style_keep");
   if (f.is_dataset("/seed_keep")) in.seed_keep = f.read("/seed_keep");
   in.force_mask = f.has_attr("/", "force_mask") && f.attr_int("/", "force_mask") != 0;
+  Tensor tg;
+  if (f.is_dataset("/target")) tg = f.read("/target");
   try {
-    DG_CHECK(in.x_t.ndim() == 3, "x_t must be (B, M, D), got ", in.x_t.shape().str());
-    const int64_t B = in.x_t.dim(0);
-    std::string bad;
-    auto expect = [&](const Tensor& t, const char* name, const Shape& want) {
-      if (t.defined() && t.shape() != want)
-        bad += std::string("\n  ") + name + ": got " + t.shape().str() + ", expected " + want.str();
-    };
-    expect(in.x_t, "x_t", Shape{B, c.n_poses, c.motion_dim});
-    if (ts[0] != B) bad += "\n  t: got " + ts.str() + ", expected (" + std::to_string(B) + ")";
-    expect(in.style, "style", Shape{B, c.style_dim()});
-    expect(in.seed, "seed", Shape{B, c.n_seed, c.motion_dim});
-    expect(in.audio, "audio", Shape{B, c.n_poses, c.audio_dim});
-    if (c.has_text()) expect(in.text, "text", Shape{B, c.n_poses, c.text_dim});
-    else DG_CHECK(!in.text.defined(), "text: given, but the model has no text path");
-    expect(in.style_keep, "style_keep", Shape{B});
-    expect(in.seed_keep, "seed_keep", Shape{B});
-    if (f.is_dataset("/target")) {
-      Tensor tg = f.read("/target");
-      expect(tg, "target", Shape{B, c.n_poses, c.motion_dim});
-      if (target) *target = tg;
-    }
-    DG_CHECK(bad.empty(), "inputs do not fit the model:", bad);
+    check_denoiser_input(c, in, tg);
   } catch (const Error& e) {
     DG_FAIL(f.filename(), ": ", e.what());
   }
+  if (target) *target = tg;
   return in;
 }
 
@@ -81,7 +64,7 @@ void run_forward_file(const std::string& checkpoint, const std::string& input, c
   Var loss;
   if (with_grad) {
     x0 = model->forward(in, unused);
-    loss = denoiser_loss(x0, target);
+    loss = x0_loss(x0, target);
     loss.backward();
   } else {
     // The sampler's path: packed weights and the fused encoder, so the parity tests that
