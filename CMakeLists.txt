@@ -84,6 +84,9 @@ if(POCKETSPHINX_MODELDIR)
 endif()
 # eval: the metrics of dg-eval (needs only tensor and data).
 file(GLOB DG_EVAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/eval/*.cpp)
+# train: the training run (window dataset, batches, the loop of dg-train and dg-bench train); the
+# one layer that sees both the model (diffusion and below) and data. float32 only.
+file(GLOB DG_TRAIN_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/train/*.cpp)
 
 function(dg_configure_library target)
   target_include_directories(${target} PUBLIC ${CMAKE_SOURCE_DIR}/src ${HDF5_INCLUDE_DIRS})
@@ -93,7 +96,7 @@ function(dg_configure_library target)
 endfunction()
 
 # The one library the programs and tests link (float32).
-add_library(deepgesture STATIC ${DG_MODEL_SOURCES} ${DG_DATA_SOURCES} ${DG_EVAL_SOURCES})
+add_library(deepgesture STATIC ${DG_MODEL_SOURCES} ${DG_DATA_SOURCES} ${DG_EVAL_SOURCES} ${DG_TRAIN_SOURCES})
 dg_configure_library(deepgesture)
 
 # The same model code compiled with real = double, for central-difference gradient checks.

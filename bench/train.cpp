@@ -18,7 +18,7 @@
 #include "diffusion/trainer.hpp"
 #include "diffusion/window_sampler.hpp"
 #include "tensor/threads.hpp"
-#include "window_dataset.hpp"
+#include "train/training_run.hpp"
 #include "tensor/timing.hpp"
 
 namespace {
@@ -53,17 +53,20 @@ int run(int argc, char** argv) {
   std::cout << "train split: " << data.size() << " windows, " << data.clip_bytes() / 1048576 << " MiB of clips, "
             << (data.streaming() ? "streamed per batch" : "in memory") << " (data.load: " << config.data.load << ")\n";
 
-  dg::Generator init(1), rng(2);
-  dg::Denoiser model(mc, init);
-  dg::AdamW optim(model.named_parameters(), dg::AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay});
-  dg::Trainer trainer(model, optim, rng, dg::cosine_schedule(config.diffusion.steps),
-                      dg::TrainerOptions{tc.p_style_mask, tc.p_seed_mask});
-  dg::WindowSampler sampler(data.size(), tc.batch_size, 3);
+  // The run as dg-train makes it (train/training_run), seed 0.
+  dg::TrainingRunOptions run_options;
+  run_options.optim = dg::AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay};
+  run_options.conditions = dg::TrainerOptions{tc.p_style_mask, tc.p_seed_mask};
+  run_options.diffusion = dg::DiffusionSpec{config.diffusion.schedule, config.diffusion.steps};
+  run_options.batch_size = tc.batch_size;
+  dg::TrainingRun run_state(mc, run_options, data);
+  dg::Denoiser& model = run_state.model;
+  dg::AdamW& optim = run_state.optim;
 
   // The bare step's inputs, built once, as the trainer builds them.
-  const dg::TrainBatch fixed = data.batch(sampler.next_batch());
+  const dg::TrainBatch fixed = data.batch(run_state.sampler.next_batch());
   dg::Generator g(4);
-  const dg::DenoiserInput in = trainer.make_input(fixed, g, true);
+  const dg::DenoiserInput in = run_state.trainer.make_input(fixed, g, true);
   model.train();
   const auto bare_step = [&] {
     optim.zero_grad();
@@ -72,12 +75,7 @@ int run(int argc, char** argv) {
     optim.step();
   };
   double data_seconds = 0;
-  const auto trainer_step = [&] {
-    const auto t0 = Clock::now();
-    const dg::TrainBatch b = data.batch(sampler.next_batch());
-    data_seconds += dg::seconds_since(t0);
-    trainer.step(b);
-  };
+  const auto trainer_step = [&] { data_seconds += run_state.step().data_seconds; };
   const int steps = args["steps"].as<int>(), rounds = args["rounds"].as<int>();
   // Wall time is what a user sees; process CPU time (all threads) is less sensitive to other
   // load. The two modes alternate step by step, so a change in load hits both alike.

@@ -1,7 +1,8 @@
 # Fails when a source file under src/<layer> includes a header of a layer it may not use.
 # Allowed:  tensor -> (nothing) ; autograd -> tensor ; nn -> autograd, tensor ;
 #           diffusion -> nn, autograd, tensor ; data -> tensor ; eval -> data, tensor ;
-#           render -> data, tensor.
+#           render -> data, tensor ;
+#           train -> diffusion, nn, autograd, tensor, data (the training run: model and data meet here).
 set(allowed_tensor    tensor)
 set(allowed_autograd  tensor autograd)
 set(allowed_nn        tensor autograd nn)
@@ -9,7 +10,8 @@ set(allowed_diffusion tensor autograd nn diffusion)
 set(allowed_data      tensor data)
 set(allowed_eval      tensor data eval)
 set(allowed_render    tensor data render)
-set(all_layers tensor autograd nn diffusion data eval render)
+set(allowed_train     tensor autograd nn diffusion data train)
+set(all_layers tensor autograd nn diffusion data eval render train)
 set(errors "")
 foreach(layer ${all_layers})
   file(GLOB files ${SRC}/${layer}/*.hpp ${SRC}/${layer}/*.cpp)

@@ -24,7 +24,7 @@
 #include "stop_signal.hpp"
 #include "tensor/atomic_file.hpp"
 #include "tensor/threads.hpp"
-#include "window_dataset.hpp"
+#include "train/training_run.hpp"
 #include "tensor/timing.hpp"
 
 namespace dg {
@@ -45,20 +45,6 @@ void write_run_metadata(H5File& ck, const Config& config, const std::string& dat
   // How the dataset's features were made (speech gain, feature kind, fps), for the sampler.
   if (data.has_attr("/", "config")) ck.set_attr("/", "dataset_config", data.attr_string("/", "config"));
   if (data.has_attr("/", "fps")) ck.set_attr("/", "fps", data.attr_double("/", "fps"));
-}
-
-double validation_loss(Trainer& trainer, const WindowDataset& valid, const TrainConfig& t) {
-  // The same windows and the same (t, ε) every time, so values are comparable across steps.
-  Generator gen(derive_seed(static_cast<uint64_t>(t.seed), SeedStream::Validation));
-  const int64_t B = std::min<int64_t>(t.batch_size, valid.size());
-  const int64_t batches = std::min<int64_t>(t.val_batches, valid.size() / B);
-  double sum = 0;
-  for (int64_t k = 0; k < batches; ++k) {
-    std::vector<int64_t> ids(static_cast<size_t>(B));
-    for (int64_t i = 0; i < B; ++i) ids[static_cast<size_t>(i)] = k * B + i;
-    sum += trainer.evaluate(valid.batch(ids), gen);
-  }
-  return sum / static_cast<double>(batches);
 }
 
 std::string fixed(double v, int digits) {
@@ -193,17 +179,16 @@ int run(int argc, char** argv) {
     DG_FAIL(all);
   }
 
-  // ---- model, optimizer, generators, data order ----
-  const uint64_t seed = static_cast<uint64_t>(tc.seed);
-  Generator init(derive_seed(seed, SeedStream::Init)), rng(derive_seed(seed, SeedStream::Train));
-  Denoiser model(mc, init);
-  AdamW optim(model.named_parameters(), AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay});
-  const uint64_t order_seed = derive_seed(seed, SeedStream::DataOrder);
-  WindowSampler sampler(train_set.size(), tc.batch_size, order_seed);
-  const DiffusionSpec diffusion{config.diffusion.schedule, config.diffusion.steps};
-  Trainer trainer(model, optim, rng, diffusion.make(), TrainerOptions{tc.p_style_mask, tc.p_seed_mask});
-  std::cout << "model: " << model.parameter_count() << " parameters; " << num_threads() << " threads; "
-            << sampler.batches_per_epoch() << " batches of " << tc.batch_size << " per epoch\n";
+  // ---- model, optimizer, generators, data order (train/training_run) ----
+  TrainingRunOptions run_options;
+  run_options.optim = AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay};
+  run_options.conditions = TrainerOptions{tc.p_style_mask, tc.p_seed_mask};
+  run_options.diffusion = DiffusionSpec{config.diffusion.schedule, config.diffusion.steps};
+  run_options.batch_size = tc.batch_size;
+  run_options.seed = static_cast<uint64_t>(tc.seed);
+  TrainingRun run_state(mc, run_options, train_set);
+  std::cout << "model: " << run_state.model.parameter_count() << " parameters; " << num_threads() << " threads; "
+            << run_state.sampler.batches_per_epoch() << " batches of " << tc.batch_size << " per epoch\n";
 
   fs::create_directories(tc.output_dir);
   if (args.count("overwrite") && !earlier.empty()) {
@@ -213,13 +198,9 @@ int run(int argc, char** argv) {
   remove_stale_temporaries(tc.output_dir);  // of an earlier run killed mid-write
   int64_t start = 0;
   if (!resume_from.empty()) {
-    H5File f(resume_from, H5File::Mode::Read);
-    const DataOrderState s = load_training_checkpoint(
-        f, model, optim, rng, diffusion, {train_set.size(), tc.batch_size, order_seed, 0, 0});
-    sampler.set_state(s.epoch, s.cursor);
     // A resumed run uses this run's hyper-parameters (e.g. a longer train.steps).
-    optim.options() = AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay};
-    start = optim.step_count();
+    run_state.resume(H5File(resume_from, H5File::Mode::Read));
+    start = run_state.optim.step_count();
     const auto all = list_checkpoints(tc.output_dir);
     DG_CHECK(all.empty() || all.back().step <= start, "--resume=", resume_from, ": ", tc.output_dir,
              " has a later checkpoint (", fs::path(all.back().path).filename().string(), ") that this run would "
@@ -238,14 +219,15 @@ int run(int argc, char** argv) {
 
   const auto save = [&](int64_t step) {
     const std::string path = (fs::path(tc.output_dir) / checkpoint_file_name(step)).string();
-    save_training_checkpoint(path, model, optim, rng, diffusion,
-                             {train_set.size(), tc.batch_size, order_seed, sampler.epoch(), sampler.cursor()},
-                             [&](H5File& f) { write_run_metadata(f, config, config.data.dataset); });
+    run_state.save(path, [&](H5File& f) { write_run_metadata(f, config, config.data.dataset); });
     prune_checkpoints(tc.output_dir, tc.keep_last, step);
     return path;
   };
 
   // ---- the loop ----
+  const auto validate = [&] {
+    return validation_loss(run_state.trainer, *valid_set, tc.batch_size, tc.val_batches, static_cast<uint64_t>(tc.seed));
+  };
   JsonlLog log((fs::path(tc.output_dir) / "train_log.jsonl").string(), !resume_from.empty() ? start : -1);
   StopSignal stop;
   Progress progress("train", tc.steps, start, tc.log_every);
@@ -257,14 +239,11 @@ int run(int argc, char** argv) {
   auto t_window = Clock::now();
   int64_t step = start;
   while (step < tc.steps && !stop.requested()) {
-    const auto t0 = Clock::now();
-    const TrainBatch batch = train_set.batch(sampler.next_batch());
-    const auto t1 = Clock::now();
-    const double loss = trainer.step(batch);
-    const auto t2 = Clock::now();
+    const TrainStep timed = run_state.step();
+    const double loss = timed.loss;
     ++step;
-    data_seconds += std::chrono::duration<double>(t1 - t0).count();
-    step_seconds += std::chrono::duration<double>(t2 - t1).count();
+    data_seconds += timed.data_seconds;
+    step_seconds += timed.step_seconds;
     DG_CHECK(std::isfinite(loss), "the training loss became ", loss, " at step ", step, " (", config.source,
              "): lower train.lr (", tc.lr, "), or check ", config.data.dataset, " for NaN or extreme values");
     if (first_loss < 0) first_loss = loss;
@@ -280,7 +259,7 @@ int run(int argc, char** argv) {
       r.add("step", step).add("loss", last_mean).add("lr", tc.lr)
           .add("samples_per_s", static_cast<double>(loss_count * tc.batch_size) / window_seconds);
       if (valid_set && tc.val_every > 0 && step % tc.val_every == 0) {
-        const double v = validation_loss(trainer, *valid_set, tc);
+        const double v = validate();
         r.add("val_loss", v);
         progress.message("step " + std::to_string(step) + ": validation loss " + fixed(v, 4));
       }
@@ -289,7 +268,7 @@ int run(int argc, char** argv) {
       loss_count = 0;
       t_window = Clock::now();
     } else if (valid_set && tc.val_every > 0 && step % tc.val_every == 0) {
-      const double v = validation_loss(trainer, *valid_set, tc);
+      const double v = validate();
       log.write(JsonRecord().add("step", step).add("val_loss", v));
       progress.message("step " + std::to_string(step) + ": validation loss " + fixed(v, 4));
     }

@@ -59,7 +59,8 @@ Var layer_norm(const Var& x, const Var& weight, const Var& bias, double eps = 1e
 Var gelu(const Var& x);  // erf form
 Var silu(const Var& x);
 // Inverted dropout: zero with probability p, scale survivors by 1/(1−p); identity when
-// !training or p == 0. The mask comes from `gen`, independent of the thread count.
+// !training or p == 0. The mask is a DropoutMask (tensor/dropout_mask.hpp) keyed from `gen`,
+// as in the fused ops: independent of the thread count, regenerated in the backward pass.
 Var dropout(const Var& x, double p, bool training, Generator& gen);
 
 // ---- losses, mean over all elements (ops_loss.cpp) ----

@@ -1,6 +1,7 @@
 #include "autograd/ops_fused.hpp"
 
 #include "tensor/broadcast.hpp"
+#include "tensor/activations.hpp"
 #include "tensor/fused.hpp"
 #include "tensor/gemm.hpp"
 #include "tensor/linear_forward.hpp"
@@ -100,7 +101,7 @@ Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const V
   const DropoutMask mask_in = DropoutMask::draw(gen, p_in, training);
   const DropoutMask mask_out = DropoutMask::draw(gen, p_out, training);
   Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) not kept: recomputed in the backward pass
-  gelu_dropout_forward(H.data(), mask_in, act.data(), rows * F);
+  gelu_forward(H.data(), act.data(), rows * F, mask_in);
   Tensor f = Tensor::empty(Shape{rows, C});  // (rows, C) not kept
   linear_forward(rows, act.data(), W, bias.value().data(), f.data());
   act = Tensor();
@@ -117,7 +118,7 @@ Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const V
                   if (c.wants(3)) c.add(3, sum_to_shape(g.df, Shape{C}));
                   if (c.wants(2)) {
                     Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) recomputed
-                    gelu_dropout_forward(vh.data(), mask_in, act.data(), rows * F);
+                    gelu_forward(vh.data(), act.data(), rows * F, mask_in);
                     Tensor dw = Tensor::empty(vw.shape());  // (C, F) = dfᵀ · act
                     gemm(true, false, C, F, rows, g.df.data(), act.data(), 0, dw.data());
                     c.add(2, dw);
@@ -126,7 +127,7 @@ Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const V
                     Tensor dact = Tensor::empty(Shape{rows, F});  // (rows, F) = df · W
                     gemm(false, false, rows, F, C, g.df.data(), vw.data(), 0, dact.data());
                     Tensor dh = Tensor::empty(vh.shape());
-                    gelu_dropout_backward(vh.data(), mask_in, dact.data(), dh.data(), rows * F);
+                    gelu_backward(vh.data(), dact.data(), dh.data(), rows * F, mask_in);
                     c.add(1, dh);
                   }
                 });

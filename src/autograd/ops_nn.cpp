@@ -64,29 +64,33 @@ Var pointwise(const Var& x, const char* op, PointwiseForward forward, PointwiseB
 }
 }  // namespace
 
-Var gelu(const Var& x) { return pointwise(x, "gelu", gelu_forward, gelu_backward); }
+Var gelu(const Var& x) {
+  Tensor vx = x.value();
+  Tensor y = Tensor::empty(vx.shape(), "gelu");
+  gelu_forward(vx.data(), y.data(), vx.numel());
+  return record(y, "gelu", {&x}, [vx](const BackwardContext& c) {
+    Tensor dx = Tensor::empty(vx.shape());
+    gelu_backward(vx.data(), c.grad_output().data(), dx.data(), vx.numel());
+    c.add(0, dx);
+  });
+}
 Var silu(const Var& x) { return pointwise(x, "silu", silu_forward, silu_backward); }
 
 Var dropout(const Var& x, double p, bool training, Generator& gen) {
-  DG_CHECK(p >= 0 && p < 1, "dropout probability must be in [0, 1), got ", p);
-  if (!training || p == 0) return x;
+  // The fused kernels' mechanism (tensor/dropout_mask): a key from `gen`, the mask regenerated
+  // in the backward pass, so a composed layer and a fused one drop the same elements.
+  const DropoutMask mask = DropoutMask::draw(gen, p, training);
+  if (!mask.active) return x;
   const int64_t n = x.numel();
-  // mask[i] = 1/(1−p) with probability 1−p, else 0.
-  Tensor mask = Tensor::empty(x.shape(), "dropout.mask");
-  gen.bernoulli(mask.data(), n, 1.0 - p);
-  const real scale = static_cast<real>(1.0 / (1.0 - p));
   Tensor y = Tensor::empty(x.shape(), "dropout");
+  mask.fill(0, n, y.data());  // 1/(1−p) or 0
   const real* px = x.value().data();
-  real* pm = mask.data();
-  real* py = y.data();
-  for (int64_t i = 0; i < n; ++i) {
-    pm[i] *= scale;
-    py[i] = px[i] * pm[i];
-  }
-  return record(y, "dropout", {&x}, [mask, n](const BackwardContext& c) {
-    Tensor dx = Tensor::empty(mask.shape());
+  for (int64_t i = 0; i < n; ++i) y[i] *= px[i];
+  return record(y, "dropout", {&x}, [mask, shape = x.shape(), n](const BackwardContext& c) {
+    Tensor dx = Tensor::empty(shape);
+    mask.fill(0, n, dx.data());
     const real* g = c.grad_output().data();
-    for (int64_t i = 0; i < n; ++i) dx[i] = g[i] * mask[i];
+    for (int64_t i = 0; i < n; ++i) dx[i] *= g[i];
     c.add(0, dx);
   });
 }

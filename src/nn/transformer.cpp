@@ -59,9 +59,8 @@ Var TransformerEncoderLayer::forward(const Var& x, Generator& gen) const {
 
 bool TransformerEncoderLayer::inference_weights(EncoderLayerWeights& w) const {
   auto v = [](const Var& p) { return p.value().data(); };
-  w = {v(self_attn.in_proj_weight), v(self_attn.in_proj_bias), v(self_attn.out_proj.weight), v(self_attn.out_proj.bias),
-       v(linear1.weight),           v(linear1.bias),           v(linear2.weight),            v(linear2.bias),
-       v(norm1.weight),             v(norm1.bias),             v(norm2.weight),              v(norm2.bias)};
+  w = {v(self_attn.in_proj_bias), v(self_attn.out_proj.bias), v(linear1.bias), v(linear2.bias),
+       v(norm1.weight),           v(norm1.bias),                v(norm2.weight), v(norm2.bias)};
   w.in_proj = self_attn.in_proj_weight.value().packed();
   w.out_proj = self_attn.out_proj.weight.value().packed();
   w.linear1 = linear1.weight.value().packed();

@@ -5,7 +5,7 @@
 #include <vector>
 
 #include "nn/layers.hpp"
-#include "tensor/encoder_inference.hpp"
+#include "nn/encoder_inference.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -43,7 +43,7 @@ class TransformerEncoderLayer : public Module {
 };
 
 // A stack of layers, x (B, L, C) -> (B, L, C). Takes the fused inference kernel
-// (tensor/encoder_inference.hpp: one parallel region for the whole stack) when nothing needs a
+// (nn/encoder_inference.hpp: one parallel region for the whole stack) when nothing needs a
 // graph or dropout — eval mode, gradient recording off, every layer's weights packed
 // (Module::pack_weights, as the sampler does) — and runs layer by layer otherwise.
 Var encoder_forward(const std::vector<std::unique_ptr<TransformerEncoderLayer>>& layers, const Var& x,

@@ -236,9 +236,7 @@ Pack pack_conv(const Tensor& w) {
   return std::make_unique<PackedMatrix>(m.data(), out, k * in);
 }
 
-void gelu_inplace(real* x, int64_t n) {
-  parallel_for(n, 20, [&](int64_t a, int64_t b) { gelu_forward(x + a, x + a, b - a); });
-}
+void gelu_inplace(real* x, int64_t n) { gelu_forward(x, x, n); }
 
 void layer_norm(const real* x, const Tensor& w, const Tensor& b, real* y, int64_t rows) {
   layernorm_forward(x, w.data(), b.data(), y, nullptr, nullptr, rows, w.numel(), 1e-5);

@@ -1,6 +1,9 @@
 #include "tensor/activations.hpp"
 
+#include <Eigen/Core>
 #include <cmath>
+#include <unsupported/Eigen/SpecialFunctions>
+#include <vector>
 
 #include "tensor/threads.hpp"
 
@@ -9,22 +12,52 @@ DG_NAMESPACE_BEGIN
 namespace {
 constexpr double kInvSqrt2 = 0.70710678118654752440;
 constexpr double kInvSqrt2Pi = 0.39894228040143267794;
+constexpr int64_t kBlock = 1024;  // elements per vectorised block (stays in L1)
+using Arr = Eigen::Array<real, Eigen::Dynamic, 1>;
+using CArrMap = Eigen::Map<const Arr>;
+using ArrMap = Eigen::Map<Arr>;
 }  // namespace
 
-void gelu_forward(const real* x, real* y, int64_t n) {
-  parallel_for(n, 16, [&](int64_t b, int64_t e) {
-    for (int64_t i = b; i < e; ++i) y[i] = real(0.5) * x[i] * (real(1) + std::erf(x[i] * real(kInvSqrt2)));
+void gelu_forward(const real* x, real* y, int64_t n, const DropoutMask& mask) {
+  parallel_for((n + kBlock - 1) / kBlock, 40 * kBlock, [&](int64_t b0, int64_t b1) {
+    std::vector<real> m(mask.active ? kBlock : 0);  // (block,) mask values
+    for (int64_t b = b0; b < b1; ++b) {
+      const int64_t s = b * kBlock, len = std::min(kBlock, n - s);
+      CArrMap in(x + s, len);
+      ArrMap out(y + s, len);
+      out = real(0.5) * in * (real(1) + (in * real(kInvSqrt2)).erf());
+      if (mask.active) {
+        mask.fill(s, len, m.data());
+        out *= CArrMap(m.data(), len);
+      }
+    }
   });
 }
 
-void gelu_backward(const real* x, const real* dy, real* dx, int64_t n) {
-  parallel_for(n, 24, [&](int64_t b, int64_t e) {
-    for (int64_t i = b; i < e; ++i) {
-      const real cdf = real(0.5) * (real(1) + std::erf(x[i] * real(kInvSqrt2)));
-      const real pdf = real(kInvSqrt2Pi) * std::exp(real(-0.5) * x[i] * x[i]);
-      dx[i] = dy[i] * (cdf + x[i] * pdf);
+void gelu_backward(const real* x, const real* dy, real* dx, int64_t n, const DropoutMask& mask) {
+  parallel_for((n + kBlock - 1) / kBlock, 60 * kBlock, [&](int64_t b0, int64_t b1) {
+    std::vector<real> m(mask.active ? kBlock : 0);
+    for (int64_t b = b0; b < b1; ++b) {
+      const int64_t s = b * kBlock, len = std::min(kBlock, n - s);
+      CArrMap in(x + s, len), g(dy + s, len);
+      ArrMap out(dx + s, len);
+      // GELU'(x) = Φ(x) + x φ(x)
+      out = g * (real(0.5) * (real(1) + (in * real(kInvSqrt2)).erf()) +
+                 in * real(kInvSqrt2Pi) * (real(-0.5) * in * in).exp());
+      if (mask.active) {
+        mask.fill(s, len, m.data());
+        out *= CArrMap(m.data(), len);
+      }
     }
   });
+}
+
+void gelu_forward_ref(const real* x, real* y, int64_t n, const DropoutMask& mask) {
+  for (int64_t i = 0; i < n; ++i) {
+    const double v = x[i];
+    const double g = 0.5 * v * (1 + std::erf(v * kInvSqrt2));
+    y[i] = static_cast<real>(mask.keep(i) ? g * mask.scale : 0.0);
+  }
 }
 
 void silu_forward(const real* x, real* y, int64_t n) {

@@ -2,14 +2,19 @@
 #pragma once
 #include <cstdint>
 
-#include "tensor/real.hpp"
+#include "tensor/dropout_mask.hpp"
 
 DG_NAMESPACE_BEGIN
 
-// GELU, exact erf form: y = x · Φ(x) = 0.5 x (1 + erf(x / √2)).
-void gelu_forward(const real* x, real* y, int64_t n);
-// dx = dy · (Φ(x) + x φ(x)).
-void gelu_backward(const real* x, const real* dy, real* dx, int64_t n);
+// GELU, exact erf form: y = x · Φ(x) = 0.5 x (1 + erf(x / √2)), times an active dropout
+// `mask` over element indices 0…n−1 (the transformer's feed-forward: y = dropout(GELU(x)) in
+// one pass). The only GELU of the project: autograd, the fused layer, the inference kernel and
+// WavLM call it. Vectorised: Eigen's erf for float, std::erf for double.
+void gelu_forward(const real* x, real* y, int64_t n, const DropoutMask& mask = {});
+// dx = dy ⊙ mask ⊙ (Φ(x) + x φ(x)).
+void gelu_backward(const real* x, const real* dy, real* dx, int64_t n, const DropoutMask& mask = {});
+// The same forward elementwise in double (the reference the kernel is tested against).
+void gelu_forward_ref(const real* x, real* y, int64_t n, const DropoutMask& mask = {});
 
 // SiLU: y = x · σ(x);  dx = dy · σ(x) (1 + x (1 − σ(x))).
 void silu_forward(const real* x, real* y, int64_t n);

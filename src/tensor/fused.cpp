@@ -1,66 +1,11 @@
 #include "tensor/fused.hpp"
 
-#include <Eigen/Core>
-#include <cmath>
-#include <unsupported/Eigen/SpecialFunctions>
 #include <vector>
 
 #include "tensor/layernorm.hpp"
 #include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
-
-namespace {
-using Arr = Eigen::Array<real, Eigen::Dynamic, 1>;
-using CArrMap = Eigen::Map<const Arr>;
-using ArrMap = Eigen::Map<Arr>;
-constexpr double kInvSqrt2 = 0.70710678118654752440;
-constexpr double kInvSqrt2Pi = 0.39894228040143267794;
-constexpr int64_t kBlock = 1024;  // elements per vectorised block (stays in L1)
-}  // namespace
-
-void gelu_dropout_forward(const real* h, const DropoutMask& mask, real* y, int64_t n) {
-  parallel_for((n + kBlock - 1) / kBlock, 40 * kBlock, [&](int64_t b0, int64_t b1) {
-    std::vector<real> m(kBlock);  // (block,) mask values
-    for (int64_t b = b0; b < b1; ++b) {
-      const int64_t s = b * kBlock, len = std::min(kBlock, n - s);
-      CArrMap x(h + s, len);
-      ArrMap out(y + s, len);
-      // Eigen's erf is vectorised for float (and exact std::erf for double).
-      out = real(0.5) * x * (real(1) + (x * real(kInvSqrt2)).erf());
-      if (mask.active) {
-        mask.fill(s, len, m.data());
-        out *= CArrMap(m.data(), len);
-      }
-    }
-  });
-}
-
-void gelu_dropout_backward(const real* h, const DropoutMask& mask, const real* dy, real* dh, int64_t n) {
-  parallel_for((n + kBlock - 1) / kBlock, 60 * kBlock, [&](int64_t b0, int64_t b1) {
-    std::vector<real> m(kBlock);
-    for (int64_t b = b0; b < b1; ++b) {
-      const int64_t s = b * kBlock, len = std::min(kBlock, n - s);
-      CArrMap x(h + s, len), g(dy + s, len);
-      ArrMap out(dh + s, len);
-      // GELU'(x) = Φ(x) + x φ(x)
-      out = g * (real(0.5) * (real(1) + (x * real(kInvSqrt2)).erf()) +
-                 x * real(kInvSqrt2Pi) * (real(-0.5) * x * x).exp());
-      if (mask.active) {
-        mask.fill(s, len, m.data());
-        out *= CArrMap(m.data(), len);
-      }
-    }
-  });
-}
-
-void gelu_dropout_forward_ref(const real* h, const DropoutMask& mask, real* y, int64_t n) {
-  for (int64_t i = 0; i < n; ++i) {
-    const double x = h[i];
-    const double g = 0.5 * x * (1 + std::erf(x * kInvSqrt2));
-    y[i] = static_cast<real>(mask.keep(i) ? g * mask.scale : 0.0);
-  }
-}
 
 void add_dropout_layernorm_forward(const real* x, const real* a, const DropoutMask& mask, const real* weight,
                                    const real* bias, real* sum, real* y, real* mean, real* rstd, int64_t rows,

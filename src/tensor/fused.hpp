@@ -1,5 +1,5 @@
 // Fused pointwise kernels of the transformer layer, each a forward/backward pair over plain
-// buffers with a naive reference beside it. Dropout masks are regenerated (dropout_mask.hpp),
+// buffers with a naive reference beside it (dropout(GELU) is tensor/activations' gelu_forward). Dropout masks are regenerated (dropout_mask.hpp),
 // so the only saved activations are the ones the backward pass cannot recompute cheaply.
 #pragma once
 #include <cstdint>
@@ -7,12 +7,6 @@
 #include "tensor/dropout_mask.hpp"
 
 DG_NAMESPACE_BEGIN
-
-// y = dropout(GELU_erf(h));  h, y: (n,), mask over element indices 0…n−1.
-void gelu_dropout_forward(const real* h, const DropoutMask& mask, real* y, int64_t n);
-// dh = dy ⊙ mask ⊙ GELU'(h)
-void gelu_dropout_backward(const real* h, const DropoutMask& mask, const real* dy, real* dh, int64_t n);
-void gelu_dropout_forward_ref(const real* h, const DropoutMask& mask, real* y, int64_t n);
 
 // The post-norm residual: sum = x + dropout(a); y = LayerNorm(sum) (weight, bias, eps).
 //   x, a, sum, y: (rows, C);  mean, rstd: (rows,) saved with sum for the backward pass.

@@ -7,7 +7,7 @@
 #include <filesystem>
 
 #include "tiny_dataset.hpp"
-#include "window_dataset.hpp"
+#include "train/window_dataset.hpp"
 
 using namespace dg;
 namespace fs = std::filesystem;

@@ -9,7 +9,7 @@
 #include "nn/adamw.hpp"
 #include "nn/denoiser.hpp"
 #include "nn/transformer.hpp"
-#include "tensor/encoder_inference.hpp"
+#include "nn/encoder_inference.hpp"
 
 using namespace dg;
 using dgtest::max_abs_diff;
@@ -30,7 +30,7 @@ std::vector<std::unique_ptr<TransformerEncoderLayer>> random_stack(int n, int64_
 }
 }  // namespace
 
-TEST_CASE("encoder_inference kernel matches its naive reference, rows split across batch elements") {
+TEST_CASE("encoder_inference kernel matches the composed layers, rows split across batch elements") {
   // B·L = 3·7 = 21 rows: at 2 threads one thread's rows start inside the second batch element.
   const EncoderShape s{3, 7, 12, 3, 20};
   auto layers = random_stack(3, s.width, s.heads, s.ff);
@@ -38,10 +38,15 @@ TEST_CASE("encoder_inference kernel matches its naive reference, rows split acro
   for (auto& l : layers) l->pack_weights();
   for (size_t i = 0; i < layers.size(); ++i) REQUIRE(layers[i]->inference_weights(w[i]));
   const Tensor x0 = random_tensor(Shape{s.batch * s.len, s.width}, 1);
-  Tensor x = x0.clone(), r = x0.clone();
+  Tensor x = x0.clone();
   encoder_inference(s, w, x.data());
-  encoder_inference_ref(s, w, r.data());
-  CHECK(max_abs_diff(x, r) < 1e-12);
+  Var r(x0.reshape(Shape{s.batch, s.len, s.width}));  // (B, L, C)
+  {
+    NoGradGuard ng;
+    Generator g(0);
+    for (const auto& l : layers) r = l->forward_composed(r, g);
+  }
+  CHECK(max_abs_diff(x, r.value()) < 1e-12);
   CHECK(max_abs_diff(x, x0) > 0.1);  // the layers did something
   // Same input, same bits, whatever the heap hands out for the scratch buffers.
   int differ = 0;

@@ -1,10 +1,11 @@
-#include "tensor/encoder_inference.hpp"
+#include "nn/encoder_inference.hpp"
 
 #include <omp.h>
 
 #include <algorithm>
 #include <vector>
 
+#include "tensor/activations.hpp"
 #include "tensor/attention.hpp"
 #include "tensor/error.hpp"
 #include "tensor/fused.hpp"
@@ -37,10 +38,9 @@ struct Buffers {
   Tensor qkv[2], heads, branch, hidden;
 };
 
-void check_layers(const EncoderShape& s, const std::vector<EncoderLayerWeights>& layers, bool need_packs) {
+void check_layers(const EncoderShape& s, const std::vector<EncoderLayerWeights>& layers) {
   DG_CHECK(s.batch > 0 && s.len > 0 && s.heads > 0 && s.width % s.heads == 0 && s.ff > 0,
            "encoder_inference: bad shape B=", s.batch, " L=", s.len, " C=", s.width, " H=", s.heads, " F=", s.ff);
-  if (!need_packs) return;
   for (size_t l = 0; l < layers.size(); ++l) {
     const EncoderLayerWeights& w = layers[l];
     auto fits = [](const PackedMatrix* p, int64_t n, int64_t k) { return p && p->rows() == n && p->cols() == k; };
@@ -52,7 +52,7 @@ void check_layers(const EncoderShape& s, const std::vector<EncoderLayerWeights>&
 }  // namespace
 
 void encoder_inference(const EncoderShape& s, const std::vector<EncoderLayerWeights>& layers, real* x) {
-  check_layers(s, layers, true);
+  check_layers(s, layers);
   const int64_t C = s.width, F = s.ff, L = s.len;
   const AttentionLayout layout = AttentionLayout::packed(s.batch, s.len, s.heads, s.width / s.heads);
   Buffers buf(s);
@@ -79,32 +79,10 @@ void encoder_inference(const EncoderShape& s, const std::vector<EncoderLayerWeig
       gemm_packed(n, buf.heads.data() + r0 * C, C, *w.out_proj, w.out_proj_bias, a, C);
       residual_layernorm(x + r0 * C, a, w.norm1_weight, w.norm1_bias, n, C, s.eps, stats);
       gemm_packed(n, x + r0 * C, C, *w.linear1, w.linear1_bias, h, F);
-      gelu_dropout_forward(h, DropoutMask{}, h, n * F);
+      gelu_forward(h, h, n * F);
       gemm_packed(n, h, F, *w.linear2, w.linear2_bias, a, C);
       residual_layernorm(x + r0 * C, a, w.norm2_weight, w.norm2_bias, n, C, s.eps, stats);
     }
-  }
-}
-
-void encoder_inference_ref(const EncoderShape& s, const std::vector<EncoderLayerWeights>& layers, real* x) {
-  check_layers(s, layers, false);
-  const int64_t C = s.width, F = s.ff, R = s.batch * s.len;
-  const AttentionLayout layout = AttentionLayout::packed(s.batch, s.len, s.heads, s.width / s.heads);
-  std::vector<real> qkv(R * 3 * C), heads(R * C), a(R * C), h(R * F), sum(R * C);
-  std::vector<real> probs(s.batch * s.heads * s.len * s.len);
-  auto add_norm = [&](const real* weight, const real* bias) {
-    for (int64_t i = 0; i < R * C; ++i) sum[i] = x[i] + a[i];
-    layernorm_forward_ref(sum.data(), weight, bias, x, R, C, s.eps);
-  };
-  for (const EncoderLayerWeights& w : layers) {
-    gemm_packed_ref(R, x, C, w.in_proj_weight, 3 * C, C, w.in_proj_bias, qkv.data(), 3 * C);
-    attention_forward_ref(layout, qkv.data(), DropoutMask{}, probs.data(), heads.data());
-    gemm_packed_ref(R, heads.data(), C, w.out_proj_weight, C, C, w.out_proj_bias, a.data(), C);
-    add_norm(w.norm1_weight, w.norm1_bias);
-    gemm_packed_ref(R, x, C, w.linear1_weight, F, C, w.linear1_bias, h.data(), F);
-    gelu_dropout_forward_ref(h.data(), DropoutMask{}, h.data(), R * F);
-    gemm_packed_ref(R, h.data(), F, w.linear2_weight, C, F, w.linear2_bias, a.data(), C);
-    add_norm(w.norm2_weight, w.norm2_bias);
   }
 }
 

@@ -23,14 +23,10 @@
 DG_NAMESPACE_BEGIN
 
 struct EncoderLayerWeights {
-  // The PyTorch parameters: W (out, in) row-major, biases (out,).
-  const real *in_proj_weight, *in_proj_bias;    // (3C, C), (3C,)
-  const real *out_proj_weight, *out_proj_bias;  // (C, C), (C,)
-  const real *linear1_weight, *linear1_bias;    // (F, C), (F,)
-  const real *linear2_weight, *linear2_bias;    // (C, F), (C,)
-  const real *norm1_weight, *norm1_bias;        // (C,)
-  const real *norm2_weight, *norm2_bias;        // (C,)
-  // The same four matrices packed (encoder_inference needs them; the reference ignores them).
+  // The PyTorch parameters of nn.TransformerEncoderLayer: biases (out,), LayerNorm (C,), and
+  // the four weight matrices W (out, in) packed for the inference GEMM.
+  const real *in_proj_bias, *out_proj_bias, *linear1_bias, *linear2_bias;  // (3C,), (C,), (F,), (C,)
+  const real *norm1_weight, *norm1_bias, *norm2_weight, *norm2_bias;       // (C,) each
   const PackedMatrix *in_proj = nullptr, *out_proj = nullptr, *linear1 = nullptr, *linear2 = nullptr;
 };
 
@@ -39,9 +35,8 @@ struct EncoderShape {
   double eps = 1e-5;                     // LayerNorm
 };
 
-// x (B·L, C) is overwritten with the output of all layers.
+// x (B·L, C) is overwritten with the output of all layers. Its reference is the composed layer
+// (TransformerEncoderLayer::forward_composed), in double (tests/nn) and float (tests/model).
 void encoder_inference(const EncoderShape& s, const std::vector<EncoderLayerWeights>& layers, real* x);
-// The same from the unpacked weights with the naive kernels, one layer after another.
-void encoder_inference_ref(const EncoderShape& s, const std::vector<EncoderLayerWeights>& layers, real* x);
 
 DG_NAMESPACE_END

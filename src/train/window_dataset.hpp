@@ -17,7 +17,7 @@
 #include "tensor/h5.hpp"
 #include "diffusion/trainer.hpp"
 
-namespace dg {
+DG_NAMESPACE_BEGIN
 
 enum class DataLoading { Auto, Memory, Stream };
 DataLoading parse_data_loading(const std::string& name);  // "auto" | "memory" | "stream"
@@ -79,4 +79,4 @@ class WindowDataset {
   std::vector<Window> windows_;
 };
 
-}  // namespace dg
+DG_NAMESPACE_END

@@ -1,10 +1,10 @@
-#include "window_dataset.hpp"
+#include "train/window_dataset.hpp"
 
 #include <algorithm>
 #include <cstring>
 #include <map>
 
-namespace dg {
+DG_NAMESPACE_BEGIN
 
 DataLoading parse_data_loading(const std::string& name) {
   if (name == "auto") return DataLoading::Auto;
@@ -159,4 +159,4 @@ TrainBatch WindowDataset::batch(const std::vector<int64_t>& ids) const {
   return b;
 }
 
-}  // namespace dg
+DG_NAMESPACE_END

@@ -1,0 +1,60 @@
+#include "train/training_run.hpp"
+
+#include <algorithm>
+
+#include "tensor/timing.hpp"
+
+DG_NAMESPACE_BEGIN
+
+TrainingRun::TrainingRun(const DenoiserConfig& config, const TrainingRunOptions& o, const WindowDataset& train)
+    : options(o),
+      init(derive_seed(o.seed, SeedStream::Init)),
+      rng(derive_seed(o.seed, SeedStream::Train)),
+      model(config, init),
+      optim(model.named_parameters(), o.optim),
+      sampler(train.size(), o.batch_size, derive_seed(o.seed, SeedStream::DataOrder)),
+      trainer(model, optim, rng, o.diffusion.make(), o.conditions),
+      train_(train),
+      order_seed_(derive_seed(o.seed, SeedStream::DataOrder)) {}
+
+TrainStep TrainingRun::step() {
+  TrainStep s;
+  const auto t0 = std::chrono::steady_clock::now();
+  const TrainBatch batch = train_.batch(sampler.next_batch());
+  s.data_seconds = seconds_since(t0);
+  const auto t1 = std::chrono::steady_clock::now();
+  s.loss = trainer.step(batch);
+  s.step_seconds = seconds_since(t1);
+  return s;
+}
+
+DataOrderState TrainingRun::data_order() const {
+  return {train_.size(), options.batch_size, order_seed_, sampler.epoch(), sampler.cursor()};
+}
+
+void TrainingRun::save(const std::string& path, const std::function<void(H5File&)>& extra) const {
+  save_training_checkpoint(path, model, optim, rng, options.diffusion, data_order(), extra);
+}
+
+void TrainingRun::resume(const H5File& file) {
+  const DataOrderState s = load_training_checkpoint(file, model, optim, rng, options.diffusion,
+                                                    {train_.size(), options.batch_size, order_seed_, 0, 0});
+  sampler.set_state(s.epoch, s.cursor);
+  optim.options() = options.optim;
+}
+
+double validation_loss(Trainer& trainer, const WindowDataset& valid, int64_t batch_size, int64_t batches,
+                       uint64_t seed) {
+  Generator gen(derive_seed(seed, SeedStream::Validation));
+  const int64_t B = std::min<int64_t>(batch_size, valid.size());
+  const int64_t n = std::min<int64_t>(batches, valid.size() / B);
+  double sum = 0;
+  for (int64_t k = 0; k < n; ++k) {
+    std::vector<int64_t> ids(static_cast<size_t>(B));
+    for (int64_t i = 0; i < B; ++i) ids[static_cast<size_t>(i)] = k * B + i;
+    sum += trainer.evaluate(valid.batch(ids), gen);
+  }
+  return sum / static_cast<double>(n);
+}
+
+DG_NAMESPACE_END

@@ -1,0 +1,62 @@
+// One training run's moving parts, made from one seed: the model, AdamW, the training
+// generator, the data order over the train split and the trainer; and the step that takes the
+// next batch of that order. dg-train drives it (with its progress, log and checkpoints around
+// it) and `dg-bench train` times it, so the two measure the same loop.
+#pragma once
+#include <cstdint>
+#include <functional>
+#include <string>
+
+#include "diffusion/train_checkpoint.hpp"
+#include "diffusion/trainer.hpp"
+#include "diffusion/window_sampler.hpp"
+#include "train/window_dataset.hpp"
+
+DG_NAMESPACE_BEGIN
+
+struct TrainingRunOptions {
+  AdamWOptions optim;
+  TrainerOptions conditions;  // condition dropout rates
+  DiffusionSpec diffusion;
+  int64_t batch_size = 300;
+  uint64_t seed = 0;  // split by derive_seed into initialisation, training draws and data order
+};
+
+struct TrainStep {
+  double loss = 0;
+  double data_seconds = 0;  // gathering the batch from the dataset
+  double step_seconds = 0;  // Trainer::step: noising, masks, forward, backward, AdamW
+};
+
+class TrainingRun {
+ public:
+  // `train` must outlive the run and hold at least batch_size windows.
+  TrainingRun(const DenoiserConfig& model, const TrainingRunOptions& options, const WindowDataset& train);
+
+  TrainStep step();  // the next batch of the data order, one trainer step
+
+  // Checkpoints hold the weights, AdamW, the generator and the data order (train_checkpoint.hpp).
+  void save(const std::string& path, const std::function<void(H5File&)>& extra = {}) const;
+  // Restores all of that from `file`; AdamW then uses this run's options (e.g. another lr).
+  void resume(const H5File& file);
+  DataOrderState data_order() const;
+
+  const TrainingRunOptions options;
+  Generator init, rng;
+  Denoiser model;
+  AdamW optim;
+  WindowSampler sampler;
+  Trainer trainer;
+
+ private:
+  const WindowDataset& train_;
+  uint64_t order_seed_;
+};
+
+// The mean loss over the first `batches` batches of `valid` (batch_size windows each, fewer
+// when the split is small), with the same (t, ε) every time, drawn from `seed`'s validation
+// stream, so that values are comparable across steps.
+double validation_loss(Trainer& trainer, const WindowDataset& valid, int64_t batch_size, int64_t batches,
+                       uint64_t seed);
+
+DG_NAMESPACE_END
