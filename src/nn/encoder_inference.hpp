@@ -14,6 +14,9 @@
 // whole layer on its rows and the team meets once per layer, before attention reads the keys
 // and values of all rows. The qkv buffer alternates between two copies, so a thread that is
 // already writing layer l + 1's projections never overwrites what a slower thread still reads.
+// Measured (dg-bench model, loaded machine, 2 runs): the 8-layer stack at batch 1 costs 13.0-13.9
+// ms of CPU here vs 13.8-14.3 ms layer by layer (1.02-1.06x); its gain is wall time, the wake-ups
+// above, which CPU time does not count.
 #pragma once
 #include <cstdint>
 #include <vector>

@@ -30,9 +30,15 @@ class MultiheadAttention : public Module {
 class TransformerEncoderLayer : public Module {
  public:
   TransformerEncoderLayer(int64_t width, int64_t heads, int64_t ff_size, double dropout, Generator& init);
-  Var forward(const Var& x, Generator& gen) const;  // (B, L, C) -> (B, L, C), fused kernels
-  // The same layer from the primitive ops (the reference the fused form is tested against;
-  // its dropout masks are drawn differently, so the two agree in eval mode).
+  // (B, L, C) -> (B, L, C), fused kernels: the training path. Why a copy of forward_composed:
+  // it keeps neither the out_proj/linear2 outputs nor the GELU activation alive (recomputed in
+  // backward), and its dropout masks are regenerated. dg-bench model (loaded machine, 2 runs):
+  // the 8-layer stack's training step at batch 64 costs 2.30-2.33 s of CPU fused vs 2.38-2.39 s
+  // composed (1.03-1.04x); the saving is mostly memory.
+  Var forward(const Var& x, Generator& gen) const;
+  // The same layer from the primitive ops: the definition, kept as the reference the fused
+  // layer and the inference kernel are tested against (float32: tests/model/test_encoder_
+  // equivalence.cpp; double: tests/nn). Both draw the same dropout masks from `gen`.
   Var forward_composed(const Var& x, Generator& gen) const;
   // This layer's weights for encoder_inference, or false when they are not all packed.
   bool inference_weights(EncoderLayerWeights& out) const;
