@@ -14,22 +14,16 @@
 #include "bench_util.hpp"
 #include "cli.hpp"
 #include "config.hpp"
-#include "diffusion/condition_masks.hpp"
 #include "diffusion/gaussian.hpp"
 #include "diffusion/trainer.hpp"
 #include "diffusion/window_sampler.hpp"
 #include "tensor/threads.hpp"
-#include "window_dataset.hpp"
+#include "train/training_run.hpp"
+#include "tensor/timing.hpp"
 
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double cpu_seconds() {
-  timespec t{};
-  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &t);
-  return static_cast<double>(t.tv_sec) + 1e-9 * static_cast<double>(t.tv_nsec);
-}
 
 double median(std::vector<double> v) {
   std::sort(v.begin(), v.end());
@@ -37,13 +31,7 @@ double median(std::vector<double> v) {
 }
 
 int run(int argc, char** argv) {
-  std::vector<std::string> sets;
-  int out = 1;
-  for (int i = 1; i < argc; ++i) {  // --set values may contain commas; keep them away from cxxopts
-    if (std::string(argv[i]) == "--set" && i + 1 < argc) sets.push_back(argv[++i]);
-    else argv[out++] = argv[i];
-  }
-  argc = out;
+  const std::vector<std::string> sets = dg::cli::take_set_options(argc, argv);
   cxxopts::Options opts("dg-bench train", "trainer end-to-end samples/s vs the bare model step");
   opts.add_options()("config", "run configuration", cxxopts::value<std::string>()->default_value("configs/quickstart.yaml"))(
       "set", "override a configuration key (repeatable)")(
@@ -65,29 +53,20 @@ int run(int argc, char** argv) {
   std::cout << "train split: " << data.size() << " windows, " << data.clip_bytes() / 1048576 << " MiB of clips, "
             << (data.streaming() ? "streamed per batch" : "in memory") << " (data.load: " << config.data.load << ")\n";
 
-  dg::Generator init(1), rng(2);
-  dg::Denoiser model(mc, init);
-  dg::AdamW optim(model.named_parameters(), dg::AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay});
-  dg::Trainer trainer(model, optim, rng, dg::cosine_schedule(config.diffusion.steps),
-                      dg::TrainerOptions{tc.p_style_mask, tc.p_seed_mask});
-  dg::WindowSampler sampler(data.size(), tc.batch_size, 3);
+  // The run as dg-train makes it (train/training_run), seed 0.
+  dg::TrainingRunOptions run_options;
+  run_options.optim = dg::AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay};
+  run_options.conditions = dg::TrainerOptions{tc.p_style_mask, tc.p_seed_mask};
+  run_options.diffusion = dg::DiffusionSpec{config.diffusion.schedule, config.diffusion.steps};
+  run_options.batch_size = tc.batch_size;
+  dg::TrainingRun run_state(mc, run_options, data);
+  dg::Denoiser& model = run_state.model;
+  dg::AdamW& optim = run_state.optim;
 
-  // The bare step's inputs, built once.
-  const dg::TrainBatch fixed = data.batch(sampler.next_batch());
-  const dg::NoiseSchedule schedule = dg::cosine_schedule(config.diffusion.steps);
+  // The bare step's inputs, built once, as the trainer builds them.
+  const dg::TrainBatch fixed = data.batch(run_state.sampler.next_batch());
   dg::Generator g(4);
-  dg::DenoiserInput in;
-  in.t = dg::sample_timesteps(fixed.batch(), schedule.steps(), g);
-  dg::Tensor noise = dg::Tensor::empty(fixed.motion.shape());
-  g.normal(noise.data(), noise.numel());
-  in.x_t = dg::q_sample(schedule, fixed.motion, in.t, noise);
-  in.style = fixed.style;
-  in.seed = dg::seed_frames(fixed.motion, mc.n_seed);
-  in.audio = fixed.audio;
-  in.text = fixed.text;
-  const dg::ConditionMasks masks = dg::sample_condition_masks(fixed.batch(), 0.1, 0.1, g);
-  in.style_keep = masks.style_keep;
-  in.seed_keep = masks.seed_keep;
+  const dg::DenoiserInput in = run_state.trainer.make_input(fixed, g, true);
   model.train();
   const auto bare_step = [&] {
     optim.zero_grad();
@@ -96,22 +75,17 @@ int run(int argc, char** argv) {
     optim.step();
   };
   double data_seconds = 0;
-  const auto trainer_step = [&] {
-    const auto t0 = Clock::now();
-    const dg::TrainBatch b = data.batch(sampler.next_batch());
-    data_seconds += std::chrono::duration<double>(Clock::now() - t0).count();
-    trainer.step(b);
-  };
+  const auto trainer_step = [&] { data_seconds += run_state.step().data_seconds; };
   const int steps = args["steps"].as<int>(), rounds = args["rounds"].as<int>();
   // Wall time is what a user sees; process CPU time (all threads) is less sensitive to other
   // load. The two modes alternate step by step, so a change in load hits both alike.
   std::vector<double> bare_cpu, full_cpu;
   const auto time_one = [&](const std::function<void()>& fn, std::vector<double>& wall, std::vector<double>& cpu) {
-    const double c0 = cpu_seconds();
+    const double c0 = dg::process_cpu_seconds();
     const auto t0 = Clock::now();
     fn();
-    wall.push_back(std::chrono::duration<double>(Clock::now() - t0).count());
-    cpu.push_back(cpu_seconds() - c0);
+    wall.push_back(dg::seconds_since(t0));
+    cpu.push_back(dg::process_cpu_seconds() - c0);
   };
   bare_step();  // warm-up: allocations, first-touch pages
   trainer_step();
