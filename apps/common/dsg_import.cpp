@@ -179,6 +179,8 @@ DsgImportResult import_torch_denoiser(const DsgImportOptions& o) {
     write_norm_stats(f, "/stats/motion", stats);
     write_skeleton(f, "/skeleton", skeleton);
     f.set_attr("/", "audio_feature", std::string(result.config.audio_dim == 81 ? "zeggs-logmel81" : "wavlm"));
+    // DSG trains on each window's own WavLM features; dg-sample --wavlm computes them so.
+    if (result.config.audio_dim != 81) f.set_attr("/", "wavlm_mode", std::string("dsg-windows"));
     f.set_attr("/", "imported_from", o.checkpoint);
     f.set_attr("/", "imported_sha256", sha);
   });

@@ -15,6 +15,7 @@
 #include "data/speech_input.hpp"
 #include "data/word_timings.hpp"
 #include "data/word_vectors.hpp"
+#include "nn/wavlm_windows.hpp"
 #include "tensor/error.hpp"
 #include "tensor/npy.hpp"
 
@@ -27,8 +28,13 @@ constexpr int kUpsample = 3;        // 20 -> 60 fps BVH output
 constexpr double kWordSlackS = 0.05;  // aligners round the last word's end to their frame grid
 
 struct Speech {
-  FeatureMatrix features;  // (n, A) at 20 fps
+  FeatureMatrix features;  // (n, A) at 20 fps; for a DSG-windows WavLM model filled by dsg_clip_speech
   double seconds = 0;
+  // A model trained on DSG's WavLM windows: the 16 kHz speech, whose per-clip features are made
+  // once the clip count is known (dsg_clip_speech).
+  const WavLM* wavlm = nullptr;
+  std::vector<real> wave;
+  int64_t frames() const { return wavlm ? std::max<int64_t>(1, static_cast<int64_t>(std::floor(seconds * 20 + 1e-9))) : features.rows(); }
 };
 
 std::string extension(const std::string& path) {
@@ -66,24 +72,78 @@ void check_output(const std::string& path, const std::string& option, const std:
   DG_CHECK(!std::filesystem::is_directory(path, ec), option, " ", path, " is a folder; give a file name");
 }
 
-// A WavLM model's features from the sound file, computed here (whole file, 50 fps) with the
-// WavLM file the checkpoint names by SHA-256 (when it records one).
-Speech wavlm_speech(const SamplingModel& m, const std::string& path, const std::string& wavlm_path) {
-  DG_CHECK(m.audio_feature == "wavlm", m.path, " was trained on '", m.audio_feature, "' speech features, not WavLM's; "
-           "--wavlm does not apply");
+// What the checkpoint says about the WavLM file its features came from, for messages.
+std::string trained_wavlm(const SamplingModel& m) {
+  std::string w = m.wavlm_file.empty() ? std::string("a WavLM file") : m.wavlm_file;
+  if (!m.wavlm_sha256.empty()) w += " (SHA-256 " + m.wavlm_sha256 + ")";
+  return w;
+}
+
+// The WavLM file given with --wavlm, loaded once, checked against the checkpoint's record: a
+// missing or different file is an error naming both.
+const WavLM& checked_wavlm(const SamplingModel& m, const std::string& wavlm_path) {
+  DG_CHECK(m.wavlm_features() || m.audio_feature == "precomputed", m.path, " was trained on '", m.audio_feature,
+           "' speech features, not WavLM's; --wavlm does not apply");
+  DG_CHECK(std::filesystem::is_regular_file(wavlm_path), "--wavlm ", wavlm_path, ": no such file; ", m.path,
+           " was trained on the features of ", trained_wavlm(m));
   const WavLM& wavlm = cached_wavlm(wavlm_path);
-  DG_CHECK(m.wavlm_sha256.empty() || m.wavlm_sha256 == wavlm.sha256(), m.path, " was trained on the features of the "
-           "WavLM file with SHA-256 ", m.wavlm_sha256, ", but ", wavlm_path, " has ", wavlm.sha256());
+  DG_CHECK(m.wavlm_sha256.empty() || m.wavlm_sha256 == wavlm.sha256(), m.path, " was trained on the features of ",
+           trained_wavlm(m), ", but --wavlm ", wavlm_path, " has SHA-256 ", wavlm.sha256(),
+           ": give the WavLM file the training set was built with");
   DG_CHECK(wavlm.config().encoder_embed_dim == m.config().audio_dim, wavlm_path, " gives ",
            wavlm.config().encoder_embed_dim, "-d features, but ", m.path, " takes ", m.config().audio_dim, "-d input");
-  const Tensor f = wavlm_speech_features(wavlm, path, WavLMMode::Whole);  // (T, D) at 50 fps
+  if (!m.wavlm_features())
+    std::fprintf(stderr, "dg-sample: note: %s records no WavLM file for its precomputed features; using %s unchecked\n",
+                 m.path.c_str(), wavlm_path.c_str());
+  return wavlm;
+}
+
+// A WavLM model's features from the sound file, computed here with the checked WavLM file:
+// whole file at 50 fps (wavlm_mode whole, or not recorded), or DSG's windows (dsg-windows).
+Speech wavlm_speech(const SamplingModel& m, const std::string& path, const std::string& wavlm_path) {
+  const WavLM& wavlm = checked_wavlm(m, wavlm_path);
+  SpeechInputOptions input;
+  input.normalise_loudness = false;  // DSG's sample.py feeds WavLM the waveform as it is
+  const Audio a = prepare_speech(path, input);
+  Speech sp;
+  sp.seconds = a.seconds();
+  sp.wave.assign(a.samples.begin(), a.samples.end());  // (N) at 16 kHz
+  if (m.wavlm_mode == "dsg-windows") {
+    const DenoiserConfig& cfg = m.config();
+    DG_CHECK(cfg.n_poses == kDsgWindowFrames && cfg.n_seed == kDsgWindowFrames - kDsgWindowChunk * 20 / 16000, m.path,
+             ": DSG's WavLM windows are 88 frames with 8 of context, but the model's clips are n_poses ", cfg.n_poses,
+             ", n_seed ", cfg.n_seed);
+    sp.wavlm = &wavlm;
+    return sp;
+  }
+  Tensor f;  // (T, D), 50 fps for Large
+  try {
+    f = wavlm.extract_features(sp.wave.data(), static_cast<int64_t>(sp.wave.size()));
+  } catch (const Error& e) {
+    DG_FAIL(path, ": ", e.what());
+  }
   FeatureMatrix src(f.dim(0), f.dim(1));
   for (int64_t i = 0; i < f.numel(); ++i) src.data()[i] = f[i];
-  Speech sp;
-  sp.seconds = src.rows() / 50.0;
   const int64_t n = std::max<int64_t>(1, static_cast<int64_t>(std::floor(sp.seconds * kMotionFps + 1e-9)));
-  sp.features = precomputed_to_motion_rate(src, 50.0, kMotionFps, n, path);
+  sp.features = precomputed_to_motion_rate(src, wavlm.config().frame_rate(), kMotionFps, n, path);
+  std::vector<real>().swap(sp.wave);
   return sp;
+}
+
+// DSG's windows for `clips` sampling clips -> the per-clip condition (clips, 88, A), and the
+// frame-aligned features from the same windows, both normalised as the model was trained.
+Tensor dsg_clip_speech(const SamplingModel& m, Speech& sp, int64_t clips) {
+  Tensor w = dsg_wavlm_windows_padded(*sp.wavlm, sp.wave, clips);  // (clips, 88, A)
+  const Tensor f = frames_of_dsg_windows(w, sp.frames());          // (n, A)
+  sp.features.resize(f.dim(0), f.dim(1));
+  for (int64_t i = 0; i < f.numel(); ++i) sp.features.data()[i] = f[i];
+  if (m.audio_stats.dim() > 0) {
+    m.audio_stats.normalize(sp.features.data(), sp.features.rows());
+    std::vector<double> v(w.data(), w.data() + w.numel());
+    m.audio_stats.normalize(v.data(), w.dim(0) * w.dim(1));
+    for (int64_t i = 0; i < w.numel(); ++i) w[i] = static_cast<real>(v[static_cast<size_t>(i)]);
+  }
+  return w;
 }
 
 Speech read_speech(const SamplingModel& m, const std::string& path, const SampleSettings& s) {
@@ -106,7 +166,7 @@ Speech read_speech(const SamplingModel& m, const std::string& path, const Sample
   if (m.speech == SpeechSource::Precomputed && !s.wavlm.empty()) return wavlm_speech(m, path, s.wavlm);
   DG_CHECK(m.speech == SpeechSource::BuiltIn, m.path, " was trained on precomputed '", m.audio_feature,
            "' speech features (", A, "-d); pass them as .npy/.h5 with --audio instead of the sound file ", path,
-           m.audio_feature == "wavlm" ? ", or give --wavlm WavLM-Large.pt to compute them" : "");
+           m.wavlm_features() ? ", or give --wavlm with " + trained_wavlm(m) + " to compute them" : std::string());
   const Audio a = prepare_speech(path);  // mono, 16 kHz, static -23 LUFS gain: as in training
   sp.seconds = a.seconds();
   const int64_t n = frames_covered(static_cast<int64_t>(a.samples.size()), a.rate, kMotionFps);
@@ -118,10 +178,11 @@ Speech read_speech(const SamplingModel& m, const std::string& path, const Sample
   return sp;
 }
 
-// The model's speech input: the features as computed, z-scored when it was trained so.
+// The model's speech input: the features as computed, z-scored when it was trained so (DSG
+// windows: in dsg_clip_speech).
 Speech read_model_speech(const SamplingModel& m, const std::string& path, const SampleSettings& s) {
   Speech sp = read_speech(m, path, s);
-  if (m.audio_stats.dim() > 0) m.audio_stats.normalize(sp.features.data(), sp.features.rows());
+  if (m.audio_stats.dim() > 0 && !sp.wavlm) m.audio_stats.normalize(sp.features.data(), sp.features.rows());
   return sp;
 }
 
@@ -194,9 +255,12 @@ void check_job(const SamplingModel& m, const SampleJob& job, const SampleSetting
   DG_CHECK(std::isfinite(job.mix) && job.mix >= 0 && job.mix <= 1, "--mix must be in [0, 1] (1 = --emotion, 0 = --emotion2), got ",
            job.mix);
   DG_CHECK(std::filesystem::is_regular_file(job.audio), job.audio, ": no such speech file");
-  if (!is_feature_file(job.audio))
-    DG_CHECK(m.speech == SpeechSource::BuiltIn, m.path, " was trained on precomputed '", m.audio_feature, "' speech features (",
-             m.config().audio_dim, "-d); pass them as .npy/.h5 with --audio instead of the sound file ", job.audio);
+  if (!is_feature_file(job.audio) && m.speech != SpeechSource::BuiltIn) {
+    DG_CHECK(!s.wavlm.empty(), m.path, " was trained on precomputed '", m.audio_feature, "' speech features (",
+             m.config().audio_dim, "-d); pass them as .npy/.h5 with --audio instead of the sound file ", job.audio,
+             m.wavlm_features() ? ", or give --wavlm with " + trained_wavlm(m) + " to compute them" : std::string());
+    checked_wavlm(m, s.wavlm);  // a missing or different WavLM file fails here, before any work
+  }
   if (!job.words.empty()) DG_CHECK(std::filesystem::is_regular_file(job.words), job.words, ": no such word-timing file (--words)");
   if (m.config().has_text() && !job.words.empty())
     DG_CHECK(!s.word_vectors.empty(), m.path, " takes word vectors: give --word-vectors (fastText .bin or .vec)");
@@ -233,18 +297,19 @@ JobResult run_sample_job(const SamplingModel& m, const SampleJob& job, const Sam
     opts.guidance.gamma = s.guidance;
   }
 
-  const Speech speech = read_model_speech(m, job.audio, s);
+  Speech speech = read_model_speech(m, job.audio, s);
   JobResult r;
   r.speech_seconds = speech.seconds;
   // S seconds give round(60·S) output frames; sample enough 20 fps frames to cover them (the
   // last clip is padded with silence) and trim after upsampling.
   r.frames_60 = std::max<int64_t>(1, std::llround(60.0 * speech.seconds));
-  r.frames_20 = std::max<int64_t>(speech.features.rows(), (r.frames_60 + kUpsample - 1) / kUpsample);
+  r.frames_20 = std::max<int64_t>(speech.frames(), (r.frames_60 + kUpsample - 1) / kUpsample);
+  const ClipLayout layout{cfg.n_poses, cfg.n_seed};
+  r.clips = layout.clips_for(r.frames_20);
+  if (speech.wavlm) cond.audio_clips = dsg_clip_speech(m, speech, r.clips);  // (clips, M, A)
   cond.audio = to_tensor(speech.features, "audio");  // (n, A)
   cond.text = read_text(m, job, s, speech.seconds, r.frames_20);
 
-  const ClipLayout layout{cfg.n_poses, cfg.n_seed};
-  r.clips = layout.clips_for(r.frames_20);
   const int64_t steps = s.sampler.steps;
   std::unique_ptr<Progress> bar;
   if (s.progress)

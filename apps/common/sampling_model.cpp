@@ -57,6 +57,12 @@ SamplingModel load_sampling_model(const std::string& checkpoint) {
 
   if (f.has_attr("/", "audio_feature")) m.audio_feature = f.attr_string("/", "audio_feature");
   if (f.has_attr("/", "wavlm_sha256")) m.wavlm_sha256 = f.attr_string("/", "wavlm_sha256");
+  if (f.has_attr("/", "wavlm_file")) m.wavlm_file = f.attr_string("/", "wavlm_file");
+  if (f.has_attr("/", "wavlm_mode")) {
+    m.wavlm_mode = f.attr_string("/", "wavlm_mode");
+    DG_CHECK(m.wavlm_mode == "dsg-windows" || m.wavlm_mode == "whole", checkpoint, ": unknown wavlm_mode '", m.wavlm_mode,
+             "' (expected dsg-windows or whole)");
+  }
   const std::string kind = lower(m.audio_feature);
   if (kind == "zeggs" || kind == "zeggs-logmel81" || kind == "builtin")
     m.speech = SpeechSource::BuiltIn;

@@ -12,6 +12,7 @@
 //   /skeleton/{names,parents,offsets} the skeleton
 //   root attr audio_feature           "zeggs", "zeggs-logmel81" (the built-in 81-d feature) or
 //                                     "wavlm", "precomputed", "npy"; absent: 81-d input = built-in
+//   root attrs wavlm_mode, wavlm_sha256, wavlm_file   how WavLM made the speech features, when it did
 //   root attr audio_normalization     "zscore": speech features are normalised with
 //                                     /stats/audio/{mean,std}; "none" or absent: fed as computed
 #pragma once
@@ -39,6 +40,8 @@ struct SamplingModel {
   SpeechSource speech = SpeechSource::BuiltIn;
   std::string audio_feature;        // as stored ("" when absent)
   std::string wavlm_sha256;         // root attr wavlm_sha256: the WavLM file the features came from ("" = not recorded)
+  std::string wavlm_mode;           // root attr wavlm_mode: "dsg-windows" | "whole" ("" = not recorded)
+  std::string wavlm_file;           // root attr wavlm_file: that file's name when the dataset was built
   NormStats audio_stats;            // (A) when the model takes z-scored speech features, else empty
   DiffusionSpec diffusion;          // the trained process (T steps)
   NoiseSchedule schedule;           // diffusion.make()
@@ -46,6 +49,8 @@ struct SamplingModel {
   std::string word_vectors;         // the word-vector file the training set was built with ("" = unknown/none)
 
   const DenoiserConfig& config() const { return model->config(); }
+  // Trained on WavLM features: recorded by dg-prepare --wavlm (through dg-train) or by dg-import.
+  bool wavlm_features() const { return !wavlm_mode.empty() || audio_feature == "wavlm"; }
   // The index of an emotion in the model's one-hot order (case-insensitive), or a dg::Error
   // listing the emotions the model knows.
   int64_t emotion_index(const std::string& name) const;

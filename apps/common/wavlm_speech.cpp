@@ -3,6 +3,8 @@
 #include <cstdio>
 #include <map>
 
+#include "cli.hpp"
+#include "data/precomputed_features.hpp"
 #include "data/speech_input.hpp"
 #include "nn/wavlm_windows.hpp"
 #include "tensor/error.hpp"
@@ -35,6 +37,51 @@ Tensor wavlm_speech_features(const WavLM& model, const std::string& speech, WavL
   } catch (const Error& e) {
     DG_FAIL(speech, ": ", e.what());
   }
+}
+
+WavLMMode parse_wavlm_mode(const std::string& name) {
+  DG_USAGE_CHECK(name == "dsg-windows" || name == "whole", "--wavlm-mode: '", name,
+                 "' is not a mode (expected dsg-windows or whole)");
+  return name == "whole" ? WavLMMode::Whole : WavLMMode::DsgWindows;
+}
+
+const char* wavlm_mode_name(WavLMMode mode) { return mode == WavLMMode::DsgWindows ? "dsg-windows" : "whole"; }
+
+namespace {
+FeatureMatrix to_matrix(const Tensor& t, int64_t rows) {  // (rows, numel / rows), float64
+  FeatureMatrix m(rows, t.numel() / rows);
+  for (int64_t i = 0; i < t.numel(); ++i) m.data()[i] = t[i];
+  return m;
+}
+}  // namespace
+
+SpeechEncoder wavlm_dataset_encoder(const WavLM& model, WavLMMode mode, double fps, const WindowSpec& windows,
+                                    double tolerance_s) {
+  if (mode == WavLMMode::DsgWindows)
+    DG_USAGE_CHECK(fps == 20 && windows.window == kDsgWindowFrames, "--wavlm-mode dsg-windows works on DSG's grid: "
+                   "--fps 20 and --window 88 (got --fps ", fps, ", --window ", windows.window,
+                   "); use --wavlm-mode whole for another grid");
+  SpeechEncoder e;
+  e.audio_windows = mode == WavLMMode::DsgWindows;
+  e.wavlm.mode = wavlm_mode_name(mode);
+  e.wavlm.sha256 = model.sha256();
+  e.wavlm.file = model.source_path();
+  e.encode = [&model, mode, fps, windows, tolerance_s](PreparedClip& c) {
+    const int64_t F = c.frames();
+    const std::vector<real>& s = c.speech_16k;
+    if (mode == WavLMMode::Whole) {
+      const Tensor f = model.extract_features(s.data(), static_cast<int64_t>(s.size()));  // (T, D), 50 fps for Large
+      c.audio = precomputed_to_motion_rate(to_matrix(f, f.dim(0)), model.config().frame_rate(), fps, F,
+                                           c.name + ": WavLM features", tolerance_s);
+      return;
+    }
+    std::vector<int64_t> starts;
+    for (int64_t k = 0; k < windows.count(F); ++k) starts.push_back(k * windows.stride);
+    const Tensor w = dsg_wavlm_training_windows(model, s, F, starts);  // (n, 88, D)
+    c.audio_windows = to_matrix(w, w.dim(0) * w.dim(1));
+    c.audio = to_matrix(dsg_wavlm_frames(model, s, F), F);  // (F, D)
+  };
+  return e;
 }
 
 }  // namespace dg

@@ -42,6 +42,10 @@ WindowDataset::WindowDataset(const std::string& path, const std::string& split, 
 
   // Normalisation: (x − mean) / max(std, floor), in double.
   const int64_t D = header_.motion_dim, A = header_.audio_dim, V = header_.text_dim;
+  // Per-window speech features were computed for the dataset's whole window.
+  DG_CHECK(!header_.audio_windows || window == header_.windows.window, path, ": the speech features are per ",
+           header_.windows.window, "-frame window (audio_windows), so the model's window (n_poses) must be ",
+           header_.windows.window, ", not ", window);
   auto scaling = [&](const char* group, int64_t dim, const char* what) {
     DG_CHECK(f.exists(group), path, ": no ", group, " (the ", what, " statistics)");
     const NormStats stats = read_norm_stats(f, group);
@@ -74,6 +78,12 @@ WindowDataset::WindowDataset(const std::string& path, const std::string& split, 
       const Shape audio = f.shape_of(g + "/audio");  // (F, A)
       DG_CHECK(audio.ndim() == 2 && audio[0] == clip.frames && audio[1] == A, path, ":", g, "/audio must be (",
                clip.frames, ", ", A, "), got ", audio.str());
+      if (header_.audio_windows) {
+        const Shape aw = f.shape_of(g + "/audio_windows");  // (n, window, A)
+        const int64_t n = header_.windows.count(clip.frames);
+        DG_CHECK(aw == Shape({n, window, A}), path, ":", g, "/audio_windows must be (", n, ", ", window, ", ", A,
+                 "), got ", aw.str());
+      }
       if (text_) {
         const Shape tx = f.shape_of(g + "/text");  // (F, V)
         DG_CHECK(tx.ndim() == 2 && tx[0] == clip.frames && tx[1] == V, path, ":", g, "/text must be (", clip.frames,
@@ -83,13 +93,18 @@ WindowDataset::WindowDataset(const std::string& path, const std::string& split, 
       const auto s = std::find(styles.begin(), styles.end(), style);
       DG_CHECK(s != styles.end(), path, ":", g, " has style '", style, "', which is not one of the model's styles");
       clip.style = s - styles.begin();
-      clip_bytes_ += clip.frames * (D + A + (text_ ? V : 0)) * static_cast<int64_t>(sizeof(real));
+      const int64_t audio_rows = header_.audio_windows ? header_.windows.count(clip.frames) * window : clip.frames;
+      clip_bytes_ += (clip.frames * (D + (text_ ? V : 0)) + audio_rows * A) * static_cast<int64_t>(sizeof(real));
       it = used.emplace(c, static_cast<int64_t>(clips_.size())).first;
       clips_.push_back(std::move(clip));
     }
     const Clip& clip = clips_[static_cast<size_t>(it->second)];
     DG_CHECK(start >= 0 && start + window <= clip.frames, path, ":", windows_path, " row ", i, ": window [", start, ", ",
              start + window, ") exceeds clip ", clip.name, " (", clip.frames, " frames)");
+    if (header_.audio_windows)
+      DG_CHECK(start % header_.windows.stride == 0 && start / header_.windows.stride < header_.windows.count(clip.frames),
+               path, ":", windows_path, " row ", i, ": window start ", start, " of clip ", clip.name,
+               " has no per-window speech features (starts are multiples of the stride ", header_.windows.stride, ")");
     windows.push_back({it->second, start});
   }
   windows_ = std::move(windows);
@@ -103,8 +118,13 @@ WindowDataset::WindowDataset(const std::string& path, const std::string& split, 
     const std::string g = "/clips/" + clip.name;
     clip.motion = f.read(g + "/motion").to_vector();  // (F, D)
     motion_scaling_.apply(clip.motion.data(), clip.frames);
-    clip.audio = f.read(g + "/audio").to_vector();  // (F, A)
-    audio_scaling_.apply(clip.audio.data(), clip.frames);
+    if (header_.audio_windows) {
+      clip.audio = f.read(g + "/audio_windows").to_vector();  // (n, M, A)
+      audio_scaling_.apply(clip.audio.data(), static_cast<int64_t>(clip.audio.size()) / A);
+    } else {
+      clip.audio = f.read(g + "/audio").to_vector();  // (F, A)
+      audio_scaling_.apply(clip.audio.data(), clip.frames);
+    }
     if (text_) clip.text = f.read(g + "/text").to_vector();  // (F, V)
   }
 }
@@ -120,9 +140,11 @@ void WindowDataset::Scaling::apply(real* rows, int64_t frames) const {
 
 void WindowDataset::read_window(const Clip& c, int64_t start, real* motion, real* audio, real* text) const {
   const int64_t M = window_, D = header_.motion_dim, A = header_.audio_dim, V = header_.text_dim;
+  // Per-window speech: window start/stride of the clip's /audio_windows; else rows of /audio.
+  const int64_t audio_row = header_.audio_windows ? start / header_.windows.stride * M : start;
   if (!file_) {
     std::memcpy(motion, c.motion.data() + start * D, sizeof(real) * M * D);
-    std::memcpy(audio, c.audio.data() + start * A, sizeof(real) * M * A);
+    std::memcpy(audio, c.audio.data() + audio_row * A, sizeof(real) * M * A);
     if (text) std::memcpy(text, c.text.data() + start * V, sizeof(real) * M * V);
     return;
   }
@@ -130,7 +152,8 @@ void WindowDataset::read_window(const Clip& c, int64_t start, real* motion, real
   const Tensor m = file_->read_rows(g + "/motion", start, M);  // (M, D)
   std::memcpy(motion, m.data(), sizeof(real) * M * D);
   motion_scaling_.apply(motion, M);
-  const Tensor a = file_->read_rows(g + "/audio", start, M);  // (M, A)
+  const Tensor a = header_.audio_windows ? file_->read_rows(g + "/audio_windows", start / header_.windows.stride, 1)
+                                         : file_->read_rows(g + "/audio", start, M);  // (1, M, A) or (M, A)
   std::memcpy(audio, a.data(), sizeof(real) * M * A);
   audio_scaling_.apply(audio, M);
   if (text) {

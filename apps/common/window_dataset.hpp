@@ -57,7 +57,7 @@ class WindowDataset {
     int64_t frames = 0;
     int64_t style = 0;              // index into the model's styles
     std::vector<real> motion;       // (F, D) normalised; memory mode only
-    std::vector<real> audio, text;  // (F, A) normalised as configured, (F, V); memory mode only
+    std::vector<real> audio, text;  // (F, A) or per-window (n, M, A) normalised as configured, (F, V); memory only
   };
   // One window's rows into the batch row pointers: motion normalised, speech and text as stored.
   void read_window(const Clip& clip, int64_t start, real* motion, real* audio, real* text) const;

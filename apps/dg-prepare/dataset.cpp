@@ -10,7 +10,9 @@
 #include <cstdio>
 #include <ctime>
 #include <algorithm>
+#include <filesystem>
 #include <map>
+#include <memory>
 #include <sstream>
 
 #include "cli.hpp"
@@ -19,6 +21,7 @@
 #include "tensor/error.hpp"
 #include "tensor/threads.hpp"
 #include "transcript_flags.hpp"
+#include "wavlm_speech.hpp"
 #include "words.hpp"
 
 namespace {
@@ -63,7 +66,12 @@ std::string config_yaml(const cxxopts::ParseResult& args, const dg::DatasetBuild
     << o.clip.speech.rate << YAML::Key << "static_gain_lufs" << YAML::Value;
   lufs(o.clip.speech.normalise_loudness, o.clip.speech.target_lufs);
   y << YAML::EndMap;
-  if (o.clip.precomputed_dir.empty()) {
+  if (!o.encoder.wavlm.empty()) {
+    y << YAML::Key << "audio_feature" << YAML::Value << YAML::BeginMap << YAML::Key << "kind" << YAML::Value << "wavlm"
+      << YAML::Key << "mode" << YAML::Value << o.encoder.wavlm.mode << YAML::Key << "fps" << YAML::Value << 50
+      << YAML::Key << "file" << YAML::Value
+      << o.encoder.wavlm.file << YAML::Key << "sha256" << YAML::Value << o.encoder.wavlm.sha256 << YAML::EndMap;
+  } else if (o.clip.precomputed_dir.empty()) {
     y << YAML::Key << "audio_feature" << YAML::Value << YAML::BeginMap << YAML::Key << "kind" << YAML::Value
       << "zeggs-logmel81" << YAML::Key << "zeggs_loudnorm_lufs" << YAML::Value;
     lufs(o.clip.builtin.loudness_normalise, o.clip.builtin.loudness_lufs);
@@ -88,12 +96,18 @@ const dg::cli::Usage kUsage{
     {"dg-prepare takes/ -o data.h5",
      "dg-prepare ZEGGS/trimmed --styles all --audio-features wavlm/ --audio-fps 50 -o zeggs.h5",
      "dg-prepare --zeggs-release ZEGGS/ --word-vectors cc.en.300.bin -o zeggs_text.h5",
+     "dg-prepare ZEGGS/trimmed --styles all --wavlm WavLM-Large.pt -o zeggs_wavlm.h5",
+     "dg-prepare --zeggs-release ZEGGS/ --wavlm WavLM-Large.pt --wavlm-mode whole -o zeggs_wavlm_whole.h5",
      "dg-prepare --synthetic data/synthetic/takes -o data/synthetic/dataset.h5"},
     "A folder of trimmed takes holds <stem>.bvh + <stem>.wav (+ <stem>.TextGrid or .words.tsv), directly or in\n"
     "train/ and valid/ or test/ subfolders (other subfolders are skipped with a note). A folder without a\n"
     "valid/ or test/ subfolder and without --valid gets a held-out split of --valid-fraction of each style.\n"
     "The style is the --style-token'th '_' field of the file name (003_Happy_0 -> Happy). A clip that fails\n"
     "is reported and skipped (--strict stops instead). The file layout is in docs/dataset.md.\n"
+    "--wavlm computes WavLM features in the build (docs/wavlm.md). dsg-windows (the default) runs WavLM on\n"
+    "every training window's own 4.4 s of speech, as DSG's training cache does: a window every 0.5 s, so\n"
+    "each second of speech goes through WavLM about 9.9 times -- WAVLM_COST_WINDOWS. whole runs it once\n"
+    "over each clip -- WAVLM_COST_WHOLE -- but the features then differ from what DSG trains on.\n"
     "Subcommands: dg-prepare features | bvh | audio (see dg-prepare --help)."};
 
 // Every problem found before the build, reported together.
@@ -182,6 +196,9 @@ int run(int argc, char** argv) {
     ("audio-ext", "extension of the precomputed features", cxxopts::value<std::string>()->default_value(".npy"))
     ("audio-fps", "frame rate of the precomputed features", cxxopts::value<double>()->default_value("50"))
     ("audio-dataset", "HDF5 dataset inside precomputed .h5 files", cxxopts::value<std::string>()->default_value("/features"))
+    ("wavlm", "compute the speech features with this WavLM .pt (e.g. WavLM-Large.pt) instead", cxxopts::value<std::string>(), "FILE")
+    ("wavlm-mode", "with --wavlm: dsg-windows (each training window's own features, as DSG trains) or whole "
+                   "(the whole clip once, about 8x cheaper)", cxxopts::value<std::string>()->default_value("dsg-windows"), "MODE")
     ("word-vectors", "fastText .bin or .vec: adds text features", cxxopts::value<std::string>(), "FILE")
     ("subwords", "with a .bin model, give unknown words their subword vector (the reference uses zeros)")
     ("tier", "TextGrid tier with the words", cxxopts::value<std::string>()->default_value("words"))
@@ -215,6 +232,13 @@ int run(int argc, char** argv) {
                    o.clip.precomputed_fps);
     o.clip.precomputed_h5_dataset = args["audio-dataset"].as<std::string>();
   }
+  DG_USAGE_CHECK(!args.count("wavlm-mode") || args.count("wavlm"), "--wavlm-mode needs --wavlm WavLM-Large.pt");
+  DG_USAGE_CHECK(!args.count("wavlm") || !args.count("audio-features"),
+                 "--wavlm and --audio-features both give the speech features; use one");
+  const dg::WavLMMode wavlm_mode = dg::parse_wavlm_mode(args["wavlm-mode"].as<std::string>());
+  const std::string wavlm_path = args.count("wavlm") ? args["wavlm"].as<std::string>() : "";
+  DG_USAGE_CHECK(wavlm_path.empty() || std::filesystem::is_regular_file(wavlm_path), "--wavlm ", wavlm_path,
+                 ": no such file");
   if (args.count("word-vectors")) o.word_vectors = args["word-vectors"].as<std::string>();
   o.subword_vectors = args.count("subwords") > 0;
   o.clip.textgrid_tier = args["tier"].as<std::string>();
@@ -283,6 +307,12 @@ int run(int argc, char** argv) {
   }
   problems.raise();
   const std::string out = args["output"].as<std::string>();
+  // WavLM last among the checks: loading WavLM-Large takes seconds and 1.3 GB.
+  std::unique_ptr<dg::WavLM> wavlm;
+  if (!wavlm_path.empty()) {
+    wavlm = dg::load_wavlm_verbose(wavlm_path);
+    o.encoder = dg::wavlm_dataset_encoder(*wavlm, wavlm_mode, o.clip.fps, o.windows, o.clip.max_length_mismatch_s);
+  }
   if (args.count("transcribe")) {
     if (o.word_vectors.empty()) std::printf("dg-prepare: note: --transcribe without --word-vectors: the transcripts are written but not used\n");
     dg::prepare::transcribe_takes_without_words(sources, out, dg::read_transcript_flags(args));

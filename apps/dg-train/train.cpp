@@ -54,6 +54,13 @@ std::vector<std::string> take_overrides(int& argc, char** argv) {
   return sets;
 }
 
+// Which speech features the model learns from, when dg-prepare made them with WavLM: the mode
+// and the WavLM file's SHA-256, so dg-sample can refuse another WavLM file.
+void copy_wavlm_record(const H5File& data, H5File& ck) {
+  for (const char* name : {"wavlm_mode", "wavlm_sha256", "wavlm_file"})
+    if (data.has_attr("/", name)) ck.set_attr("/", name, data.attr_string("/", name));
+}
+
 // The sampler needs these to turn outputs back into motion; they travel in every checkpoint.
 void write_run_metadata(H5File& ck, const Config& config, const std::string& dataset_path) {
   // The diffusion process is written by save_training_checkpoint (/diffusion).
@@ -66,6 +73,7 @@ void write_run_metadata(H5File& ck, const Config& config, const std::string& dat
   // How the dataset's features were made (speech gain, feature kind, fps), for the sampler.
   if (data.has_attr("/", "config")) ck.set_attr("/", "dataset_config", data.attr_string("/", "config"));
   if (data.has_attr("/", "fps")) ck.set_attr("/", "fps", data.attr_double("/", "fps"));
+  copy_wavlm_record(data, ck);
 }
 
 double validation_loss(Trainer& trainer, const WindowDataset& valid, const TrainConfig& t) {

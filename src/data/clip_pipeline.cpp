@@ -40,7 +40,9 @@ void load_release_take(const ClipSource& s, const ClipPipelineOptions& o, Motion
 
 }  // namespace
 
-int64_t audio_dim_of(const ClipPipelineOptions& o) { return o.precomputed_dir.empty() ? kSpeechFeatureDim : -1; }
+int64_t audio_dim_of(const ClipPipelineOptions& o) {
+  return o.precomputed_dir.empty() && !o.external_encoder ? kSpeechFeatureDim : -1;
+}
 
 std::vector<TimedWord> words_of(const ClipSource& s, const std::string& tier) {
   if (s.words.empty()) return {};
@@ -88,7 +90,10 @@ PreparedClip prepare_clip(const ClipSource& s, const ClipPipelineOptions& o, con
   const int64_t speech_frames = frames_covered(speech.samples.size(), speech.rate, o.fps);
   DG_CHECK(std::abs(speech_frames - F) <= o.max_length_mismatch_s * o.fps, s.name, ": the speech (", s.wav, ", ",
            speech.seconds(), " s) and the motion (", s.bvh, ", ", F / o.fps, " s) differ in length");
-  if (o.precomputed_dir.empty()) {
+  if (o.external_encoder) {
+    DG_CHECK(speech.rate == 16000, s.wav, ": the speech encoder takes 16 kHz speech, got ", speech.rate, " Hz");
+    c.speech_16k = std::move(speech.samples);
+  } else if (o.precomputed_dir.empty()) {
     try {
       c.audio = zeggs_speech_feature(speech.samples, o.fps, F, o.builtin);
     } catch (const Error& e) {

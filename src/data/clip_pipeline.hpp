@@ -20,13 +20,16 @@ struct ClipPipelineOptions {
   // (.npy or .h5 with dataset `precomputed_h5_dataset`) at `precomputed_fps`.
   std::string precomputed_dir, precomputed_ext = ".npy", precomputed_h5_dataset = "/features";
   double precomputed_fps = 50;
+  // Neither: leave `audio` empty and keep the speech in PreparedClip::speech_16k for a speech
+  // encoder the dataset builder runs afterwards (dg-prepare --wavlm).
+  bool external_encoder = false;
   const WordVectors* words = nullptr;  // no text features when null
   std::string textgrid_tier = "words";
   bool require_words = true;           // with text on, a clip without a transcript fails
   double max_length_mismatch_s = 1.0;  // speech and motion durations must agree this well
 };
 
-int64_t audio_dim_of(const ClipPipelineOptions& options);  // 81, or the precomputed width (-1 = unknown yet)
+int64_t audio_dim_of(const ClipPipelineOptions& options);  // 81, or the precomputed/encoder width (-1 = unknown yet)
 
 // The words of a source (read and normalised; release takes scaled by their speed ratio);
 // empty when it has no transcript.

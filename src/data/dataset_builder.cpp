@@ -46,6 +46,8 @@ DatasetBuildReport build_dataset(std::vector<ClipSource> sources, DatasetBuildOp
 
   const std::unique_ptr<WordVectors> vectors = load_word_vectors(sources, o);
   o.clip.words = vectors.get();
+  const bool encoded = static_cast<bool>(o.encoder.encode);
+  o.clip.external_encoder = encoded;
 
   write_h5_atomically(output_path, [&](H5File& file) {
     std::unique_ptr<DatasetWriter> writer;  // created with the first clip (its audio width)
@@ -64,6 +66,17 @@ DatasetBuildReport build_dataset(std::vector<ClipSource> sources, DatasetBuildOp
           }
         }
       });
+      // The speech encoder, one clip at a time with the whole team.
+      for (size_t i = 0; i < n && encoded; ++i) {
+        if (!out[i].clip) continue;
+        try {
+          o.encoder.encode(*out[i].clip);
+          std::vector<float>().swap(out[i].clip->speech_16k);
+        } catch (const std::exception& ex) {
+          out[i].clip.reset();
+          out[i].error = ex.what();
+        }
+      }
       for (size_t i = 0; i < n; ++i) {
         const ClipSource& s = sources[first + i];
         if (!out[i].clip) {
@@ -78,7 +91,9 @@ DatasetBuildReport build_dataset(std::vector<ClipSource> sources, DatasetBuildOp
             h.motion_dim = c.motion.cols();
             h.audio_dim = c.audio.cols();
             h.text_dim = vectors ? vectors->dim() : 0;
-            h.audio_feature = o.clip.precomputed_dir.empty() ? "zeggs-logmel81" : "precomputed";
+            h.audio_feature = o.clip.precomputed_dir.empty() && !encoded ? "zeggs-logmel81" : "precomputed";
+            h.audio_windows = encoded && o.encoder.audio_windows;
+            if (encoded) h.wavlm = o.encoder.wavlm;
             h.styles = o.styles.styles;
             h.config_yaml = o.config_yaml;
             writer = std::make_unique<DatasetWriter>(file, h);

@@ -12,8 +12,19 @@
 
 DG_NAMESPACE_BEGIN
 
+// Speech features from a model outside this layer (dg-prepare wires WavLM in). `encode` fills a
+// clip's `audio` (and with `audio_windows` its `audio_windows`) from its `speech_16k`; it runs
+// once per clip, in clip order, outside the per-clip parallel section, so the model has the
+// whole thread team. A dg::Error it throws fails that clip like any other clip error.
+struct SpeechEncoder {
+  std::function<void(PreparedClip& clip)> encode;
+  bool audio_windows = false;
+  WavLMRecord wavlm;  // recorded in the dataset's root attributes
+};
+
 struct DatasetBuildOptions {
   ClipPipelineOptions clip;
+  SpeechEncoder encoder;  // used when encoder.encode is set (then clip.external_encoder is set too)
   StyleMapping styles;  // styles empty = every style found
   WindowSpec windows;
   bool strict = false;

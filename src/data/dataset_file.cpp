@@ -57,6 +57,12 @@ DatasetWriter::DatasetWriter(H5File& file, DatasetHeader header)
   f.set_attr("/", "audio_feature", header_.audio_feature);
   f.set_attr("/", "styles", join(header_.styles));
   f.set_attr("/", "config", header_.config_yaml);
+  if (header_.audio_windows) f.set_attr("/", "audio_windows", int64_t{1});
+  if (!header_.wavlm.empty()) {
+    f.set_attr("/", "wavlm_mode", header_.wavlm.mode);
+    f.set_attr("/", "wavlm_sha256", header_.wavlm.sha256);
+    f.set_attr("/", "wavlm_file", header_.wavlm.file);
+  }
   f.create_group("/clips");
 }
 
@@ -68,6 +74,12 @@ void DatasetWriter::check(const PreparedClip& clip) const {
            header_.motion_dim);
   DG_CHECK(clip.audio.rows() == F && clip.audio.cols() == header_.audio_dim, where, ": audio is (", clip.audio.rows(),
            ", ", clip.audio.cols(), "), expected (", F, ", ", header_.audio_dim, ")");
+  if (header_.audio_windows) {
+    const int64_t n = header_.windows.count(F) * header_.windows.window;
+    DG_CHECK(clip.audio_windows.rows() == n && clip.audio_windows.cols() == header_.audio_dim, where,
+             ": per-window audio is (", clip.audio_windows.rows(), ", ", clip.audio_windows.cols(), "), expected (", n,
+             ", ", header_.audio_dim, ")");
+  }
   DG_CHECK(header_.text_dim == 0 || (clip.text.rows() == F && clip.text.cols() == header_.text_dim), where,
            ": text is (", clip.text.rows(), ", ", clip.text.cols(), "), expected (", F, ", ", header_.text_dim, ")");
   DG_CHECK(clip.split == "train" || clip.split == "valid", where, ": split must be train or valid, got '", clip.split, "'");
@@ -92,6 +104,12 @@ void DatasetWriter::add(const PreparedClip& clip) {
   file_.write(g + "/motion", to_float_tensor(clip.motion, g + "/motion"));
   file_.write(g + "/audio", to_float_tensor(clip.audio, g + "/audio"));
   if (header_.text_dim > 0) file_.write(g + "/text", to_float_tensor(clip.text, g + "/text"));
+  if (header_.audio_windows) {
+    std::vector<real> v(clip.audio_windows.data(), clip.audio_windows.data() + clip.audio_windows.size());
+    const int64_t M = header_.windows.window;
+    file_.write(g + "/audio_windows", Tensor::from(Shape{clip.audio_windows.rows() / M, M, header_.audio_dim}, v,
+                                                   g + "/audio_windows"));  // (n, window, A)
+  }
   file_.set_attr(g, "style", clip.style);
   file_.set_attr(g, "style_index", static_cast<int64_t>(clip.style_index));
   file_.set_attr(g, "split", clip.split);
@@ -138,6 +156,12 @@ DatasetInfo read_dataset_info(const H5File& f) {
   h.audio_feature = f.attr_string("/", "audio_feature");
   h.styles = split_commas(f.attr_string("/", "styles"));
   h.config_yaml = f.attr_string("/", "config");
+  h.audio_windows = f.has_attr("/", "audio_windows") && f.attr_int("/", "audio_windows") == 1;
+  if (f.has_attr("/", "wavlm_mode")) {
+    h.wavlm.mode = f.attr_string("/", "wavlm_mode");
+    h.wavlm.sha256 = f.has_attr("/", "wavlm_sha256") ? f.attr_string("/", "wavlm_sha256") : "";
+    h.wavlm.file = f.has_attr("/", "wavlm_file") ? f.attr_string("/", "wavlm_file") : "";
+  }
   const auto attr = [&](const char* name) { return f.filename() + ": attribute '" + name + "'"; };
   DG_CHECK(std::isfinite(h.fps) && h.fps > 0 && h.fps <= 1000, attr("fps"), " is ", h.fps,
            " (expected a frame rate in (0, 1000])");

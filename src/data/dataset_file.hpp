@@ -7,11 +7,17 @@
 //                                    motion_dim, audio_dim, text_dim (int; text_dim 0 = no text),
 //                                    audio_feature ("zeggs-logmel81" | "precomputed"),
 //                                    styles (the one-hot order, comma-separated),
-//                                    config (the configuration used, YAML text)
+//                                    config (the configuration used, YAML text),
+//                                    audio_windows (int, optional; 1 = /clips/*/audio_windows),
+//                                    wavlm_mode ("dsg-windows" | "whole"), wavlm_sha256, wavlm_file
+//                                    (optional: the WavLM file dg-prepare --wavlm ran)
 //   /clip_names               strings (C): the clip order the window index refers to
 //   /clips/<name>/motion      float32 (F, motion_dim)  the 1141-d features of SPEC §5
 //   /clips/<name>/audio       float32 (F, audio_dim)   speech features, frame-aligned with motion
 //   /clips/<name>/text        float32 (F, text_dim)    word vectors per frame (only if text_dim > 0)
+//   /clips/<name>/audio_windows float32 (n, window, audio_dim)  only if the root attr audio_windows = 1:
+//                             the speech features of window k (first frame k·stride), computed on
+//                             that window's own stretch of speech (DSG's WavLM training cache)
 //                             attrs on the group: style (string), style_index (int, into styles),
 //                                    split ("train" | "valid"), source (string), frames (int)
 //   /windows/train            int64 (n, 2): (clip index into /clip_names, first frame)
@@ -47,6 +53,14 @@ struct WindowSpec {
   int64_t count(int64_t frames) const;
 };
 
+// The WavLM file a dataset's speech features came from, and how it was called.
+struct WavLMRecord {
+  std::string mode;    // "dsg-windows" | "whole"; "" = the features are not ours from WavLM
+  std::string sha256;  // of the WavLM .pt
+  std::string file;    // as given to dg-prepare
+  bool empty() const { return mode.empty(); }
+};
+
 struct DatasetHeader {
   double fps = 20;
   WindowSpec windows;
@@ -54,6 +68,8 @@ struct DatasetHeader {
   std::string audio_feature = "zeggs-logmel81";
   std::vector<std::string> styles;
   std::string config_yaml;
+  bool audio_windows = false;  // the clips hold per-window speech features (/audio_windows)
+  WavLMRecord wavlm;           // empty unless dg-prepare ran WavLM
 };
 
 // One clip ready to be stored.
@@ -61,6 +77,10 @@ struct PreparedClip {
   std::string name, style, split, source;  // split: "train" | "valid"
   int style_index = -1;
   FeatureMatrix motion, audio, text;        // (F, motion_dim), (F, audio_dim), (F, text_dim) or empty
+  // With the header's audio_windows: (count·window, audio_dim), window k in rows [k·window, (k+1)·window).
+  FeatureMatrix audio_windows;
+  // The 16 kHz speech, kept only while a speech encoder still has to compute `audio`.
+  std::vector<float> speech_16k;
   Skeleton skeleton;
   double source_seconds = 0;                // length of the recording the clip came from
   int64_t frames() const { return motion.rows(); }

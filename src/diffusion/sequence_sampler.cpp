@@ -20,12 +20,17 @@ Tensor sample_sequence(const Denoiser& model, const NoiseSchedule& base, const S
   const NoiseSchedule schedule = sampling_schedule(base, options.sampler);
   ClipStitcher stitcher(layout, options.crossfade);
   const int64_t clips = layout.clips_for(frames);
+  if (condition.audio_clips.defined())
+    DG_CHECK(condition.audio_clips.shape() == Shape({clips, cfg.n_poses, cfg.audio_dim}), "per-clip speech features must be (",
+             clips, ", ", cfg.n_poses, ", ", cfg.audio_dim, ") for ", frames, " frames, got ",
+             condition.audio_clips.describe());
   const Shape clip_shape{1, cfg.n_poses, cfg.motion_dim};  // (1, M, D)
   for (int64_t k = 0; k < clips; ++k) {
     ClipCondition c;
     c.style = condition.style;
     c.seed = stitcher.next_seed(cfg.motion_dim);                   // (N, D)
-    c.audio = layout.clip_condition(condition.audio, k);           // (M, A)
+    c.audio = condition.audio_clips.defined() ? condition.audio_clips.rows(k, 1).reshape(Shape{cfg.n_poses, cfg.audio_dim})
+                                              : layout.clip_condition(condition.audio, k);  // (M, A)
     if (cfg.has_text()) c.text = layout.clip_condition(condition.text, k);  // (M, V)
     GuidedDenoiser predictor(model, c, options.guidance);
     StepCallback on_step;

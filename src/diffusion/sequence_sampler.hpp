@@ -16,6 +16,9 @@ DG_NAMESPACE_BEGIN
 
 struct SequenceCondition {
   Tensor audio;  // (F, A) speech features at the motion rate; frames beyond F count as silence
+  // Optional (K, M, A): clip k's own speech features (a model trained on per-window features,
+  // e.g. DSG's WavLM windows), used instead of clip k's rows of `audio`.
+  Tensor audio_clips;
   Tensor text;   // (F, V) word vectors; undefined for models without text
   Tensor style;  // (S)
 };

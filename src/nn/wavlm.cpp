@@ -33,6 +33,12 @@ int64_t WavLMConfig::frames_for(int64_t samples) const {
   return L;
 }
 
+double WavLMConfig::frame_rate() const {
+  int64_t hop = 1;
+  for (const auto& c : conv_layers) hop *= c.stride;
+  return 16000.0 / static_cast<double>(hop);
+}
+
 void WavLMConfig::validate() const {
   DG_CHECK(extractor_mode == "default" || extractor_mode == "layer_norm", "WavLM cfg: extractor_mode '", extractor_mode,
            "' (expected 'default' or 'layer_norm')");

@@ -49,6 +49,8 @@ struct WavLMConfig {
   int64_t head_dim() const { return encoder_embed_dim / encoder_attention_heads; }
   // Frames for n samples: L <- floor((L - k)/s) + 1 per conv (0 when too short).
   int64_t frames_for(int64_t samples) const;
+  // Output frames per second at 16 kHz: 16000 / the product of the strides (50 for Large).
+  double frame_rate() const;
   void validate() const;  // a dg::Error naming the first inconsistent field
 };
 

@@ -1,6 +1,7 @@
 #include "nn/wavlm_windows.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "tensor/error.hpp"
@@ -42,6 +43,50 @@ Tensor dsg_wavlm_windows(const WavLM& model, const std::vector<real>& s) {
     const Tensor f = model.extract_features(wav.data(), static_cast<int64_t>(wav.size()));  // (219, D)
     const Tensor r = resample_linear_align_corners(f, kDsgWindowFrames);                   // (88, D)
     std::memcpy(out.data() + w * kDsgWindowFrames * D, r.data(), sizeof(real) * r.numel());
+  }
+  return out;
+}
+
+Tensor dsg_wavlm_windows_padded(const WavLM& model, std::vector<real> s, int64_t windows) {
+  DG_CHECK(windows >= 1, "DSG WavLM windows: at least one window is needed, got ", windows);
+  s.resize(static_cast<size_t>(windows * kDsgWindowChunk), real(0));
+  return dsg_wavlm_windows(model, s);
+}
+
+Tensor frames_of_dsg_windows(const Tensor& w, int64_t frames) {
+  const int64_t stride = kDsgWindowChunk * 20 / 16000, skip = kDsgWindowFrames - stride;  // 80, 8
+  DG_CHECK(w.ndim() == 3 && w.dim(1) == kDsgWindowFrames && frames >= 0 && frames <= w.dim(0) * stride,
+           "DSG WavLM windows ", w.describe(), " do not cover ", frames, " frames");
+  const int64_t D = w.dim(2);
+  Tensor out = Tensor::empty(Shape{frames, D}, "wavlm_dsg_frames");  // (frames, D)
+  for (int64_t f = 0; f < frames; ++f)
+    std::memcpy(out.data() + f * D, w.data() + ((f / stride) * kDsgWindowFrames + skip + f % stride) * D,
+                sizeof(real) * D);
+  return out;
+}
+
+Tensor dsg_wavlm_frames(const WavLM& model, const std::vector<real>& s, int64_t frames) {
+  const int64_t stride = kDsgWindowChunk * 20 / 16000;  // 80 frames a window advances
+  return frames_of_dsg_windows(dsg_wavlm_windows_padded(model, s, std::max<int64_t>(1, (frames + stride - 1) / stride)),
+                               frames);
+}
+
+Tensor dsg_wavlm_training_windows(const WavLM& model, const std::vector<real>& s, int64_t frames,
+                                  const std::vector<int64_t>& starts) {
+  DG_CHECK(frames > 0, "DSG WavLM training windows: the clip has no frames");
+  const int64_t N = static_cast<int64_t>(s.size()), span = kDsgWindowContext + kDsgWindowChunk;
+  const int64_t D = model.config().encoder_embed_dim;
+  Tensor out = Tensor::empty(Shape{static_cast<int64_t>(starts.size()), kDsgWindowFrames, D}, "wavlm_train_windows");
+  for (size_t k = 0; k < starts.size(); ++k) {
+    // floor(start / len(poses) · len(wav)), as DSG computes it in double.
+    const int64_t a0 = static_cast<int64_t>(std::floor(double(starts[k]) / double(frames) * double(N)));
+    const int64_t n = std::min(span, N - a0);
+    DG_CHECK(n > 0 && model.config().frames_for(n) > 0, "the window from motion frame ", starts[k], " has ",
+             std::max<int64_t>(n, 0), " samples of speech, too few for WavLM (the speech is ", double(N) / 16000.0,
+             " s for ", frames, " motion frames)");
+    const Tensor f = model.extract_features(s.data() + a0, n);        // (T, D), T = 219 for a full window
+    const Tensor r = resample_linear_align_corners(f, kDsgWindowFrames);  // (88, D)
+    std::memcpy(out.data() + static_cast<int64_t>(k) * kDsgWindowFrames * D, r.data(), sizeof(real) * r.numel());
   }
   return out;
 }

@@ -22,4 +22,21 @@ Tensor resample_linear_align_corners(const Tensor& x, int64_t frames);
 // speech is shorter than one chunk (4 s).
 Tensor dsg_wavlm_windows(const WavLM& model, const std::vector<real>& samples_16k);
 
+// The same windows for `windows` chunks, the speech padded with zeros (silence) to
+// windows·64,000 samples: one window per 80-frame sampling clip.  -> (windows, 88, dim)
+Tensor dsg_wavlm_windows_padded(const WavLM& model, std::vector<real> samples_16k, int64_t windows);
+
+// Frame-aligned features from such windows (W, 88, dim): frame 80k + j is row 8 + j of window k
+// (its own chunk, after the context), for frames ≤ 80·W.  -> (frames, dim)
+Tensor frames_of_dsg_windows(const Tensor& windows, int64_t frames);
+// The same from the speech: ⌈frames/80⌉ padded windows.  -> (frames, dim)
+Tensor dsg_wavlm_frames(const WavLM& model, const std::vector<real>& samples_16k, int64_t frames);
+
+// DSG's training cache (data_preprocessor.py): the window of 88 motion frames starting at frame
+// s of a clip of `frames` frames reads the 70,400 samples from ⌊s/frames · N⌋ on (fewer at the
+// end of the speech), and its WavLM frames are resampled to 88.  starts: first frames of the
+// windows.  -> (starts.size(), 88, dim); a dg::Error when a window has too little speech.
+Tensor dsg_wavlm_training_windows(const WavLM& model, const std::vector<real>& samples_16k, int64_t frames,
+                                  const std::vector<int64_t>& starts);
+
 DG_NAMESPACE_END

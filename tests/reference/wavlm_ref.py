@@ -2,7 +2,7 @@
 """PyTorch reference of WavLM's eval-mode extract_features, written from docs/wavlm.md (upstream's
 module structure and state_dict names; no downloads, random weights).
 
-    wavlm_ref.py make --config small|small-base|large --out M.pt [--variant path|fileobj|legacy|views] [--seed S]
+    wavlm_ref.py make --config small|small-base|tiny-50fps|large --out M.pt [--variant path|fileobj|legacy|views] [--seed S]
     wavlm_ref.py run --model M.pt --wav IN.npy --out FEATURES.npy [--threads N] [--repeat R]
     wavlm_ref.py suite --dir D     (the small parity tests' files, in one process; see suite())
 
@@ -40,6 +40,13 @@ CONFIGS = {
                   encoder_attention_heads=4, layer_norm_first=True,
                   conv_feature_layers="[(32,10,5)] + [(32,3,2)] * 2 + [(32,2,2)]", conv_pos=16, conv_pos_groups=4,
                   relative_position_embedding=True, num_buckets=32, max_distance=40, gru_rel_pos=True),
+    # Large's structure and frame rate (hop 320, 50 fps) at tiny widths: fast enough for a dataset
+    # build, a training run and sampling in seconds (tests/apps/test_wavlm_dataset.cpp).
+    "tiny-50fps": dict(extractor_mode="layer_norm", encoder_layers=2, encoder_embed_dim=32, encoder_ffn_embed_dim=64,
+                       encoder_attention_heads=4, layer_norm_first=True,
+                       conv_feature_layers="[(16,10,5)] + [(16,3,2)] * 4 + [(16,2,2)] * 2", conv_pos=16,
+                       conv_pos_groups=4, relative_position_embedding=True, num_buckets=320, max_distance=800,
+                       gru_rel_pos=True),
     # Base's structure: GroupNorm front end, post-LN, an odd position kernel, conv bias, no
     # projection (conv dim = embed dim); default num_buckets/max_distance (missing keys).
     "small-base": dict(extractor_mode="default", encoder_layers=2, encoder_embed_dim=32, encoder_ffn_embed_dim=64,
