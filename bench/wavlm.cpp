@@ -54,24 +54,44 @@ int run(int argc, char** argv) {
   std::printf("dg-bench wavlm: %s (sha256 %s), %lld samples -> %lld frames, %d threads\n", model.c_str(),
               m->sha256().substr(0, 16).c_str(), static_cast<long long>(n),
               static_cast<long long>(m->config().frames_for(n)), dg::num_threads());
+  // The machine may be shared: the load average beside the figures, CPU seconds beside wall.
+  auto load_average = [] {
+    double one = NAN;
+    if (FILE* f = std::fopen("/proc/loadavg", "r")) {
+      if (std::fscanf(f, "%lf", &one) != 1) one = NAN;
+      std::fclose(f);
+    }
+    return one;
+  };
+  const double load_before = load_average();
   m->extract_features(wav.data(), n);  // warm-up
   double best = INFINITY, best_cpu = INFINITY;
+  dg::WavLMStageTimes stages;  // of the fastest run
   for (int r = 0; r < reps; ++r) {
+    dg::WavLMStageTimes t;
     const std::clock_t c0 = std::clock();
     const auto t0 = std::chrono::steady_clock::now();
-    m->extract_features(wav.data(), n);
-    best = std::min(best, std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
+    m->extract_features(wav.data(), n, &t);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
     best_cpu = std::min(best_cpu, double(std::clock() - c0) / CLOCKS_PER_SEC);
+    std::printf("ours_run_%d_seconds=%.4f\n", r + 1, wall);
+    if (wall < best) best = wall, stages = t;
   }
   const double rss = dg::bench::peak_rss_mib();
   const std::string out = dg::bench::run_reference(
       ref, "run --model " + model + " --wav " + wav_path + " --threads " + std::to_string(dg::num_threads()) +
                " --repeat " + std::to_string(reps + 1));
-  const double torch_s = dg::bench::parse_value(out, "seconds");
+  const double torch_s = dg::bench::parse_value(out, "seconds"), torch_cpu = dg::bench::parse_value(out, "cpu_seconds");
   std::printf("load_seconds=%.2f\nweights_mib=%.1f\npeak_rss_mib=%.1f\n", load_s, double(m->weight_bytes()) / (1 << 20), rss);
-  std::printf("ours_seconds_per_window=%.4f\nours_cpu_seconds_per_window=%.4f\ntorch_seconds_per_window=%.4f\n", best,
-              best_cpu, torch_s);
-  std::printf("ratio_ours_over_torch=%.3f   (target <= 0.4)\n", best / torch_s);
+  std::printf("ours_front_end_seconds=%.4f\nours_position_conv_seconds=%.4f\nours_attention_seconds=%.4f\n"
+              "ours_ffn_seconds=%.4f\n",
+              stages.front_end, stages.position_conv, stages.attention, stages.ffn);
+  std::printf("ours_seconds_per_window=%.4f\nours_cpu_seconds_per_window=%.4f\ntorch_seconds_per_window=%.4f\n"
+              "torch_cpu_seconds_per_window=%.4f\n",
+              best, best_cpu, torch_s, torch_cpu);
+  std::printf("load_average_before=%.2f\nload_average_after=%.2f\n", load_before, load_average());
+  std::printf("ratio_ours_over_torch=%.3f   (target <= 0.4)\nratio_cpu_ours_over_torch=%.3f\n", best / torch_s,
+              best_cpu / torch_cpu);
   if (!args.count("model")) std::filesystem::remove(model);
   return 0;
 }

@@ -104,10 +104,11 @@ const dg::cli::Usage kUsage{
     "valid/ or test/ subfolder and without --valid gets a held-out split of --valid-fraction of each style.\n"
     "The style is the --style-token'th '_' field of the file name (003_Happy_0 -> Happy). A clip that fails\n"
     "is reported and skipped (--strict stops instead). The file layout is in docs/dataset.md.\n"
-    "--wavlm computes WavLM features in the build (docs/wavlm.md). dsg-windows (the default) runs WavLM on\n"
-    "every training window's own 4.4 s of speech, as DSG's training cache does: a window every 0.5 s, so\n"
-    "each second of speech goes through WavLM about 9.9 times -- WAVLM_COST_WINDOWS. whole runs it once\n"
-    "over each clip -- WAVLM_COST_WHOLE -- but the features then differ from what DSG trains on.\n"
+    "--wavlm computes WavLM features in the build (docs/dataset.md). dsg-windows (the default) runs WavLM\n"
+    "on every training window's own 4.4 s of speech, as DSG's training cache does: a window every 0.5 s, so\n"
+    "WavLM-Large takes about 190 s of CPU per minute of speech (about half that in wall time on 2 free cores;\n"
+    "the ZeroEGGS release's 3 speed ratios triple the speech). whole runs it once over each clip: about 31 s\n"
+    "of CPU per minute, but the features then differ from what DSG trains on.\n"
     "Subcommands: dg-prepare features | bvh | audio (see dg-prepare --help)."};
 
 // Every problem found before the build, reported together.

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <chrono>
 #include <cmath>
 #include <cstring>
 #include <map>
@@ -13,6 +14,7 @@
 #include "tensor/layernorm.hpp"
 #include "tensor/name_mismatch.hpp"
 #include "tensor/sha256.hpp"
+#include "tensor/softmax.hpp"
 #include "tensor/threads.hpp"
 #include "tensor/torch_file.hpp"
 
@@ -242,9 +244,7 @@ Pack pack_conv(const Tensor& w) {
   return std::make_unique<PackedMatrix>(m.data(), out, k * in);
 }
 
-void gelu_inplace(real* x, int64_t n) {
-  parallel_for(n, 20, [&](int64_t a, int64_t b) { gelu_forward(x + a, x + a, b - a); });
-}
+void gelu_inplace(real* x, int64_t n) { gelu_forward(x, x, n); }
 
 void layer_norm(const real* x, const Tensor& w, const Tensor& b, real* y, int64_t rows) {
   layernorm_forward(x, w.data(), b.data(), y, nullptr, nullptr, rows, w.numel(), 1e-5);
@@ -416,7 +416,15 @@ std::unique_ptr<WavLM> WavLM::load(const std::string& path) {
 
 // ---- forward --------------------------------------------------------------------------------
 
-Tensor WavLM::extract_features(const real* wav, int64_t n) const {
+Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* times) const {
+  // Adds the seconds since the last lap to one stage of `times`.
+  auto last = std::chrono::steady_clock::now();
+  auto lap = [&](double WavLMStageTimes::*stage) {
+    if (!times) return;
+    const auto now = std::chrono::steady_clock::now();
+    (*times).*stage += std::chrono::duration<double>(now - last).count();
+    last = now;
+  };
   const WavLMConfig& c = config_;
   const Weights& w = *w_;
   const int64_t T = c.frames_for(n);
@@ -469,6 +477,7 @@ Tensor WavLM::extract_features(const real* wav, int64_t n) const {
   else std::memcpy(x, cur.data(), sizeof(real) * static_cast<size_t>(T * D));
   std::vector<real>().swap(cur);
   std::vector<real>().swap(next);
+  lap(&WavLMStageTimes::front_end);
 
   // Position convolution: groups of D/G channels, kernel K, zero padding K/2 both sides, the
   // last output dropped for even K; as a GEMM per group over windows of a padded copy.
@@ -486,6 +495,7 @@ Tensor WavLM::extract_features(const real* wav, int64_t n) const {
     add_inplace(x, pos.data(), T * D);
   }
   if (!c.layer_norm_first) layer_norm(x, w.enc_ln_w, w.enc_ln_b, x, T);
+  lap(&WavLMStageTimes::position_conv);
 
   // Relative position bias per head as a function of key − query (2T − 1 values per head),
   // shared by every layer; each layer scales row i by its own gate.
@@ -561,14 +571,9 @@ Tensor WavLM::extract_features(const real* wav, int64_t n) const {
             const real* rb = rel.data() + n * (2 * T - 1) + (T - 1) - i;  // rb[j] = bias(j − i)
             for (int64_t j = 0; j < T; ++j) s[j] += g * rb[j];
           }
-          real mx = s[0];
-          for (int64_t j = 1; j < T; ++j) mx = std::max(mx, s[j]);
-          real sum = 0;
-          for (int64_t j = 0; j < T; ++j) sum += (s[j] = std::exp(s[j] - mx));
-          const real inv = real(1) / sum;
-          for (int64_t j = 0; j < T; ++j) s[j] *= inv;
         }
       });
+      softmax_forward(scores.data(), nullptr, 1, scores.data(), nb * T, T);  // over keys, in place
       gemm_batched(nb, false, false, T, d, T, scores.data(), T * T, vh.data() + n0 * T * d, T * d, 0,
                    oh.data() + n0 * T * d, T * d);
     }
@@ -579,6 +584,7 @@ Tensor WavLM::extract_features(const real* wav, int64_t n) const {
     });
     gemm_packed(T, att.data(), D, *Lw.out, Lw.bout.data(), q.data(), D);  // q reused: attention output
     add_inplace(x, q.data(), T * D);
+    lap(&WavLMStageTimes::attention);
     const real* f_in = x;
     if (c.layer_norm_first) {
       layer_norm(x, Lw.ln2_w, Lw.ln2_b, h.data(), T);
@@ -591,6 +597,7 @@ Tensor WavLM::extract_features(const real* wav, int64_t n) const {
     gemm_packed(T, ff.data(), F, *Lw.fc2, Lw.b2.data(), q.data(), D);
     add_inplace(x, q.data(), T * D);
     if (!c.layer_norm_first) layer_norm(x, Lw.ln2_w, Lw.ln2_b, x, T);
+    lap(&WavLMStageTimes::ffn);
   }
   if (c.layer_norm_first) layer_norm(x, w.enc_ln_w, w.enc_ln_b, x, T);
   for (int64_t i = 0; i < T * D; ++i)

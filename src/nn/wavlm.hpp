@@ -67,6 +67,15 @@ std::vector<std::pair<std::string, Shape>> wavlm_parameter_shapes(const WavLMCon
 // bucket(key − query) of the relative position bias (bidirectional, computed in double).
 int64_t wavlm_relative_bucket(int64_t relative, int64_t num_buckets, int64_t max_distance);
 
+// Wall seconds per stage of one extract_features call (dg-bench wavlm prints them).
+struct WavLMStageTimes {
+  double front_end = 0;      // the conv stack, its LayerNorms and GELUs, the frame LayerNorm and projection
+  double position_conv = 0;  // the weight-normed grouped conv, GELU and residual
+  double attention = 0;      // LN, q/k/v, gate, scores + bias, softmax, A·V, out_proj, residual (all layers)
+  double ffn = 0;            // LN, fc1, GELU, fc2, residual (all layers)
+  double total() const { return front_end + position_conv + attention + ffn; }
+};
+
 class WavLM {
  public:
   // `get(name)` returns each parameter of wavlm_parameter_shapes() in its shape (called once
@@ -85,7 +94,8 @@ class WavLM {
 
   // wav (n samples at 16 kHz, as given: no normalisation) -> (frames_for(n), embed_dim) final
   // features; a dg::Error when n is shorter than the receptive field or a value is not finite.
-  Tensor extract_features(const real* wav, int64_t n) const;
+  // `times`, when given, receives the seconds per stage.
+  Tensor extract_features(const real* wav, int64_t n, WavLMStageTimes* times = nullptr) const;
 
  private:
   struct Weights;

@@ -1,6 +1,7 @@
 #include "tensor/activations.hpp"
 
 #include <cmath>
+#include <unsupported/Eigen/SpecialFunctions>
 
 #include "tensor/threads.hpp"
 
@@ -12,8 +13,12 @@ constexpr double kInvSqrt2Pi = 0.39894228040143267794;
 }  // namespace
 
 void gelu_forward(const real* x, real* y, int64_t n) {
+  using Arr = Eigen::Array<real, Eigen::Dynamic, 1>;
   parallel_for(n, 16, [&](int64_t b, int64_t e) {
-    for (int64_t i = b; i < e; ++i) y[i] = real(0.5) * x[i] * (real(1) + std::erf(x[i] * real(kInvSqrt2)));
+    const Eigen::Map<const Arr> in(x + b, e - b);
+    Eigen::Map<Arr> out(y + b, e - b);
+    // Eigen's erf is vectorised for float (and exact std::erf for double), as in fused.cpp.
+    out = real(0.5) * in * (real(1) + (in * real(kInvSqrt2)).erf());
   });
 }
 

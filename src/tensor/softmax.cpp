@@ -4,6 +4,8 @@
 #include <cmath>
 #include <limits>
 
+#include <Eigen/Core>
+
 #include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -15,11 +17,10 @@ void softmax_row(const real* x, const real* m, real* y, int64_t cols) {
     y[j] = m ? x[j] + m[j] : x[j];
     mx = std::max(mx, y[j]);
   }
-  double sum = 0;
-  for (int64_t j = 0; j < cols; ++j) {
-    y[j] = std::exp(y[j] - mx);
-    sum += y[j];
-  }
+  // Eigen's exp is vectorised (a few ulp from std::exp); the sum stays in double.
+  Eigen::Map<Eigen::Array<real, Eigen::Dynamic, 1>> e(y, cols);
+  e = (e - mx).exp();
+  const double sum = e.template cast<double>().sum();
   const real inv = static_cast<real>(1.0 / sum);
   for (int64_t j = 0; j < cols; ++j) y[j] *= inv;
 }

@@ -12,7 +12,8 @@ folder = the stem), a file object ('archive/'), the legacy format, or 'views' (q
 layer slices of one shared storage, fc1 weights transposed views: offsets and strides), all with
 extra unknown cfg keys. `run` loads the file with torch.load, builds the model from its cfg,
 loads the weights strictly and writes the final features (frames, dim) for the float32 waveform.
-With --repeat it prints seconds per forward (min of R) as `seconds=...`.
+With --repeat it prints seconds per forward (min of R) as `seconds=...`, and the process's CPU
+seconds (all threads, min of R) as `cpu_seconds=...`.
 """
 import argparse
 import collections
@@ -301,14 +302,16 @@ def run(args):
     model.eval()
     wav = torch.from_numpy(np.load(args.wav).astype(np.float32))[None]
     with torch.no_grad():
-        best = None
+        best = best_cpu = None
         for _ in range(max(1, args.repeat)):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             rep = model.extract_features(wav)[0]
-            dt = time.perf_counter() - t0
+            dt, dc = time.perf_counter() - t0, time.process_time() - c0
             best = dt if best is None else min(best, dt)
+            best_cpu = dc if best_cpu is None else min(best_cpu, dc)
     if args.repeat:
         print("seconds=%.4f" % best)
+        print("cpu_seconds=%.4f" % best_cpu)
     if args.out:
         np.save(args.out, rep.numpy().astype(np.float32))
 

@@ -5,7 +5,9 @@
 #include <cfloat>
 #include <cmath>
 
+#include "tensor/activations.hpp"
 #include "tensor/broadcast.hpp"
+#include "tensor/fused.hpp"
 #include "tensor/gemm.hpp"
 #include "tensor/layernorm.hpp"
 #include "tensor/reduce.hpp"
@@ -124,6 +126,25 @@ TEST_CASE("kernels: softmax with an additive -FLT_MAX mask matches the reference
   CHECK(max_abs_diff(y, r) < 1e-6);
   for (int c = 1; c < cols; ++c) CHECK(y[c] == 0);  // row 0 may only see key 0
   CHECK(y[0] == Approx(1));
+}
+
+TEST_CASE("kernels: gelu_forward equals the fused GELU and the double-precision erf formula") {
+  // Both use Eigen's vectorised erf; an inactive dropout mask leaves the fused kernel plain GELU.
+  const int64_t n = 20001;
+  Tensor x = Tensor::empty({n}), y = Tensor::empty({n}), fused = Tensor::empty({n});
+  for (int64_t i = 0; i < n; ++i) x[i] = static_cast<real>(-10.0 + 20.0 * double(i) / double(n - 1));
+  gelu_forward(x.data(), y.data(), n);
+  gelu_dropout_forward(x.data(), DropoutMask{}, fused.data(), n);
+  double worst = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    REQUIRE(y[i] == fused[i]);
+    const double v = x[i], exact = 0.5 * v * (1 + std::erf(v / std::sqrt(2.0)));
+    worst = std::max(worst, std::abs(double(y[i]) - exact) / std::max(1.0, std::abs(exact)));
+  }
+  INFO("max |gelu − exact| / max(1, |exact|) = " << worst);
+  CHECK(worst < 1e-6);
+  gelu_forward(x.data(), x.data(), n);  // in place
+  CHECK(max_abs_diff(x, y) == 0);
 }
 
 TEST_CASE("kernels: fused layernorm matches the two-pass reference") {
