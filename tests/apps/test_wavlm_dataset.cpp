@@ -152,7 +152,7 @@ TEST_CASE("dg-prepare DIR --wavlm --wavlm-mode whole: the whole clip's features 
   CHECK(d <= 1e-6);
 }
 
-TEST_CASE("dg-train on a WavLM dataset records the features; dg-sample --wavlm turns a .wav into a BVH", "[wavlm-dataset]") {
+TEST_CASE("dg-train on a WavLM dataset records the features and dg-sample --wavlm turns a .wav into a BVH", "[wavlm-dataset]") {
   SKIP_WITHOUT_TORCH();
   const Fixture& x = fixture();
   const std::string sha = file_sha256(x.wavlm), other_sha = file_sha256(x.other_wavlm);
