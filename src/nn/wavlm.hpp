@@ -49,6 +49,8 @@ struct WavLMConfig {
   int64_t head_dim() const { return encoder_embed_dim / encoder_attention_heads; }
   // Frames for n samples: L <- floor((L - k)/s) + 1 per conv (0 when too short).
   int64_t frames_for(int64_t samples) const;
+  // Output frames per second at 16 kHz: 16000 / the product of the strides (50 for Large).
+  double frame_rate() const;
   void validate() const;  // a dg::Error naming the first inconsistent field
 };
 
@@ -64,6 +66,15 @@ std::vector<std::pair<std::string, Shape>> wavlm_parameter_shapes(const WavLMCon
 
 // bucket(key − query) of the relative position bias (bidirectional, computed in double).
 int64_t wavlm_relative_bucket(int64_t relative, int64_t num_buckets, int64_t max_distance);
+
+// Wall seconds per stage of one extract_features call (dg-bench wavlm prints them).
+struct WavLMStageTimes {
+  double front_end = 0;      // the conv stack, its LayerNorms and GELUs, the frame LayerNorm and projection
+  double position_conv = 0;  // the weight-normed grouped conv, GELU and residual
+  double attention = 0;      // LN, q/k/v, gate, scores + bias, softmax, A·V, out_proj, residual (all layers)
+  double ffn = 0;            // LN, fc1, GELU, fc2, residual (all layers)
+  double total() const { return front_end + position_conv + attention + ffn; }
+};
 
 class WavLM {
  public:
@@ -83,7 +94,8 @@ class WavLM {
 
   // wav (n samples at 16 kHz, as given: no normalisation) -> (frames_for(n), embed_dim) final
   // features; a dg::Error when n is shorter than the receptive field or a value is not finite.
-  Tensor extract_features(const real* wav, int64_t n) const;
+  // `times`, when given, receives the seconds per stage.
+  Tensor extract_features(const real* wav, int64_t n, WavLMStageTimes* times = nullptr) const;
 
  private:
   struct Weights;

@@ -2,7 +2,7 @@
 """PyTorch reference of WavLM's eval-mode extract_features, written from docs/wavlm.md (upstream's
 module structure and state_dict names; no downloads, random weights).
 
-    wavlm_ref.py make --config small|small-base|large --out M.pt [--variant path|fileobj|legacy|views] [--seed S]
+    wavlm_ref.py make --config small|small-base|tiny-50fps|large --out M.pt [--variant path|fileobj|legacy|views] [--seed S]
     wavlm_ref.py run --model M.pt --wav IN.npy --out FEATURES.npy [--threads N] [--repeat R]
     wavlm_ref.py suite --dir D     (the small parity tests' files, in one process; see suite())
 
@@ -12,7 +12,8 @@ folder = the stem), a file object ('archive/'), the legacy format, or 'views' (q
 layer slices of one shared storage, fc1 weights transposed views: offsets and strides), all with
 extra unknown cfg keys. `run` loads the file with torch.load, builds the model from its cfg,
 loads the weights strictly and writes the final features (frames, dim) for the float32 waveform.
-With --repeat it prints seconds per forward (min of R) as `seconds=...`.
+With --repeat it prints seconds per forward (min of R) as `seconds=...`, and the process's CPU
+seconds (all threads, min of R) as `cpu_seconds=...`.
 """
 import argparse
 import collections
@@ -40,6 +41,13 @@ CONFIGS = {
                   encoder_attention_heads=4, layer_norm_first=True,
                   conv_feature_layers="[(32,10,5)] + [(32,3,2)] * 2 + [(32,2,2)]", conv_pos=16, conv_pos_groups=4,
                   relative_position_embedding=True, num_buckets=32, max_distance=40, gru_rel_pos=True),
+    # Large's structure and frame rate (hop 320, 50 fps) at tiny widths: fast enough for a dataset
+    # build, a training run and sampling in seconds (tests/apps/test_wavlm_dataset.cpp).
+    "tiny-50fps": dict(extractor_mode="layer_norm", encoder_layers=2, encoder_embed_dim=32, encoder_ffn_embed_dim=64,
+                       encoder_attention_heads=4, layer_norm_first=True,
+                       conv_feature_layers="[(16,10,5)] + [(16,3,2)] * 4 + [(16,2,2)] * 2", conv_pos=16,
+                       conv_pos_groups=4, relative_position_embedding=True, num_buckets=320, max_distance=800,
+                       gru_rel_pos=True),
     # Base's structure: GroupNorm front end, post-LN, an odd position kernel, conv bias, no
     # projection (conv dim = embed dim); default num_buckets/max_distance (missing keys).
     "small-base": dict(extractor_mode="default", encoder_layers=2, encoder_embed_dim=32, encoder_ffn_embed_dim=64,
@@ -294,14 +302,16 @@ def run(args):
     model.eval()
     wav = torch.from_numpy(np.load(args.wav).astype(np.float32))[None]
     with torch.no_grad():
-        best = None
+        best = best_cpu = None
         for _ in range(max(1, args.repeat)):
-            t0 = time.perf_counter()
+            t0, c0 = time.perf_counter(), time.process_time()
             rep = model.extract_features(wav)[0]
-            dt = time.perf_counter() - t0
+            dt, dc = time.perf_counter() - t0, time.process_time() - c0
             best = dt if best is None else min(best, dt)
+            best_cpu = dc if best_cpu is None else min(best_cpu, dc)
     if args.repeat:
         print("seconds=%.4f" % best)
+        print("cpu_seconds=%.4f" % best_cpu)
     if args.out:
         np.save(args.out, rep.numpy().astype(np.float32))
 
