@@ -21,7 +21,7 @@
 #include "tensor/h5.hpp"
 #include "tensor/sha256.hpp"
 #include "tensor/threads.hpp"
-#include "window_dataset.hpp"
+#include "train/window_dataset.hpp"
 
 using namespace dg;
 namespace fs = std::filesystem;

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "common/random_tensor.hpp"
+#include "tensor/activations.hpp"
 #include "tensor/fused.hpp"
 
 using namespace dg;
@@ -16,8 +17,8 @@ TEST_CASE("fused ops: gelu_dropout and add_dropout_layernorm kernels match their
     const DropoutMask m = DropoutMask::draw(g, 0.3, training);
     Tensor h = random_uniform(Shape{7, 150}, 1, -4, 4);
     Tensor y1 = Tensor::empty(h.shape()), y2 = Tensor::empty(h.shape());
-    gelu_dropout_forward(h.data(), m, y1.data(), h.numel());
-    gelu_dropout_forward_ref(h.data(), m, y2.data(), h.numel());
+    gelu_forward(h.data(), y1.data(), h.numel(), m);
+    gelu_forward_ref(h.data(), y2.data(), h.numel(), m);
     for (int64_t i = 0; i < h.numel(); ++i) REQUIRE(y1[i] == Approx(y2[i]).margin(1e-15));
     Tensor x = random_uniform(Shape{5, 12}, 2), a = random_uniform(Shape{5, 12}, 3);
     Tensor w = random_uniform(Shape{12}, 4), b = random_uniform(Shape{12}, 5);

@@ -6,8 +6,14 @@
 // In training mode the composed and the fused layer draw the same dropout masks (both key
 // DropoutMask from the generator in the same order), so they must agree there too, gradients
 // included.
+#include <catch2/catch.hpp>
+
+#include <algorithm>
+#include <cmath>
+
 #include "autograd/ops.hpp"
-#include "model_util.hpp"
+#include "common/random_tensor.hpp"
+#include "common/tensor_compare.hpp"
 #include "nn/transformer.hpp"
 
 using namespace dg;
@@ -24,8 +30,8 @@ double max_abs(const Tensor& t) {
 TEST_CASE("encoder layer in float32: fused = composed, in eval and in training with the same dropout masks") {
   Generator init(3);
   TransformerEncoderLayer layer(32, 4, 64, 0.1, init);
-  const Tensor x = mtest::random_tensor(Shape{2, 12, 32}, 4);       // (B, L, C)
-  const Tensor w = mtest::random_tensor(Shape{2, 12, 32}, 5);       // weights of the scalar loss
+  const Tensor x = dgtest::random_normal(Shape{2, 12, 32}, 4);       // (B, L, C)
+  const Tensor w = dgtest::random_normal(Shape{2, 12, 32}, 5);       // weights of the scalar loss
   for (const bool training : {false, true}) {
     INFO((training ? "training" : "eval"));
     layer.train(training);
@@ -70,7 +76,7 @@ TEST_CASE("encoder stack in float32: the inference kernel = the fused layers = t
   }
   for (const int64_t B : {1, 3}) {
     INFO("batch " << B);
-    const Tensor x = mtest::random_tensor(Shape{B, 23, 32}, 7);  // (B, L, C)
+    const Tensor x = dgtest::random_normal(Shape{B, 23, 32}, 7);  // (B, L, C)
     NoGradGuard ng;
     Generator g(1);
     Var composed(x), fused(x);

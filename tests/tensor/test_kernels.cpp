@@ -129,16 +129,16 @@ TEST_CASE("kernels: softmax with an additive -FLT_MAX mask matches the reference
   CHECK(y[0] == Approx(1));
 }
 
-TEST_CASE("kernels: gelu_forward equals the fused GELU and the double-precision erf formula") {
-  // Both use Eigen's vectorised erf; an inactive dropout mask leaves the fused kernel plain GELU.
+TEST_CASE("kernels: gelu_forward equals its reference and the double-precision erf formula") {
+  // The vectorised kernel (Eigen's erf) against the naive std::erf reference.
   const int64_t n = 20001;
   Tensor x = Tensor::empty({n}), y = Tensor::empty({n}), fused = Tensor::empty({n});
   for (int64_t i = 0; i < n; ++i) x[i] = static_cast<real>(-10.0 + 20.0 * double(i) / double(n - 1));
   gelu_forward(x.data(), y.data(), n);
-  gelu_dropout_forward(x.data(), DropoutMask{}, fused.data(), n);
+  gelu_forward_ref(x.data(), fused.data(), n);
   double worst = 0;
   for (int64_t i = 0; i < n; ++i) {
-    REQUIRE(y[i] == fused[i]);
+    REQUIRE(y[i] == Approx(fused[i]).margin(1e-6));
     const double v = x[i], exact = 0.5 * v * (1 + std::erf(v / std::sqrt(2.0)));
     worst = std::max(worst, std::abs(double(y[i]) - exact) / std::max(1.0, std::abs(exact)));
   }
