@@ -141,7 +141,9 @@ class TokenReader {
   }
   int64_t count(const char* what) {
     const double v = number(what);
-    DG_CHECK(v >= 0 && v == std::floor(v), path_, ":", tokens_[pos_ - 1].line, ": bad ", what, " ", v);
+    // 2^53: beyond it a double is no longer an exact count (and beyond 2^63 the cast is undefined).
+    DG_CHECK(v >= 0 && v == std::floor(v) && v <= 9007199254740992.0, path_, ":", tokens_[pos_ - 1].line, ": bad ",
+             what, " ", v);
     return static_cast<int64_t>(v);
   }
   int line() const { return pos_ ? tokens_[pos_ - 1].line : 0; }

@@ -138,3 +138,12 @@ TEST_CASE("text: lower-casing, punctuation and contraction expansion", "[text]")
   CHECK(out[2].text == "world");
   CHECK(out[3].text == "quoted");
 }
+
+TEST_CASE("text: a TextGrid count too large for an integer is an error naming its line, not undefined", "[text]") {
+  const auto dir = dg_test::scratch_dir("textgrid_huge_count");
+  std::string s = kShort;
+  s.replace(s.find("<exists>\r\n2\r\n"), 13, "<exists>\r\n8.88889e+31\r\n");
+  write(dir / "huge.TextGrid", s);
+  CHECK_THROWS_WITH(read_word_timings((dir / "huge.TextGrid").string()),
+                    Catch::Contains("huge.TextGrid:7") && Catch::Contains("8.88889e+31"));
+}
