@@ -8,10 +8,10 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-${DG_FUZZ_SECONDS:-20}}
-# Inside ctest (no argument) the run is opt-in until the readers' open findings are fixed: the
+# Inside ctest (which sets DG_FUZZ_UNDER_CTEST) the run is opt-in until the readers' open findings are fixed: the
 # 20 s runs currently stop on an uncaught exception in the YAML config reader and a
 # size-unchecked allocation in the HDF5 checkpoint reader. DG_FUZZ_CI=1 runs it anyway.
-if [ $# -eq 0 ] && [ "${DG_FUZZ_CI:-0}" != 1 ]; then
+if [ "${DG_FUZZ_UNDER_CTEST:-0}" = 1 ] && [ "${DG_FUZZ_CI:-0}" != 1 ]; then
   echo "skipped: set DG_FUZZ_CI=1 to fuzz inside ctest (or run scripts/fuzz.sh SECONDS by hand)"
   exit 77
 fi

@@ -84,7 +84,7 @@ target_link_libraries(dg-fuzz-seeds PRIVATE deepgesture)
 if(NOT DG_FUZZ)
   add_test(NAME fuzz COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(fuzz PROPERTIES SKIP_RETURN_CODE 77 LABELS fuzz TIMEOUT 3600 COST 1000
-                       ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_SOURCE_DIR}/build-fuzz;FUZZ_SEEDS_PROGRAM=$<TARGET_FILE:dg-fuzz-seeds>")
+                       ENVIRONMENT "DG_FUZZ_UNDER_CTEST=1;FUZZ_BUILD_DIR=${CMAKE_SOURCE_DIR}/build-fuzz;FUZZ_SEEDS_PROGRAM=$<TARGET_FILE:dg-fuzz-seeds>")
 endif()
 
 # WavLM at the real Large shapes (1.26 GB of random weights written by PyTorch, a minute on 2
