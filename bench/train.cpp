@@ -50,8 +50,6 @@ int run(int argc, char** argv) {
   const dg::WindowDataset data(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text(),
                                dg::parse_data_loading(config.data.load),
                                dg::parse_audio_normalization(config.data.audio_normalization));
-  std::cout << "train split: " << data.size() << " windows, " << data.clip_bytes() / 1048576 << " MiB of clips, "
-            << (data.streaming() ? "streamed per batch" : "in memory") << " (data.load: " << config.data.load << ")\n";
 
   // The run as dg-train makes it (train/training_run), seed 0.
   dg::TrainingRunOptions run_options;
@@ -59,6 +57,8 @@ int run(int argc, char** argv) {
   run_options.conditions = dg::TrainerOptions{tc.p_style_mask, tc.p_seed_mask};
   run_options.diffusion = dg::DiffusionSpec{config.diffusion.schedule, config.diffusion.steps};
   run_options.batch_size = tc.batch_size;
+  std::cout << "train split: " << data.size() << " windows, " << data.clip_bytes() / 1048576 << " MiB of clips, "
+            << (data.streaming() ? "streamed per batch" : "in memory") << " (data.load: " << config.data.load << ")\n";
   dg::TrainingRun run_state(mc, run_options, data);
   dg::Denoiser& model = run_state.model;
   dg::AdamW& optim = run_state.optim;

@@ -209,6 +209,24 @@ Tensor read_text(const SamplingModel& m, const SampleJob& job, const SampleSetti
   return to_tensor(align_word_vectors(words, *vectors, frames, kMotionFps), "text");
 }
 
+// Clip 0's seed: the emotion's mean seed, or for an interpolation γ·seed(e1) + (1 − γ)·seed(e2)
+// as the outputs are mixed. Undefined (zeros, the reference) when the checkpoint has none or
+// --first-seed zeros asks for them. -> (N, D)
+Tensor first_seed(const SamplingModel& m, const SampleJob& job, const SampleSettings& s) {
+  if (!s.emotion_seed || !m.emotion_seeds.defined()) return {};
+  const int64_t N = m.config().n_seed, D = m.config().motion_dim;
+  const auto seed_of = [&](const std::string& emotion) {
+    return m.emotion_seeds.rows(m.emotion_index(emotion), 1).reshape(Shape{N, D});  // (N, D)
+  };
+  Tensor seed = seed_of(job.emotion).clone("seed");
+  if (!job.emotion2.empty()) {
+    const Tensor other = seed_of(job.emotion2);
+    for (int64_t i = 0; i < seed.numel(); ++i)
+      seed.data()[i] = static_cast<real>(job.mix * seed.data()[i] + (1 - job.mix) * other.data()[i]);
+  }
+  return seed;
+}
+
 Tensor style_vector(const SamplingModel& m, const std::string& emotion, double intensity) {
   Tensor e = Tensor::zeros(Shape{m.config().style_dim()}, "style");  // (S)
   e[m.emotion_index(emotion)] = static_cast<real>(intensity);
@@ -274,6 +292,7 @@ JobResult run_sample_job(const SamplingModel& m, const SampleJob& job, const Sam
   // Conditions first: unknown emotions fail before any work.
   SequenceCondition cond;
   cond.style = style_vector(m, job.emotion, job.intensity);
+  cond.first_seed = first_seed(m, job, s);
   SequenceOptions opts;
   opts.sampler = s.sampler;
   opts.crossfade = s.crossfade;
@@ -285,6 +304,7 @@ JobResult run_sample_job(const SamplingModel& m, const SampleJob& job, const Sam
   } else if (s.guidance != 1.0) {
     opts.guidance.mode = TwoPass::Guidance;
     opts.guidance.gamma = s.guidance;
+    opts.guidance.keep_seed = s.guide_style_only;
   }
 
   Speech speech = read_model_speech(m, job.audio, s);
@@ -330,6 +350,8 @@ JobResult run_sample_job(const SamplingModel& m, const SampleJob& job, const Sam
   m.stats.denormalize(f.values);
   InverseOptions inv;
   inv.smooth = s.smooth;
+  inv.savgol_window = s.smooth_window;
+  inv.savgol_order = s.smooth_order;
   inv.upsample = parse_upsample(s.upsample);
   inv.upsample_factor = kUpsample;
   if (inv.smooth && f.frames < inv.savgol_window) {

@@ -26,12 +26,16 @@ struct SampleJob {
 struct SampleSettings {
   SamplerOptions sampler{SamplerKind::Ddim, 0, 0.0};  // ddpm/ddim, steps (0 = the default, see resolve_settings), η
   double guidance = 1.0;       // γ against the masked condition; 1 = one conditional pass
+  bool guide_style_only = false;  // the masked condition drops the style only (else style and seed)
   Crossfade crossfade = Crossfade::Linear;
-  bool smooth = true;          // Savitzky–Golay (15, 2) before decoding
+  bool smooth = true;          // Savitzky–Golay (smooth_window, smooth_order) before decoding
+  int smooth_window = 15;      // frames at 20 fps, odd
+  int smooth_order = 2;        // polynomial order, < smooth_window
   std::string upsample = "slerp";   // 20 -> 60 fps: repeat | linear | slerp
   double audio_fps = 0;        // frame rate of precomputed speech features; 0 = as recorded in the checkpoint
   std::string word_vectors;    // fastText .bin / .vec for text models
   std::string wavlm;           // WavLM .pt: turns a sound file into a WavLM model's speech features
+  bool emotion_seed = true;    // clip 0 starts from the emotion's mean seed when the checkpoint has them; false: zeros
   bool progress = true;
 };
 

@@ -2,11 +2,13 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 
 #include "data/motion_features.hpp"
 #include "nn/checkpoint.hpp"
 #include "tensor/error.hpp"
 #include "tensor/h5.hpp"
+#include "train/emotion_seeds.hpp"
 
 #include <yaml-cpp/yaml.h>
 
@@ -94,6 +96,14 @@ SamplingModel load_sampling_model(const std::string& checkpoint) {
     } catch (const YAML::Exception&) {
       // An unreadable record only loses the defaults; the options still work.
     }
+  }
+  if (f.is_dataset(kEmotionSeedsPath)) {
+    m.emotion_seeds = f.read(kEmotionSeedsPath);  // (S, N, D)
+    DG_CHECK(m.emotion_seeds.shape() == Shape({cfg.style_dim(), cfg.n_seed, cfg.motion_dim}), checkpoint, ":",
+             kEmotionSeedsPath, " is ", m.emotion_seeds.describe(), " but the model needs (", cfg.style_dim(), ", ",
+             cfg.n_seed, ", ", cfg.motion_dim, ")");
+    for (int64_t i = 0; i < m.emotion_seeds.numel(); ++i)
+      DG_CHECK(std::isfinite(m.emotion_seeds.data()[i]), checkpoint, ":", kEmotionSeedsPath, " holds a non-finite value");
   }
   if (m.speech == SpeechSource::BuiltIn)
     DG_CHECK(cfg.audio_dim == 81, checkpoint, ": audio_feature '", m.audio_feature, "' is the built-in 81-d feature, "

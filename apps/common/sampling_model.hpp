@@ -15,6 +15,8 @@
 //   root attrs wavlm_mode, wavlm_sha256, wavlm_file   how WavLM made the speech features, when it did
 //   root attr audio_normalization     "zscore": speech features are normalised with
 //                                     /stats/audio/{mean,std}; "none" or absent: fed as computed
+//   /sampling/emotion_seeds (S, N, D) each emotion's mean normalised seed over its training
+//                                     windows (dg-train writes it); absent: clip 0 starts from zeros
 #pragma once
 #include <memory>
 #include <string>
@@ -47,6 +49,7 @@ struct SamplingModel {
   NoiseSchedule schedule;           // diffusion.make()
   double audio_fps = 0;             // frame rate of the training set's precomputed speech features (0 = unknown)
   std::string word_vectors;         // the word-vector file the training set was built with ("" = unknown/none)
+  Tensor emotion_seeds;             // (S, N, D) normalised, or undefined when the checkpoint has none
 
   const DenoiserConfig& config() const { return model->config(); }
   // Trained on WavLM features: recorded by dg-prepare --wavlm (through dg-train) or by dg-import.

@@ -16,8 +16,14 @@ void add_settings_flags(cxxopts::Options& opts) {
               "respace the schedule", cxxopts::value<int64_t>(), "N")
     ("eta", "DDIM eta (0 = deterministic, 1 = ancestral noise level)", cxxopts::value<double>()->default_value("0"))
     ("guidance", "gamma against the masked condition (1 = one conditional pass)", cxxopts::value<double>()->default_value("1"))
+    ("guide-against", "what --guidance's masked condition drops: style+seed (the reference) | style (the emotion "
+                      "alone; the seed stays)", cxxopts::value<std::string>()->default_value("style+seed"))
     ("crossfade", "clip joins: linear (8 frames) | dsg (the released loop)", cxxopts::value<std::string>()->default_value("linear"))
+    ("first-seed", "the first clip's seed: emotion (the emotion's mean seed from training, where the checkpoint "
+                   "has them) | zeros (the data mean, as the reference)", cxxopts::value<std::string>()->default_value("emotion"))
     ("no-smooth", "skip the Savitzky-Golay smoothing before decoding")
+    ("smooth-window", "Savitzky-Golay window in 20 fps frames (odd)", cxxopts::value<int>()->default_value("15"), "N")
+    ("smooth-order", "Savitzky-Golay polynomial order (< the window)", cxxopts::value<int>()->default_value("2"), "K")
     ("upsample", "20 -> 60 fps: slerp | linear | repeat (the reference: each pose held 3 frames)",
      cxxopts::value<std::string>()->default_value("slerp"))
     ("audio-fps", "frame rate of precomputed speech features (default: the rate recorded in the checkpoint; "
@@ -43,10 +49,24 @@ SampleSettings read_settings_flags(const cxxopts::ParseResult& args) {
   DG_USAGE_CHECK(s.sampler.kind == SamplerKind::Ddim || s.sampler.eta == 0, "--eta applies to --sampler ddim only");
   s.guidance = args["guidance"].as<double>();
   DG_USAGE_CHECK(std::isfinite(s.guidance), "--guidance must be a number");
+  const std::string against = args["guide-against"].as<std::string>();
+  DG_USAGE_CHECK(against == "style+seed" || against == "style", "--guide-against must be style+seed or style, got '",
+                 against, "'");
+  s.guide_style_only = against == "style";
   const std::string cf = args["crossfade"].as<std::string>();
   DG_USAGE_CHECK(cf == "linear" || cf == "dsg", "--crossfade must be linear or dsg, got '", cf, "'");
   s.crossfade = cf == "linear" ? Crossfade::Linear : Crossfade::Dsg;
+  const std::string first_seed = args["first-seed"].as<std::string>();
+  DG_USAGE_CHECK(first_seed == "emotion" || first_seed == "zeros", "--first-seed must be emotion or zeros, got '",
+                 first_seed, "'");
+  s.emotion_seed = first_seed == "emotion";
   s.smooth = !args.count("no-smooth");
+  s.smooth_window = args["smooth-window"].as<int>();
+  s.smooth_order = args["smooth-order"].as<int>();
+  DG_USAGE_CHECK(s.smooth_window >= 3 && s.smooth_window % 2 == 1 && s.smooth_window <= 201,
+                 "--smooth-window must be an odd number of frames in [3, 201], got ", s.smooth_window);
+  DG_USAGE_CHECK(s.smooth_order >= 0 && s.smooth_order < s.smooth_window, "--smooth-order must be in [0, ",
+                 s.smooth_window - 1, "] for --smooth-window ", s.smooth_window, ", got ", s.smooth_order);
   s.upsample = args["upsample"].as<std::string>();
   DG_USAGE_CHECK(s.upsample == "repeat" || s.upsample == "linear" || s.upsample == "slerp",
                  "--upsample must be slerp, linear or repeat, got '", s.upsample, "'");

@@ -24,6 +24,7 @@
 #include "stop_signal.hpp"
 #include "tensor/atomic_file.hpp"
 #include "tensor/threads.hpp"
+#include "train/emotion_seeds.hpp"
 #include "train/training_run.hpp"
 #include "tensor/timing.hpp"
 
@@ -198,6 +199,9 @@ int run(int argc, char** argv) {
   std::cout << "model: " << run_state.model.parameter_count() << " parameters; " << num_threads() << " threads; "
             << run_state.sampler.batches_per_epoch() << " batches of " << tc.batch_size << " per epoch\n";
 
+  // Each emotion's mean seed travels in every checkpoint: dg-sample starts clip 0 from it.
+  const Tensor emotion_seeds = emotion_seed_means(train_set, mc.n_seed, mc.style_dim());  // (S, N, D)
+
   fs::create_directories(tc.output_dir);
   if (args.count("overwrite") && !earlier.empty()) {
     remove_earlier_run(tc.output_dir);
@@ -227,7 +231,10 @@ int run(int argc, char** argv) {
 
   const auto save = [&](int64_t step) {
     const std::string path = (fs::path(tc.output_dir) / checkpoint_file_name(step)).string();
-    run_state.save(path, [&](H5File& f) { write_run_metadata(f, config, config.data.dataset); });
+    run_state.save(path, [&](H5File& f) {
+      write_run_metadata(f, config, config.data.dataset);
+      f.write(kEmotionSeedsPath, emotion_seeds);
+    });
     prune_checkpoints(tc.output_dir, tc.keep_last, step);
     return path;
   };

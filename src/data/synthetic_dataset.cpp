@@ -164,13 +164,18 @@ const std::vector<SyntheticStyle>& synthetic_styles() {
   // name, spine bend, head pitch, arm raise, arm spread, amplitude, tempo, speech rate, pitch.
   // Tempos are beat rates of 0.55-1.5 Hz: a recorded ZeroEGGS take has most of its hand motion
   // below 1.5 Hz (its wrist speed's median frequency is 0.6 Hz).
+  // One speaker's voice in every style, as in ZeroEGGS: the pitches differ by at most 15 % and
+  // each take varies its pitch and rate (make_synthetic_take), so the speech alone does not name
+  // the emotion. (With a pitch of its own per style, 130-220 Hz, a model learned the emotion
+  // from the voice and ignored the label: asked for another emotion than the speech's, it kept
+  // the speech's posture.)
   static const std::vector<SyntheticStyle> s = {
-      {"Happy", -0.05, -0.10, 0.35, 0.25, 0.55, 1.3, 3.4, 220},
-      {"Sad", 0.35, 0.40, -0.15, -0.05, 0.25, 0.55, 1.8, 140},
+      {"Happy", -0.05, -0.10, 0.35, 0.25, 0.55, 1.3, 3.0, 182},
+      {"Sad", 0.35, 0.40, -0.15, -0.05, 0.25, 0.55, 2.2, 160},
       {"Neutral", 0.05, 0.00, 0.05, 0.05, 0.38, 1.0, 2.6, 170},
-      {"Old", 0.55, 0.15, -0.05, 0.10, 0.28, 0.7, 2.0, 130},
-      {"Angry", 0.20, -0.20, 0.50, 0.40, 0.70, 1.5, 3.8, 200},
-      {"Relaxed", -0.15, -0.05, -0.10, 0.15, 0.32, 0.8, 2.2, 160},
+      {"Old", 0.55, 0.15, -0.05, 0.10, 0.28, 0.7, 2.3, 164},
+      {"Angry", 0.20, -0.20, 0.50, 0.40, 0.70, 1.5, 3.1, 178},
+      {"Relaxed", -0.15, -0.05, -0.10, 0.15, 0.32, 0.8, 2.4, 167},
   };
   return s;
 }
@@ -233,14 +238,20 @@ Motion synthetic_rest_pose(const SyntheticOptions& o) {
 
 SyntheticTake make_synthetic_take(const SyntheticOptions& o, int style_index, int take, const Motion& rest) {
   const Skeleton& skeleton = rest.skeleton;
-  const SyntheticStyle& st = synthetic_styles().at(style_index);
   Generator g(o.seed * 1000003ull + static_cast<uint64_t>(style_index) * 1009ull + static_cast<uint64_t>(take));
+  // The take's voice: the style's pitch and speaking rate, each varied by up to ±12 % per take,
+  // so neither separates the emotions on its own.
+  SyntheticStyle st = synthetic_styles().at(style_index);
+  st.pitch *= 0.88 + 0.24 * g.next_uniform();
+  st.speech_rate *= 0.88 + 0.24 * g.next_uniform();
   SyntheticTake out;
   char name[64];
   std::snprintf(name, sizeof name, "%03d_%s_%d", style_index * 20 + take + 1, st.name.c_str(), take);
   out.name = name;
   const SpeechPlan plan = plan_speech(g, st, o.seconds);
   out.words = plan.words;
+  out.pitch = st.pitch;
+  out.speech_rate = st.speech_rate;
 
   // ---- speech: harmonics of a slowly gliding f0 under the syllable envelopes -----------------
   const int64_t N = static_cast<int64_t>(o.seconds * o.audio_rate);

@@ -8,7 +8,8 @@
 //    giving larger strokes; fingers open while gesturing; the body drifts slowly all the time;
 //  - each of the six emotions sets a distinct posture (spine, head and arm angles), gesture
 //    amplitude (stroke size, how high the hands go) and tempo (beats per second at most, and
-//    stroke length 1/tempo), and the speaking rate and pitch.
+//    stroke length 1/tempo), and shifts the speaking rate and pitch a little: one voice in
+//    every style, varied per take, so that the speech alone does not name the emotion.
 //  The motion is thus a local function of the speech (its phrases and word onsets) up to the
 //  random choice of which hand strokes, the sideways part of each stroke and the idle drift.
 // Everything is a function of (seed, style, take), so the same seed gives identical files.
@@ -51,6 +52,7 @@ struct SyntheticTake {
     std::string text;
   };
   std::vector<Word> words;
+  double pitch = 0, speech_rate = 0;  // this take's voice: the style's, varied per take
 };
 
 // Offsets of a plausible 75-joint ZeroEGGS body in cm (Y up, facing +Z), for when no rest-pose

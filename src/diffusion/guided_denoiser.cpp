@@ -36,7 +36,7 @@ GuidedDenoiser::GuidedDenoiser(const Denoiser& model, const ClipCondition& c, co
   input_.seed_keep = Tensor::full(Shape{B}, 1, "seed_keep");                   // (B,)
   if (g.mode == TwoPass::Guidance) {
     input_.style_keep[1] = 0;
-    input_.seed_keep[1] = 0;
+    input_.seed_keep[1] = g.keep_seed ? 1 : 0;
   } else if (g.mode == TwoPass::Interpolation) {
     DG_CHECK(g.style2.defined() && g.style2.numel() == cfg.style_dim(), "emotion interpolation needs a second style of ",
              cfg.style_dim(), " values");

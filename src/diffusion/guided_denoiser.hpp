@@ -4,6 +4,9 @@
 // Two passes, evaluated as ONE batch of 2 (row 0 = c, row 1 = c'):  x̂0 = γ·G(c) + (1 − γ)·G(c'),
 //   Guidance:       c' = c with style and seed dropped (the masked condition c∅); γ = 1 is the
 //                   plain conditional pass, γ > 1 extrapolates away from c∅.
+//                   [ours] With keep_seed, c' drops the style only: γ > 1 then strengthens the
+//                   emotion alone, while the seed (the continuity between clips) stays a plain
+//                   condition.
 //   Interpolation:  c' = c with the second emotion; γ = 1 gives the first, γ = 0 the second.
 // The condition tensors are assembled once per clip and reused at every step; the forward runs
 // in eval mode without building a graph.
@@ -28,6 +31,7 @@ struct ClipCondition {
 struct GuidanceOptions {
   TwoPass mode = TwoPass::None;
   double gamma = 1.0;
+  bool keep_seed = false;  // Guidance only: c' keeps the seed and drops the style alone
   Tensor style2;  // (S) the second emotion, Interpolation only
 };
 

@@ -24,11 +24,15 @@ Tensor sample_sequence(const Denoiser& model, const NoiseSchedule& base, const S
     DG_CHECK(condition.audio_clips.shape() == Shape({clips, cfg.n_poses, cfg.audio_dim}), "per-clip speech features must be (",
              clips, ", ", cfg.n_poses, ", ", cfg.audio_dim, ") for ", frames, " frames, got ",
              condition.audio_clips.describe());
+  if (condition.first_seed.defined())
+    DG_CHECK(condition.first_seed.shape() == Shape({cfg.n_seed, cfg.motion_dim}), "the first clip's seed must be (",
+             cfg.n_seed, ", ", cfg.motion_dim, ") for this model, got ", condition.first_seed.describe());
   const Shape clip_shape{1, cfg.n_poses, cfg.motion_dim};  // (1, M, D)
   for (int64_t k = 0; k < clips; ++k) {
     ClipCondition c;
     c.style = condition.style;
-    c.seed = stitcher.next_seed(cfg.motion_dim);                   // (N, D)
+    c.seed = k == 0 && condition.first_seed.defined() ? condition.first_seed.clone("seed")
+                                                      : stitcher.next_seed(cfg.motion_dim);  // (N, D)
     c.audio = condition.audio_clips.defined() ? condition.audio_clips.rows(k, 1).reshape(Shape{cfg.n_poses, cfg.audio_dim})
                                               : layout.clip_condition(condition.audio, k);  // (M, A)
     if (cfg.has_text()) c.text = layout.clip_condition(condition.text, k);  // (M, V)

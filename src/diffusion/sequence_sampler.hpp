@@ -21,6 +21,10 @@ struct SequenceCondition {
   Tensor audio_clips;
   Tensor text;   // (F, V) word vectors; undefined for models without text
   Tensor style;  // (S)
+  // Optional (N, D): clip 0's seed. Undefined = zeros, the data mean (the reference). A trained
+  // model follows its seed's posture closely, so starting from the emotion's mean seed (what
+  // dg-train stores as /sampling/emotion_seeds) gives the posture of the emotion asked for.
+  Tensor first_seed;
 };
 
 struct SequenceOptions {

@@ -11,6 +11,7 @@
 #include "run_program.hpp"
 #include "sample_fixture.hpp"
 #include "tensor/npy.hpp"
+#include "train/emotion_seeds.hpp"
 
 namespace fs = std::filesystem;
 
@@ -103,6 +104,10 @@ TEST_CASE("dg-sample: same seed and threads give a byte-identical BVH", "[dg-sam
   const std::string g1 = run("g1.bvh", 7, " --guidance 2.0"), g2 = run("g2.bvh", 7, " --guidance 2.0");
   CHECK(g1 == g2);
   CHECK(g1 != a);
+  const std::string s1 = run("s1.bvh", 7, " --guidance 2.0 --guide-against style");
+  CHECK(s1 == run("s2.bvh", 7, " --guidance 2.0 --guide-against style"));
+  CHECK(s1 != g1);  // the seed stays in the masked condition
+  CHECK(run("w.bvh", 7, " --smooth-window 7") != a);
   const std::string m1 = run("m1.bvh", 7, " --emotion2 Relaxed --mix 0.3 --intensity 1.5");
   CHECK(m1 == run("m2.bvh", 7, " --emotion2 Relaxed --mix 0.3 --intensity 1.5"));
   CHECK(m1 != a);
@@ -309,4 +314,40 @@ TEST_CASE("dg-sample: precomputed features default to the frame rate recorded in
                                            " --emotion Sad --audio-fps 1000 --out " + s.path("c.bvh") + kFast);
   CHECK(r.exit_code == 1);
   CHECK(r.output.find("less than one motion frame; is --audio-fps the features' rate?") != std::string::npos);
+}
+
+TEST_CASE("dg-sample: clip 0 starts from the emotion's mean seed when the checkpoint has them", "[dg-sample]") {
+  const Setup s("sample_emotion_seeds");
+  dgtest::write_speech(s.path("speech.wav"), 3.0);
+  const dg::DenoiserConfig cfg = dgtest::tiny_sampling_config();
+  const auto with_seeds = [&](const std::string& name, dg::Shape shape, double value) {
+    dgtest::write_sampling_checkpoint(s.path(name), true, 5, 0, [&](dg::H5File& f) {
+      dg::Tensor seeds = dg::Tensor::zeros(shape);
+      for (int64_t i = 0; i < seeds.numel(); ++i) seeds[i] = static_cast<dg::real>(value * ((i % 7) - 3));
+      f.write(dg::kEmotionSeedsPath, seeds);
+    });
+    return s.path(name);
+  };
+  const dg::Shape good{cfg.style_dim(), cfg.n_seed, cfg.motion_dim};
+  const std::string seeded = with_seeds("seeded.h5", good, 0.5), zero = with_seeds("zero.h5", good, 0.0);
+  const auto run = [&](const std::string& ck, const std::string& extra) {
+    const std::string out = s.path("o.bvh");
+    const auto r = dgtest::run_program("dg-sample", "--checkpoint " + ck + " --audio " + s.path("speech.wav") +
+                                                        " --emotion Sad --seed 3 --out " + out + kFast + extra);
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+    return read_all(out);
+  };
+  const std::string plain = run(s.ck, "");  // the same weights (seed 5) without emotion seeds
+  CHECK(run(zero, "") == plain);            // zero seeds are the reference's zeros
+  const std::string from_seed = run(seeded, "");
+  CHECK(from_seed != plain);
+  CHECK(run(seeded, " --first-seed zeros") == plain);
+  // A table of the wrong shape is refused, naming the key.
+  const std::string bad = with_seeds("bad.h5", dg::Shape{cfg.style_dim(), cfg.n_seed + 1, cfg.motion_dim}, 0.5);
+  const auto r = dgtest::run_program("dg-sample", "--checkpoint " + bad + " --audio " + s.path("speech.wav") +
+                                                      " --emotion Sad --out " + s.path("bad.bvh") + kFast);
+  CHECK(r.exit_code != 0);
+  CHECK(r.output.find("/sampling/emotion_seeds") != std::string::npos);
+  CHECK_FALSE(fs::exists(s.path("bad.bvh")));
 }

@@ -91,6 +91,16 @@ TEST_CASE("dg-train: 20 steps straight equal 10 + --resume + 10 (losses and weig
   CHECK_THAT(fa.attr_string("/", "run_config"), Catch::Contains("batch_size: 8"));
   CHECK(fa.attr_string("/", "audio_feature") == "zeggs-logmel81");
   CHECK(fa.attr_double("/", "fps") == 20.0);
+  // Each emotion's mean seed (S, N, D), for the sampler's first clip: finite, not all zero.
+  const Tensor seeds = fa.read("/sampling/emotion_seeds");
+  REQUIRE(seeds.ndim() == 3);
+  CHECK(seeds.dim(2) == 12);
+  double size = 0;
+  for (int64_t i = 0; i < seeds.numel(); ++i) {
+    REQUIRE(std::isfinite(seeds[i]));
+    size += std::fabs(seeds[i]);
+  }
+  CHECK(size > 0);
 }
 
 TEST_CASE("dg-train: SIGTERM stops with a checkpoint that resumes", "[dg-train]") {

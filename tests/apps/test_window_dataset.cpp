@@ -7,6 +7,7 @@
 #include <filesystem>
 
 #include "tiny_dataset.hpp"
+#include "train/emotion_seeds.hpp"
 #include "train/window_dataset.hpp"
 
 using namespace dg;
@@ -64,4 +65,36 @@ TEST_CASE("window dataset: bad requests and unknown loadings are errors in both 
     CHECK_THROWS_WITH(WindowDataset(path, "test", {"Happy", "Sad"}, 12, false, l), Catch::Contains("has no 'test' split"));
   }
   CHECK_THROWS_WITH(parse_data_loading("lazy"), Catch::Contains("expected auto, memory or stream"));
+}
+
+TEST_CASE("emotion seeds: each style's mean of its windows' first frames, in the model's order") {
+  const std::string path = write_dataset("window_dataset_seeds.h5");
+  const std::vector<std::string> styles = {"Sad", "Happy", "Old"};  // Old has no clip: zeros
+  const WindowDataset d(path, "train", styles, 12, false, DataLoading::Stream);
+  const int64_t N = 3, D = 7;
+  const Tensor means = emotion_seed_means(d, N, 3);  // (S, N, D)
+  REQUIRE(means.shape() == Shape({3, N, D}));
+  std::vector<int64_t> all(static_cast<size_t>(d.size()));
+  for (int64_t i = 0; i < d.size(); ++i) all[static_cast<size_t>(i)] = i;
+  const TrainBatch b = d.batch(all);
+  std::vector<double> sum(3 * N * D, 0.0);
+  std::vector<int> count(3, 0);
+  for (int64_t i = 0; i < b.batch(); ++i) {
+    const int s = b.style[i * 3] > 0.5 ? 0 : b.style[i * 3 + 1] > 0.5 ? 1 : 2;
+    ++count[s];
+    for (int64_t k = 0; k < N * D; ++k) sum[s * N * D + k] += b.motion[i * 12 * D + k];
+  }
+  REQUIRE(count[0] > 0);
+  REQUIRE(count[1] > 0);
+  REQUIRE(count[2] == 0);
+  double worst = 0, spread = 0;
+  for (int s = 0; s < 3; ++s)
+    for (int64_t k = 0; k < N * D; ++k) {
+      const double expect = count[s] ? sum[s * N * D + k] / count[s] : 0.0;
+      worst = std::max(worst, std::fabs(double(means[s * N * D + k]) - expect));
+      if (s == 0) spread = std::max(spread, std::fabs(double(means[k]) - double(means[N * D + k])));
+    }
+  CHECK(worst < 1e-5);
+  CHECK(spread > 1e-3);  // the two styles' seeds differ
+  CHECK_THROWS_WITH(emotion_seed_means(d, 13, 3), Catch::Contains("shorter than"));
 }

@@ -145,6 +145,30 @@ TEST_CASE("synthetic: the hands follow the speech, rest hangs the arms, styles d
   CHECK(mean_speed[0] > 2 * mean_speed[3]);
 }
 
+TEST_CASE("synthetic: the voice alone does not name the emotion", "[dataset]") {
+  // Every pair of styles shares pitches and speaking rates among its takes: a model has to
+  // take the emotion from its label, not from the voice.
+  SyntheticOptions o;
+  o.seconds = 5;
+  const Motion rest = synthetic_rest_pose(o);
+  std::vector<double> lo_pitch(6, 1e9), hi_pitch(6, 0), lo_rate(6, 1e9), hi_rate(6, 0);
+  for (int s = 0; s < 6; ++s)
+    for (int k = 0; k < 10; ++k) {
+      const SyntheticTake t = make_synthetic_take(o, s, k, rest);
+      CHECK(std::abs(t.pitch / synthetic_styles()[s].pitch - 1) <= 0.12 + 1e-12);
+      lo_pitch[s] = std::min(lo_pitch[s], t.pitch), hi_pitch[s] = std::max(hi_pitch[s], t.pitch);
+      lo_rate[s] = std::min(lo_rate[s], t.speech_rate), hi_rate[s] = std::max(hi_rate[s], t.speech_rate);
+    }
+  for (int a = 0; a < 6; ++a)
+    for (int b = a + 1; b < 6; ++b) {
+      INFO(synthetic_styles()[a].name << " vs " << synthetic_styles()[b].name);
+      CHECK(std::max(lo_pitch[a], lo_pitch[b]) < std::min(hi_pitch[a], hi_pitch[b]));  // the ranges overlap
+    }
+  // Speaking rates overlap between neighbouring styles (slow Sad still speaks slower than Angry).
+  CHECK(std::max(lo_rate[1], lo_rate[3]) < std::min(hi_rate[1], hi_rate[3]));
+  CHECK(std::max(lo_rate[0], lo_rate[4]) < std::min(hi_rate[0], hi_rate[4]));
+}
+
 TEST_CASE("synthetic: the built-in skeleton works without the shared fixtures", "[dataset]") {
   SyntheticOptions o;  // skeleton_bvh empty
   o.seconds = 5;

@@ -62,7 +62,8 @@ ClipCondition random_condition(const DenoiserConfig& c, Generator& g) {
 
 
 // One plain forward with explicit keep-masks (the reference the two-pass rows are compared with).
-Tensor single_pass(const Denoiser& model, const ClipCondition& c, const Tensor& x_t, int64_t t, bool keep) {
+Tensor single_pass(const Denoiser& model, const ClipCondition& c, const Tensor& x_t, int64_t t, bool keep,
+                   bool keep_seed_anyway = false) {
   const DenoiserConfig& cfg = model.config();
   DenoiserInput in;
   in.x_t = x_t.reshape(Shape{1, cfg.n_poses, cfg.motion_dim});
@@ -71,7 +72,7 @@ Tensor single_pass(const Denoiser& model, const ClipCondition& c, const Tensor& 
   in.seed = c.seed.reshape(Shape{1, cfg.n_seed, cfg.motion_dim});
   in.audio = c.audio.reshape(Shape{1, cfg.n_poses, cfg.audio_dim});
   in.style_keep = Tensor::full(Shape{1}, keep ? 1 : 0);
-  in.seed_keep = Tensor::full(Shape{1}, keep ? 1 : 0);
+  in.seed_keep = Tensor::full(Shape{1}, keep || keep_seed_anyway ? 1 : 0);
   NoGradGuard ng;
   Generator unused;
   return model.forward(in, unused).value();
@@ -201,6 +202,29 @@ TEST_CASE("sampler: guidance with gamma 1 equals the plain conditional pass", "[
   const Tensor extra = GuidedDenoiser(model, cond, go)(x, 417);
   double worst = 0;
   for (int64_t i = 0; i < a.numel(); ++i) worst = std::max(worst, std::fabs(extra[i] - (2.5 * a[i] - 1.5 * uncond[i])));
+  CHECK(worst < 1e-4);
+}
+
+TEST_CASE("sampler: style guidance drops the style alone and keeps the seed", "[sampler][guidance]") {
+  Generator init(31), g(32);
+  Denoiser model(dgtest::trainable_config(), init);
+  model.eval();
+  const ClipCondition cond = random_condition(model.config(), g);
+  const DenoiserConfig& c = model.config();
+  const Tensor x = dgtest::random_normal(Shape{1, c.n_poses, c.motion_dim}, g);
+  const Tensor a = single_pass(model, cond, x, 300, true);
+  const Tensor style_dropped = single_pass(model, cond, x, 300, false, /*keep_seed_anyway=*/true);
+  const Tensor both_dropped = single_pass(model, cond, x, 300, false);
+  REQUIRE(max_abs_diff(style_dropped, both_dropped) > 1e-3);  // the seed matters to this model
+  GuidanceOptions go;
+  go.mode = TwoPass::Guidance;
+  go.keep_seed = true;
+  go.gamma = 0.0;
+  CHECK(max_abs_diff(GuidedDenoiser(model, cond, go)(x, 300), style_dropped) < 1e-5);
+  go.gamma = 3.0;
+  const Tensor extra = GuidedDenoiser(model, cond, go)(x, 300);
+  double worst = 0;
+  for (int64_t i = 0; i < a.numel(); ++i) worst = std::max(worst, std::fabs(double(extra[i]) - (3.0 * a[i] - 2.0 * style_dropped[i])));
   CHECK(worst < 1e-4);
 }
 

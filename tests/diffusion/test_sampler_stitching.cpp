@@ -150,3 +150,32 @@ TEST_CASE("sequence sampler: any length, also shorter than one clip, and determi
     CHECK(a.to_vector() == b.to_vector());
   }
 }
+
+TEST_CASE("sequence sampler: a given first seed conditions clip 0; zeros are the reference", "[sampler][stitch]") {
+  Generator init(9), g(10);
+  Denoiser model(small_config(), init);
+  model.eval();
+  const DenoiserConfig& c = model.config();
+  const int64_t frames = 120;  // 2 clips
+  const Recording rec(c, frames, 0);
+  SequenceCondition cond;
+  cond.audio = Tensor::from(Shape{frames, c.audio_dim}, rec.audio);
+  cond.style = Tensor::zeros(Shape{2});
+  cond.style[1] = 1;
+  SequenceOptions o;
+  o.sampler.kind = SamplerKind::Ddim;
+  o.sampler.steps = 5;
+  const auto sample = [&](const Tensor& first_seed) {
+    SequenceCondition cc = cond;
+    cc.first_seed = first_seed;
+    Generator gen(7);
+    return sample_sequence(model, cosine_schedule(1000), cc, frames, o, gen).to_vector();
+  };
+  const std::vector<real> reference = sample(Tensor());
+  CHECK(sample(Tensor::zeros(Shape{c.n_seed, c.motion_dim})) == reference);  // zeros = no first seed
+  const std::vector<real> seeded = sample(dgtest::random_normal(Shape{c.n_seed, c.motion_dim}, g));
+  double moved = 0;
+  for (size_t i = 0; i < seeded.size(); ++i) moved = std::max(moved, std::fabs(double(seeded[i]) - reference[i]));
+  CHECK(moved > 1e-3);
+  CHECK_THROWS_WITH(sample(Tensor::zeros(Shape{c.n_seed + 1, c.motion_dim})), Catch::Contains("first clip's seed"));
+}
