@@ -15,9 +15,9 @@ using namespace dg;
 
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-demo", "Train a tiny MLP on y = sin(3·x0) + x1² with the DeepGesture engine");
-  opts.add_options()("steps", "training steps", cxxopts::value<int>()->default_value("300"))(
-      "seed", "random seed", cxxopts::value<uint64_t>()->default_value("1"))(
-      "threads", "threads (default: DG_THREADS, else all cores)", cxxopts::value<int>(), "N");
+  opts.add_options()("steps", "training steps", cxxopts::value<int>()->default_value("300"));
+  cli::add_seed_option(opts, "random seed", "1");
+  cli::add_threads_option(opts);
   const auto args = cli::parse(opts, argc, argv, {"[--steps N] [--seed S] [--threads N]", {"dg-demo --steps 300"},
                                                   "Exits with 1 if the loss did not fall to a quarter of its start."});
   cli::apply_threads_option(args);

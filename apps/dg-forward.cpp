@@ -55,9 +55,9 @@ int run(int argc, char** argv) {
       "grad", "also write the smooth-L1 loss against `target` and every parameter gradient")(
       "init", "write a freshly initialised checkpoint to this path", cxxopts::value<std::string>(), "CK.h5")(
       "config", "model configuration for --init: a dg-train YAML run configuration, a JSON file or inline JSON "
-                "(default: the DSG model)", cxxopts::value<std::string>(), "CFG")(
-      "seed", "initialisation seed for --init", cxxopts::value<uint64_t>()->default_value("0"))(
-      "threads", "threads (default: DG_THREADS, else all cores)", cxxopts::value<int>(), "N");
+                "(default: the DSG model)", cxxopts::value<std::string>(), "CFG");
+  dg::cli::add_seed_option(opts, "initialisation seed for --init", "0");
+  dg::cli::add_threads_option(opts);
   const auto args = dg::cli::parse(opts, argc, argv, kUsage);
   dg::cli::apply_threads_option(args);
   if (args.count("init")) {

@@ -54,23 +54,15 @@ int run(int argc, char** argv) {
     ("frame", "PNG: the frame to draw (default: the middle one)", cxxopts::value<int64_t>())
     ("sheet", "PNG: a contact sheet of N frames spread over the motion", cxxopts::value<int>())
     ("crf", "H.264 quality, 0-51 (lower: better and bigger)", cxxopts::value<int>()->default_value("20"))
-    ("preset", "x264 speed preset (ultrafast ... veryslow)", cxxopts::value<std::string>()->default_value("veryfast"))
-    ("threads", "encoder and program threads (default: DG_THREADS or all cores)", cxxopts::value<int>())
-    ("h,help", "show this help");
+    ("preset", "x264 speed preset (ultrafast ... veryslow)", cxxopts::value<std::string>()->default_value("veryfast"));
+  cli::add_threads_option(opts);  // the program's and the video encoder's
   opts.parse_positional({"bvh"});
-  opts.positional_help("A.bvh [B.bvh ...]");
-  const auto args = cli::parse_options(opts, argc, argv);
-  if (args.count("help")) {
-    std::puts(opts.help().c_str());
-    std::puts(
-        "Examples:\n"
-        "  dg-render take.bvh --audio take.wav -o take.mp4\n"
-        "  dg-render take.bvh -o take.png --frame 120\n"
-        "  dg-render real.bvh ours.bvh --labels 'ground truth,ours' --audio speech.wav -o compare.mp4\n"
-        "  dg-render take.bvh --sheet 12 -o sheet.png\n"
-        "\nThe figure's left side is blue, its right side orange; up is +Y (the BVH convention).");
-    return 0;
-  }
+  const auto args = cli::parse(opts, argc, argv,
+                               {"A.bvh [B.bvh ...] -o OUT.mp4|OUT.gif|OUT.png [options]",
+                                {"dg-render take.bvh --audio take.wav -o take.mp4", "dg-render take.bvh -o take.png --frame 120",
+                                 "dg-render real.bvh ours.bvh --labels 'ground truth,ours' --audio speech.wav -o compare.mp4",
+                                 "dg-render take.bvh --sheet 12 -o sheet.png"},
+                                "The figure's left side is blue, its right side orange; up is +Y (the BVH convention)."});
   DG_CHECK(args.count("bvh"), "give a BVH file: dg-render motion.bvh -o out.mp4 (see --help)");
   DG_CHECK(args.count("output"), "give the output with -o out.mp4|out.gif|out.png");
   const std::vector<std::string> files = args["bvh"].as<std::vector<std::string>>();
@@ -82,10 +74,7 @@ int run(int argc, char** argv) {
   DG_CHECK(!sheet || png, "--sheet writes a PNG: give -o sheet.png");
   DG_CHECK(!args.count("frame") || (png && !sheet), "--frame is for a single PNG frame (-o frame.png)");
   DG_CHECK(!args.count("audio") || ext == ".mp4", "--audio goes into an MP4 only (GIF and PNG have no sound)");
-  if (args.count("threads")) {
-    DG_CHECK(args["threads"].as<int>() >= 1, "--threads must be at least 1");
-    set_num_threads(args["threads"].as<int>());
-  }
+  cli::apply_threads_option(args);
 
   RenderRequest req;
   req.views = parse_views(args["views"].as<std::string>());

@@ -50,6 +50,8 @@ std::string capture(const std::string& cmd) {
 }
 }  // namespace
 
+void add_no_torch_option(cxxopts::Options& opts) { opts.add_options()("no-torch", "skip the PyTorch reference"); }
+
 bool torch_available() {
   static const bool ok = !capture("/usr/bin/python3 -c 'import torch; print(1)' 2>/dev/null").empty();
   return ok;

@@ -1,5 +1,7 @@
 // Shared helpers for the benchmarks: robust timing, peak RSS, and running the PyTorch reference.
 #pragma once
+#include <cxxopts.hpp>
+
 #include <chrono>
 #include <functional>
 #include <string>
@@ -16,6 +18,9 @@ double peak_rss_mib();
 
 // Whether /usr/bin/python3 can import torch (the reference is optional: Debian's python3-torch).
 bool torch_available();
+
+// Declares --no-torch (skip the PyTorch reference) for the benchmarks that run one.
+void add_no_torch_option(cxxopts::Options& opts);
 
 // Runs a reference script in bench/reference/ with /usr/bin/python3 and returns its stdout
 // ("" if it failed). Lines of the form key=value are easy to parse with parse_value().

@@ -78,13 +78,10 @@ void packed_table() {
 
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-bench gemm", "GFLOP/s of the denoiser's GEMM shapes, ours beside PyTorch");
-  opts.add_options()("no-torch", "skip the PyTorch reference")("packed-only", "only the inference (packed) table")(
-      "h,help", "show help");
-  auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::puts(opts.help().c_str());
-    return 0;
-  }
+  bench::add_no_torch_option(opts);
+  opts.add_options()("packed-only", "only the inference (packed) table");
+  const auto args = cli::parse(opts, argc, argv,
+                               {"[options]", {"dg-bench gemm --packed-only"}, "Timed at 1 and 2 threads (fixed)."});
   set_num_threads(2);
   packed_table();
   if (args.count("packed-only")) return 0;

@@ -60,18 +60,14 @@ double median_seconds(const std::function<void()>& fn, int reps, double* cpu = n
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-bench model", "the full DSG denoiser: training and inference speed, memory, vs PyTorch");
   opts.add_options()("batch", "training batch", cxxopts::value<int64_t>()->default_value("64"))(
-      "steps", "timed training steps (median)", cxxopts::value<int>()->default_value("3"))(
-      "threads", "threads", cxxopts::value<int>()->default_value("2"))("no-torch", "skip the PyTorch reference")(
-      "h,help", "show help");
-  auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::puts(opts.help().c_str());
-    return 0;
-  }
-  const int threads = args["threads"].as<int>();
+      "steps", "timed training steps (median)", cxxopts::value<int>()->default_value("3"));
+  cli::add_threads_option(opts, "", "2");
+  bench::add_no_torch_option(opts);
+  const auto args = cli::parse(opts, argc, argv, {"[options]", {"dg-bench model --threads 2"}, ""});
+  cli::apply_threads_option(args);
+  const int threads = num_threads();
   const int64_t B = args["batch"].as<int64_t>();
   const int steps = args["steps"].as<int>();
-  set_num_threads(threads);
 
   const DenoiserConfig config;  // SPEC §1: the published DSG model
   Generator init(0), gen(1);

@@ -19,13 +19,8 @@ namespace {
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-bench audio", "speed of the speech feature pipeline");
   opts.add_options()
-    ("minutes", "length of the test signal", cxxopts::value<double>()->default_value("10"))
-    ("h,help", "show this help");
-  auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::printf("%s\n", opts.help().c_str());
-    return 0;
-  }
+    ("minutes", "length of the test signal", cxxopts::value<double>()->default_value("10"));
+  const auto args = dg::cli::parse(opts, argc, argv, {"[options]", {"dg-bench audio --minutes 10"}, ""});
   const double seconds = args["minutes"].as<double>() * 60.0;
   // A voiced-like signal at 44.1 kHz: harmonics with a syllable-rate envelope, plus noise.
   const int source_rate = 44100;

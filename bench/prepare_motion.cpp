@@ -40,13 +40,8 @@ int run(int argc, char** argv) {
   cxxopts::Options opts(argv[0], "time BVH parsing and motion-feature extraction on a real take");
   opts.add_options()
       ("bvh", "the take", cxxopts::value<std::string>()->default_value("../shared/fixtures/zeggs_take/067_Speech_2_x_1_0.bvh"))
-      ("repeat", "repetitions (the best is reported)", cxxopts::value<int>()->default_value("5"))
-      ("h,help", "show this help");
-  const auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::printf("%s\n", opts.help().c_str());
-    return 0;
-  }
+      ("repeat", "repetitions (the best is reported)", cxxopts::value<int>()->default_value("5"));
+  const auto args = dg::cli::parse(opts, argc, argv, {"[options]", {"dg-bench motion --bvh take.bvh --repeat 5"}, ""});
   const std::string path = args["bvh"].as<std::string>();
   const int repeat = std::max(1, args["repeat"].as<int>());
   std::ifstream in(path, std::ios::binary);

@@ -27,15 +27,10 @@ int run(int argc, char** argv) {
       ("audio", "its speech (default: the BVH's name with .wav, when it exists)", cxxopts::value<std::string>())
       ("seconds", "seconds of motion to render (0 = all)", cxxopts::value<double>()->default_value("20"))
       ("width", "pixels", cxxopts::value<int>()->default_value("1280"))
-      ("height", "pixels", cxxopts::value<int>()->default_value("720"))
-      ("threads", "threads (encoder and program)", cxxopts::value<int>()->default_value("2"))
-      ("h,help", "show this help");
-  const auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::printf("%s\n", opts.help().c_str());
-    return 0;
-  }
-  set_num_threads(args["threads"].as<int>());
+      ("height", "pixels", cxxopts::value<int>()->default_value("720"));
+  cli::add_threads_option(opts, "", "2");  // the program's and the video encoder's
+  const auto args = cli::parse(opts, argc, argv, {"[options]", {"dg-bench render --seconds 20 --threads 2"}, ""});
+  cli::apply_threads_option(args);
   const std::string path = args["bvh"].as<std::string>();
   DG_CHECK(std::filesystem::exists(path), "cannot open '", path, "' (give the motion with --bvh)");
   const Figure figure = figure_from_bvh(read_bvh(path), std::filesystem::path(path).filename().string());

@@ -39,17 +39,15 @@ Timed time_sequence(const Denoiser& model, const NoiseSchedule& base, SequenceOp
 
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-bench sample", "whole-file sampling speed of the full-size denoiser");
-  opts.add_options()("threads", "threads", cxxopts::value<int>()->default_value("2"))(
+  cli::add_threads_option(opts, "", "2");
+  opts.add_options()(
       "ddpm-seconds", "motion length for the 1000-step DDPM run", cxxopts::value<double>()->default_value("4"))(
       "ddim-seconds", "motion length for the 50-step DDIM runs", cxxopts::value<double>()->default_value("20"))(
-      "forward-only", "time the forward only")("no-torch", "skip the PyTorch reference")("h,help", "show help");
-  auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::puts(opts.help().c_str());
-    return 0;
-  }
-  const int threads = args["threads"].as<int>();
-  set_num_threads(threads);
+      "forward-only", "time the forward only");
+  bench::add_no_torch_option(opts);
+  const auto args = cli::parse(opts, argc, argv, {"[options]", {"dg-bench sample --threads 2"}, ""});
+  cli::apply_threads_option(args);
+  const int threads = num_threads();
   Generator init(1);
   DenoiserConfig cfg;  // the published DSG sizes, WavLM input, no text
   Denoiser model(cfg, init);

@@ -36,15 +36,11 @@ int run(int argc, char** argv) {
   opts.add_options()("config", "run configuration", cxxopts::value<std::string>()->default_value("configs/quickstart.yaml"))(
       "set", "override a configuration key (repeatable)")(
       "steps", "timed steps per mode (medians are reported)", cxxopts::value<int>()->default_value("20"))(
-      "rounds", "multiplies --steps", cxxopts::value<int>()->default_value("1"))(
-      "threads", "threads (0 = all cores)", cxxopts::value<int>()->default_value("0"))("h,help", "help");
-  auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::cout << opts.help() << "\n";
-    return 0;
-  }
+      "rounds", "multiplies --steps", cxxopts::value<int>()->default_value("1"));
+  dg::cli::add_threads_option(opts, "", "0");
+  const auto args = dg::cli::parse(opts, argc, argv, {"[options]", {"dg-bench train --config configs/quickstart.yaml --steps 20"}, ""});
   const dg::Config config = dg::load_config(args["config"].as<std::string>(), sets);
-  if (args["threads"].as<int>() > 0) dg::set_num_threads(args["threads"].as<int>());
+  dg::cli::apply_threads_option(args);
   const dg::TrainConfig& tc = config.train;
   const dg::DenoiserConfig mc = config.denoiser();
   const dg::WindowDataset data(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text(),

@@ -48,21 +48,15 @@ void print_words(const char* label, const std::vector<TimedWord>& words) {
 }
 
 int run(int argc, char** argv) {
-  cxxopts::Options opts("dg-bench transcribe",
-                        "speed and accuracy of the automatic transcript (PocketSphinx)\n"
-                        "  example: dg-bench transcribe --audio take.wav --seconds 20 --compare --words");
+  cxxopts::Options opts("dg-bench transcribe", "speed and accuracy of the automatic transcript (PocketSphinx)");
   opts.add_options()
     ("audio", "speech file (default: the speech fixture)", cxxopts::value<std::string>())
     ("reference", "reference word timings (default: the fixture's, with the default audio)", cxxopts::value<std::string>())
     ("seconds", "use only the first N seconds", cxxopts::value<double>())
     ("compare", "decode again with wider beams and 10 s pieces and report the agreement")
-    ("words", "print the transcripts")
-    ("h,help", "show this help");
-  auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::printf("%s\n", opts.help().c_str());
-    return 0;
-  }
+    ("words", "print the transcripts");
+  const auto args = dg::cli::parse(opts, argc, argv,
+                                   {"[options]", {"dg-bench transcribe --audio take.wav --seconds 20 --compare --words"}, ""});
   const bool default_audio = !args.count("audio");
   const std::string audio = default_audio ? kFixtures + "/speech/tts.wav" : args["audio"].as<std::string>();
   std::string reference = args.count("reference") ? args["reference"].as<std::string>() : "";

@@ -24,13 +24,10 @@ int run(int argc, char** argv) {
   opts.add_options()
     ("model", "a WavLM .pt (default: random Large weights written by PyTorch)", cxxopts::value<std::string>())
     ("reps", "timed forwards per side (the minimum is reported)", cxxopts::value<int>()->default_value("3"))
-    ("samples", "samples per window", cxxopts::value<int64_t>()->default_value("70400"))
-    ("h,help", "show this help");
-  auto args = opts.parse(argc, argv);
-  if (args.count("help")) {
-    std::printf("%s\nExample:\n  dg-bench wavlm --threads 2 --reps 3\n", opts.help().c_str());
-    return 0;
-  }
+    ("samples", "samples per window", cxxopts::value<int64_t>()->default_value("70400"));
+  dg::cli::add_threads_option(opts);
+  const auto args = dg::cli::parse(opts, argc, argv, {"[options]", {"dg-bench wavlm --threads 2 --reps 3"}, ""});
+  dg::cli::apply_threads_option(args);
   const int reps = std::max(1, args["reps"].as<int>());
   const int64_t n = args["samples"].as<int64_t>();
   const std::filesystem::path tmp = std::filesystem::temp_directory_path() / "dg_bench_wavlm";

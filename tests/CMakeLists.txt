@@ -61,6 +61,8 @@ dg_test_area(model     deepgesture     THREADS 2)
 dg_test_area(diffusion deepgesture     THREADS 2)
 dg_test_area(data      deepgesture     THREADS 2)
 dg_test_area(apps      dg_app_common   THREADS 2)
+# test_usage runs every program's --help.
+add_dependencies(test_apps dg-prepare dg-train dg-sample dg-forward dg-demo dg-render dg-import dg-eval dg-bench)
 # dg-eval: the metrics (src/eval) and the learning run (apps/common/learning_eval).
 dg_test_area(eval      dg_app_common   THREADS 2)
 add_dependencies(test_eval dg-eval dg-train)

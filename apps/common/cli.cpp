@@ -124,6 +124,18 @@ bool parse_number(const std::string& text, double& value) {
   return used == text.size() && used > 0;
 }
 
+void add_threads_option(cxxopts::Options& opts, const std::string& group, const std::string& default_value) {
+  if (default_value.empty())
+    opts.add_options(group)("threads", "threads (default: DG_THREADS, else all cores)", cxxopts::value<int>(), "N");
+  else
+    opts.add_options(group)("threads", "threads (0 = all cores)", cxxopts::value<int>()->default_value(default_value), "N");
+}
+
+void add_seed_option(cxxopts::Options& opts, const std::string& help, const std::string& default_value,
+                     const std::string& group) {
+  opts.add_options(group)("seed", help, cxxopts::value<uint64_t>()->default_value(default_value));
+}
+
 void apply_threads_option(const cxxopts::ParseResult& args, const std::string& option) {
   if (!args.count(option)) return;
   const int n = args[option].as<int>();

@@ -56,6 +56,14 @@ cxxopts::ParseResult parse_options(cxxopts::Options& opts, int argc, char** argv
 // and the notes. `groups` empty = every group.
 std::string help_text(cxxopts::Options& opts, const Usage& usage, const std::vector<std::string>& groups = {});
 
+// Declares --threads N in `group`, read back by apply_threads_option: the one name and help
+// text of the option. `default_value` "" leaves it unset (DG_THREADS, else every core); the
+// benchmarks fix theirs ("2") so that runs on different machines compare.
+void add_threads_option(cxxopts::Options& opts, const std::string& group = "", const std::string& default_value = "");
+// Declares --seed S (an unsigned 64-bit integer, so every program parses and names a bad one
+// alike); what it seeds differs from program to program, so the caller says it in `help`.
+void add_seed_option(cxxopts::Options& opts, const std::string& help, const std::string& default_value,
+                     const std::string& group = "");
 // --threads N, checked: 0 = the default (DG_THREADS, else every core); more than 4 threads per
 // core only slows the work down and is refused. Applied to the thread team when present.
 void apply_threads_option(const cxxopts::ParseResult& args, const std::string& option = "threads");

@@ -54,6 +54,7 @@ class EvalDataset {
 // that is removed at the end, also when an error ends the run.
 class ScratchFolder {
  public:
+  // The usual non-copyable owner (as TorchFile): the destructor removes the folder once.
   explicit ScratchFolder(const std::string& dir);
   ~ScratchFolder();
   ScratchFolder(const ScratchFolder&) = delete;

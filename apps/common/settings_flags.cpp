@@ -26,8 +26,8 @@ void add_settings_flags(cxxopts::Options& opts) {
      cxxopts::value<std::string>(), "FILE")
     ("wavlm", "for a WavLM-feature model: WavLM-Large.pt, so --audio can be a sound file", cxxopts::value<std::string>(),
      "FILE")
-    ("threads", "threads (default: DG_THREADS, else all cores)", cxxopts::value<int>(), "N")
     ("no-progress", "no progress bar");
+  cli::add_threads_option(opts, "model");
 }
 
 SampleSettings read_settings_flags(const cxxopts::ParseResult& args) {

@@ -53,16 +53,13 @@ int run(int argc, char** argv) {
      cxxopts::value<int>()->default_value("-1"))
     ("encoder", "also FGD in this gesture autoencoder's embedding (dg-eval train-encoder)",
      cxxopts::value<std::string>()->default_value(""))
-    ("json", "also write the figures as JSON", cxxopts::value<std::string>()->default_value(""))
-    ("h,help", "show this help");
-  auto args = cli::parse_options(opts, argc, argv);
-  if (args.count("help")) {
-    std::puts(opts.help().c_str());
-    std::puts("Example:\n  dg-eval --real data/synthetic/takes/valid --generated runs/quickstart/samples \\\n"
-              "    --audio data/synthetic/takes/valid --checkpoint runs/quickstart/ckpt-000800.h5 --json score.json\n"
-              "Other commands: dg-eval fgd | learning | sample-and-score (dg-eval <command> --help)");
-    return 0;
-  }
+    ("json", "also write the figures as JSON", cxxopts::value<std::string>()->default_value(""));
+  const auto args = cli::parse(
+      opts, argc, argv,
+      {"--real DIR --generated DIR [options]",
+       {"dg-eval --real data/synthetic/takes/valid --generated runs/quickstart/samples \\\n"
+        "    --audio data/synthetic/takes/valid --checkpoint runs/quickstart/ckpt-000800.h5 --json score.json"},
+       "Other commands: dg-eval fgd | learning | sample-and-score | train-encoder (dg-eval <command> --help)"});
   DG_CHECK(args.count("real") && args.count("generated"), "give --real DIR and --generated DIR (or a command; see --help)");
   std::string stats_path = args["stats"].as<std::string>();
   const std::string ck = args["checkpoint"].as<std::string>();

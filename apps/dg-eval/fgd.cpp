@@ -16,17 +16,12 @@ int run(int argc, char** argv) {
   cxxopts::Options opts("dg-eval fgd", "Fréchet distance between two (n, d) feature sets (.npy, float32 or float64)");
   opts.add_options()
     ("json", "also write {\"fgd\": ...} to this file", cxxopts::value<std::string>()->default_value(""))
-    ("files", "REAL.npy GENERATED.npy", cxxopts::value<std::vector<std::string>>())
-    ("h,help", "show this help");
+    ("files", "REAL.npy GENERATED.npy", cxxopts::value<std::vector<std::string>>());
   opts.parse_positional({"files"});
-  opts.positional_help("REAL.npy GENERATED.npy");
-  auto args = cli::parse_options(opts, argc, argv);
-  if (args.count("help")) {
-    std::puts(opts.help().c_str());
-    std::puts("FGD = |mu_r - mu_g|^2 + Tr(S_r + S_g - 2 (S_r S_g)^1/2), covariances unbiased (n - 1).\n"
-              "Example:\n  dg-eval fgd real_features.npy generated_features.npy\n  fgd=12.345");
-    return 0;
-  }
+  const auto args = cli::parse(opts, argc, argv,
+                               {"REAL.npy GENERATED.npy [--json FILE]",
+                                {"dg-eval fgd real_features.npy generated_features.npy   # prints fgd=12.345"},
+                                "FGD = |mu_r - mu_g|^2 + Tr(S_r + S_g - 2 (S_r S_g)^1/2), covariances unbiased (n - 1)."});
   DG_CHECK(args.count("files") && args["files"].as<std::vector<std::string>>().size() == 2,
            "give two files: REAL.npy GENERATED.npy");
   const auto files = args["files"].as<std::vector<std::string>>();

@@ -9,8 +9,8 @@
 #include "data/speech_input.hpp"
 #include "eval_dataset.hpp"
 #include "gesture_encoder.hpp"
+#include "held_out_flags.hpp"
 #include "score_output.hpp"
-#include "settings_flags.hpp"
 #include "tensor/error.hpp"
 #include "text_output.hpp"
 
@@ -18,46 +18,33 @@ namespace {
 using namespace dg;
 namespace fs = std::filesystem;
 
+const cli::Usage kUsage{
+    kHeldOutSynopsis,
+    {"dg-eval sample-and-score --checkpoint runs/quickstart/ckpt-000800.h5 \\\n"
+     "    --dataset data/synthetic/dataset.h5 --sampler ddim --steps 50 --json score.json"},
+    "MSE and fgd_features are in the space normalised with the checkpoint's statistics."};
+
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-eval sample-and-score",
                         "sample the held-out speeches of a dataset in their own emotion and score them against the "
                         "recordings");
+  add_held_out_flags(opts, "the first seed", "<clip>.seed<k>.bvh");
   opts.add_options()
-    ("dataset", "dg-prepare dataset (HDF5); its valid clips are sampled", cxxopts::value<std::string>())
     ("seeds", "samples per speech (seeds seed, seed+1, ...); 2 or more give diversity",
      cxxopts::value<int>()->default_value("2"))
-    ("seed", "the first seed", cxxopts::value<uint64_t>()->default_value("0"))
-    ("max-clips", "sample only the first N held-out clips (0 = all)", cxxopts::value<int64_t>()->default_value("0"))
-    ("out-dir", "keep the sampled BVHs here (<clip>.seed<k>.bvh); default: a temporary folder",
-     cxxopts::value<std::string>()->default_value(""))
     ("encoder", "also FGD in this gesture autoencoder's embedding (dg-eval train-encoder)",
-     cxxopts::value<std::string>()->default_value(""))
-    ("json", "also write the figures as JSON", cxxopts::value<std::string>()->default_value(""))
-    ("h,help", "show this help");
-  add_settings_flags(opts);
-  auto args = cli::parse_options(opts, argc, argv);
-  if (args.count("help")) {
-    std::puts(opts.help({"", "model"}).c_str());
-    std::puts("Example:\n  dg-eval sample-and-score --checkpoint runs/quickstart/ckpt-000800.h5 \\\n"
-              "    --dataset data/synthetic/dataset.h5 --sampler ddim --steps 50 --json score.json\n"
-              "MSE and fgd_features are in the space normalised with the checkpoint's statistics.");
-    return 0;
-  }
-  SampleSettings settings = read_settings_flags(args);
-  DG_CHECK(args.count("dataset"), "--dataset is required");
+     cxxopts::value<std::string>()->default_value(""));
+  const auto args = cli::parse(opts, argc, argv, kUsage);
+  HeldOutSampling h = read_held_out_flags(args);
+  SampleSettings& settings = h.settings;
   const int seeds = args["seeds"].as<int>();
-  DG_CHECK(seeds >= 1, "--seeds must be >= 1, got ", seeds);
-  const int64_t max_clips = args["max-clips"].as<int64_t>();
-  DG_CHECK(max_clips >= 0, "--max-clips must be >= 0, got ", max_clips);
-  const uint64_t seed = args["seed"].as<uint64_t>();
-  const std::string json = args["json"].as<std::string>();
-  cli::apply_threads_option(args);
+  DG_USAGE_CHECK(seeds >= 1, "--seeds must be >= 1, got ", seeds);
 
-  const SamplingModel model = load_sampling_model(args["checkpoint"].as<std::string>());
-  const EvalDataset data(args["dataset"].as<std::string>(), model);
+  const SamplingModel model = load_sampling_model(h.checkpoint);
+  const EvalDataset data(h.dataset, model);
   std::vector<StoredClip> valid = data.clips("valid");
   DG_CHECK(!valid.empty(), data.path(), ": no held-out (split = valid) clips to sample");
-  if (max_clips > 0 && static_cast<int64_t>(valid.size()) > max_clips) valid.resize(max_clips);
+  if (h.max_clips > 0 && static_cast<int64_t>(valid.size()) > h.max_clips) valid.resize(h.max_clips);
   settings.audio_fps = data.header().fps;  // the stored speech is frame-aligned with the motion
 
   ScoreOptions o;
@@ -67,7 +54,7 @@ int run(int argc, char** argv) {
     encoder = load_gesture_encoder(args["encoder"].as<std::string>());
     o.embed = [&](const FeatureMatrix& raw) { return embed_motion(encoder, raw); };
   }
-  ScratchFolder dir(args["out-dir"].as<std::string>());
+  ScratchFolder dir(h.out_dir);
   std::vector<ScoredMotion> real, gen;
   int skipped = 0;
   for (const StoredClip& c : valid) {
@@ -91,7 +78,7 @@ int run(int argc, char** argv) {
       SampleJob job;
       job.audio = speech;
       job.emotion = real.back().emotion;
-      job.seed = seed + static_cast<uint64_t>(k);
+      job.seed = h.seed + static_cast<uint64_t>(k);
       job.out = (fs::path(dir.path()) / (c.name + ".seed" + std::to_string(job.seed) + ".bvh")).string();
       const JobResult r = run_sample_job(model, job, settings);
       if (settings.progress) std::fprintf(stderr, "%s\n", job_summary(job, r, settings).c_str());
@@ -103,7 +90,7 @@ int run(int argc, char** argv) {
   ScoreReport report = score_sets(real, gen, o);
   report.notes.emplace_back("beat_onsets", real.empty() || std::isnan(real[0].beat_consistency) ? "none" : "waveform");
   report.figures.emplace_back("skipped_clips", skipped);
-  if (!json.empty()) write_text_file(json, score_json(report));
+  if (!h.json.empty()) write_text_file(h.json, score_json(report));
   std::fputs(format_score(report).c_str(), stdout);
   return 0;
 }

@@ -66,18 +66,15 @@ int run(int argc, char** argv) {
     ("steps", "training steps", cxxopts::value<int64_t>()->default_value("1000"))
     ("batch", "windows per step", cxxopts::value<int64_t>()->default_value("32"))
     ("lr", "AdamW learning rate", cxxopts::value<double>()->default_value("1e-3"))
-    ("seed", "random seed", cxxopts::value<uint64_t>()->default_value("1"))
     ("checkpoint-every", "also write the file every N steps (0 = only at the end)",
-     cxxopts::value<int64_t>()->default_value("500"))
-    ("threads", "threads (0 = all cores)", cxxopts::value<int>()->default_value("0"))
-    ("h,help", "show this help");
-  auto args = cli::parse_options(opts, argc, argv);
-  if (args.count("help")) {
-    std::puts(opts.help().c_str());
-    std::puts("Example:\n  dg-eval train-encoder --dataset data/synthetic/dataset.h5 -o runs/encoder.h5\n"
-              "  dg-eval --real R --generated G --encoder runs/encoder.h5   # adds fgd_encoder");
-    return 0;
-  }
+     cxxopts::value<int64_t>()->default_value("500"));
+  cli::add_seed_option(opts, "random seed", "1");
+  cli::add_threads_option(opts, "", "0");
+  const auto args = cli::parse(opts, argc, argv,
+                               {"--dataset DATASET.h5 -o ENCODER.h5 [options]",
+                                {"dg-eval train-encoder --dataset data/synthetic/dataset.h5 -o runs/encoder.h5",
+                                 "dg-eval --real R --generated G --encoder runs/encoder.h5   # adds fgd_encoder"},
+                                ""});
   DG_CHECK(args.count("dataset"), "--dataset is required");
   DG_CHECK(args.count("output"), "-o/--output is required");
   const int64_t steps = args["steps"].as<int64_t>(), B = args["batch"].as<int64_t>();
@@ -87,9 +84,7 @@ int run(int argc, char** argv) {
   DG_CHECK(every >= 0, "--checkpoint-every must be >= 0, got ", every);
   const double lr = args["lr"].as<double>();
   DG_CHECK(lr > 0 && std::isfinite(lr), "--lr must be > 0, got ", lr);
-  const int threads = args["threads"].as<int>();
-  DG_CHECK(threads >= 0, "--threads must be >= 0, got ", threads);
-  set_num_threads(threads > 0 ? threads : default_num_threads());
+  cli::apply_threads_option(args);
   const std::string dataset = args["dataset"].as<std::string>(), out = args["output"].as<std::string>();
 
   DG_CHECK(std::filesystem::exists(dataset), dataset, ": no such dataset");

@@ -20,18 +20,14 @@ int run(int argc, char** argv, dg::TorchModelNaming naming, const char* name) {
     ("stats", "motion normalisation statistics: a directory with mean/std as .npz, .npy or .csv "
               "(optionally prefixed dsg_), or a dg-prepare dataset .h5", cxxopts::value<std::string>())
     ("skeleton", "any BVH of the skeleton the training data used (e.g. a ZeroEGGS take)", cxxopts::value<std::string>())
-    ("o,output", "the checkpoint to write (.h5)", cxxopts::value<std::string>())
-    ("h,help", "show this help");
+    ("o,output", "the checkpoint to write (.h5)", cxxopts::value<std::string>());
   opts.parse_positional({"input"});
-  opts.positional_help("MODEL.pt");
-  opts.custom_help("MODEL.pt --stats DIR --skeleton TAKE.bvh -o OUT.h5");
-  auto args = dg::cli::parse_options(opts, argc, argv);
-  if (args.count("help")) {
-    std::printf("%s\nExample:\n  %s model000450000.pt --stats dsg_stats/ --skeleton 001_Neutral_0_x_1_0.bvh -o dsg.h5\n"
-                "  dg-sample --checkpoint dsg.h5 --audio speech_wavlm.npy --emotion Happy --out speech.bvh\n",
-                opts.help().c_str(), program.c_str());
-    return 0;
-  }
+  const dg::cli::Usage usage{
+      "MODEL.pt --stats DIR --skeleton TAKE.bvh -o OUT.h5",
+      {program + " model000450000.pt --stats dsg_stats/ --skeleton 001_Neutral_0_x_1_0.bvh -o dsg.h5",
+       "dg-sample --checkpoint dsg.h5 --audio speech_wavlm.npy --emotion Happy --out speech.bvh"},
+      ""};
+  const auto args = dg::cli::parse(opts, argc, argv, usage);
   DG_CHECK(args.count("input"), "no .pt file given (see --help)");
   for (const char* k : {"stats", "skeleton", "output"}) DG_CHECK(args.count(k), "missing --", k, " (see --help)");
   dg::DsgImportOptions o;

@@ -204,8 +204,8 @@ int run(int argc, char** argv) {
     ("subwords", "with a .bin model, give unknown words their subword vector (the reference uses zeros)")
     ("tier", "TextGrid tier with the words", cxxopts::value<std::string>()->default_value("words"))
     ("strict", "a failing clip stops the build (default: report and skip it)")
-    ("threads", "threads (default: DG_THREADS, else all cores)", cxxopts::value<int>(), "N")
     ("transcribe", "transcribe takes without a TextGrid/.words.tsv (PocketSphinx) into <output>.words/");
+  dg::cli::add_threads_option(opts);
   dg::prepare::add_synthetic_flags(opts);
   dg::add_transcript_flags(opts);
   opts.parse_positional({"input"});

@@ -15,8 +15,8 @@
 namespace dg::prepare {
 
 void add_synthetic_flags(cxxopts::Options& opts) {
+  cli::add_seed_option(opts, "synthetic: random seed", "1", "synthetic");
   opts.add_options("synthetic")
-    ("seed", "synthetic: random seed", cxxopts::value<uint64_t>()->default_value("1"))
     ("train-takes", "synthetic: train takes per style (>= 1)", cxxopts::value<int>()->default_value("10"))
     ("valid-takes", "synthetic: valid takes per style (>= 0)", cxxopts::value<int>()->default_value("1"))
     ("seconds", "synthetic: length of each take", cxxopts::value<double>()->default_value("16"))

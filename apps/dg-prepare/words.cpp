@@ -67,21 +67,15 @@ namespace {
 
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-prepare words",
-                        "automatic transcript of one speech file (PocketSphinx, US English) as 'start end word' lines\n"
-                        "  example: dg-prepare words speech.wav -o speech.words.tsv");
+                        "automatic transcript of one speech file (PocketSphinx, US English) as 'start end word' lines");
   opts.add_options()
     ("input", "speech file (wav, flac, ogg, ...; any rate, mono or stereo)", cxxopts::value<std::string>())
     ("o,output", "output .words.tsv", cxxopts::value<std::string>())
-    ("no-progress", "no progress line on long speech")
-    ("h,help", "show this help");
+    ("no-progress", "no progress line on long speech");
   add_transcript_flags(opts);
   opts.parse_positional({"input"});
-  opts.positional_help("SPEECH");
-  auto args = cli::parse_options(opts, argc, argv);
-  if (args.count("help")) {
-    std::printf("%s\n", opts.help({"", "transcript"}).c_str());
-    return 0;
-  }
+  const auto args = cli::parse(opts, argc, argv, {"SPEECH -o SPEECH.words.tsv [options]",
+                                                  {"dg-prepare words speech.wav -o speech.words.tsv"}, ""});
   DG_CHECK(args.count("input"), "no speech file (see --help)");
   DG_CHECK(args.count("output"), "no output file: give -o SPEECH.words.tsv");
   const std::string in = args["input"].as<std::string>(), out = args["output"].as<std::string>();

@@ -35,11 +35,13 @@ const cli::Usage kUsage{
     "  speech/a.wav,Sad,out/a_sad.bvh,1\n"
     "Every row is checked before the first job runs."};
 
+// Alike in shape to dg-sample's own prologue (usage text, then the options); the shared options are settings_flags.
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-sample batch", "run a CSV of sampling jobs with one model load");
   opts.add_options()
-    ("jobs", "the job list (CSV, columns below)", cxxopts::value<std::string>())
-    ("seed", "seed for rows without one", cxxopts::value<uint64_t>()->default_value("0"))
+    ("jobs", "the job list (CSV, columns below)", cxxopts::value<std::string>());
+  cli::add_seed_option(opts, "seed for rows without one", "0");
+  opts.add_options()
     ("transcribe", "rows without words: transcribe the speech (PocketSphinx; automatic for text models)");
   add_settings_flags(opts);
   add_transcript_flags(opts);

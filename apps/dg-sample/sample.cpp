@@ -30,8 +30,9 @@ int run(int argc, char** argv) {
     ("emotion2", "second emotion to interpolate with (see --mix)", cxxopts::value<std::string>(), "E")
     ("mix", "with --emotion2: interpolation gamma in [0, 1]; 1 = --emotion, 0 = --emotion2 (default: 0.5)",
      cxxopts::value<double>(), "GAMMA")
-    ("intensity", "scale of the emotion one-hot (> 0)", cxxopts::value<double>()->default_value("1"))
-    ("seed", "random seed", cxxopts::value<uint64_t>()->default_value("0"))
+    ("intensity", "scale of the emotion one-hot (> 0)", cxxopts::value<double>()->default_value("1"));
+  cli::add_seed_option(opts, "random seed", "0");
+  opts.add_options()
     ("out", "output BVH (60 fps)", cxxopts::value<std::string>(), "OUT.bvh")
     ("features-out", "also write the model's normalised 20 fps features (.npy or .csv; decode them with "
                      "dg-prepare bvh F --stats CK.h5)", cxxopts::value<std::string>(), "F");

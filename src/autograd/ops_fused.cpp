@@ -94,6 +94,7 @@ Var linear_dropout_add_layer_norm(const Var& x, const Var& in, const Var& weight
 Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const Var& bias, const Var& ln_weight,
                           const Var& ln_bias, double p_in, double p_out, bool training, Generator& gen, double eps) {
   const Tensor& X = x.value();
+  // Its shape follows linear_dropout_add_layer_norm's; what they share is check_residual_linear and ResidualNorm.
   const Tensor& H = h.value();
   const Tensor& W = weight.value();
   check_residual_linear("feed_forward_residual", X, H, weight, bias, ln_weight, ln_bias);

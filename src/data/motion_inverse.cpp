@@ -8,6 +8,7 @@
 
 DG_NAMESPACE_BEGIN
 
+// A name -> enum parser like train's parse_data_loading: each names its own choices in its error.
 Upsample parse_upsample(const std::string& name) {
   if (name == "repeat") return Upsample::Repeat;
   if (name == "linear") return Upsample::Linear;

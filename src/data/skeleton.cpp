@@ -67,6 +67,7 @@ Skeleton zeggs_skeleton(const std::vector<Vec3>& offsets) {
     s.names.push_back(side + "ForeArmEnd"), s.parents.push_back(shoulder + 3);
     s.names.push_back(side + "ArmEnd"), s.parents.push_back(shoulder + 2);
   }
+  // Alike in shape to the arm loop, but other joints and parents: spelled out to read against the BVH.
   // Each leg: up-leg, leg, foot, toe, then the end joints of toe, leg and up-leg.
   for (const std::string side : {"Right", "Left"}) {
     const int up = s.joints();

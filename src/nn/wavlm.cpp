@@ -136,6 +136,7 @@ WavLMConfig wavlm_config_from_cfg(const PyValue& cfg, const std::string& what) {
       field = v->s;
     }
   };
+  // One line per cfg key (alike in shape by nature; the readers above hold the checks once).
   string("extractor_mode", c.extractor_mode);
   integer("encoder_layers", c.encoder_layers);
   integer("encoder_embed_dim", c.encoder_embed_dim);

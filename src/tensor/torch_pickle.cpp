@@ -205,6 +205,7 @@ class Unpickler {
           set_items(stack_.back(), kv);
           break;
         }
+        // One and many of a kind (SETITEM/SETITEMS, APPEND/APPENDS): parallel cases of the opcode switch.
         case 'a': {  // APPEND
           PyValue v = pop();
           need(1);

@@ -14,9 +14,12 @@
 
 namespace {
 const std::vector<std::string> kPrograms = {"dg-prepare", "dg-train", "dg-sample", "dg-forward", "dg-demo"};
-const std::vector<std::string> kCommands = {"dg-prepare", "dg-prepare features", "dg-prepare bvh", "dg-prepare audio",
-                                            "dg-train",   "dg-sample",           "dg-sample batch", "dg-forward",
-                                            "dg-demo"};
+const std::vector<std::string> kCommands = {
+    "dg-prepare", "dg-prepare features", "dg-prepare bvh", "dg-prepare audio", "dg-prepare words", "dg-train",
+    "dg-sample", "dg-sample batch", "dg-forward", "dg-demo", "dg-render", "dg-import dsg", "dg-import deepgesture",
+    "dg-eval", "dg-eval fgd", "dg-eval learning", "dg-eval sample-and-score", "dg-eval train-encoder",
+    "dg-bench gemm", "dg-bench model", "dg-bench audio", "dg-bench motion", "dg-bench render", "dg-bench sample",
+    "dg-bench train", "dg-bench transcribe", "dg-bench wavlm"};
 }  // namespace
 
 TEST_CASE("every program prints its version and exits 0", "[usage]") {
