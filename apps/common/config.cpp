@@ -198,11 +198,17 @@ void read_field(Config& c, const std::string& section, const std::string& key, c
   DG_FAIL(at, ": unknown section '", section, "' (sections: model, diffusion, data, train)");
 }
 
+// A section or key name: YAML allows any node as a key ("? [a, b]: 1"), the schema only names.
+std::string key_name(const std::string& source, const YAML::Node& key, const char* what) {
+  DG_CHECK(key.IsScalar(), where(source, key), ": expected a ", what, " name, got ", scalar_text(key));
+  return key.Scalar();
+}
+
 void read_document(Config& c, const YAML::Node& root) {
   if (!root || root.IsNull()) return;  // an empty file: all defaults
   DG_CHECK(root.IsMap(), where(c.source, root), ": the configuration must be a mapping of sections");
   for (const auto& sec : root) {
-    const std::string section = sec.first.as<std::string>();
+    const std::string section = key_name(c.source, sec.first, "section");
     const YAML::Node& body = sec.second;
     // Unknown sections are reported even when empty.
     bool known = false;
@@ -210,7 +216,8 @@ void read_document(Config& c, const YAML::Node& root) {
     DG_CHECK(known, where(c.source, sec.first), ": unknown section '", section, "' (sections: model, diffusion, data, train)");
     if (body.IsNull()) continue;
     DG_CHECK(body.IsMap(), where(c.source, sec.first), ": section '", section, "' must be a mapping of keys");
-    for (const auto& kv : body) read_field(c, section, kv.first.as<std::string>(), kv.second, where(c.source, kv.first));
+    for (const auto& kv : body)
+      read_field(c, section, key_name(c.source, kv.first, "key"), kv.second, where(c.source, kv.first));
   }
 }
 
@@ -245,7 +252,13 @@ Config parse_config(const std::string& yaml_text, const std::string& source, con
   } catch (const YAML::ParserException& e) {
     DG_FAIL(source, ":", e.mark.line + 1, ": YAML syntax error: ", e.msg);
   }
-  read_document(c, root);
+  // The schema checks every node before converting it; should yaml-cpp still throw (a node
+  // kind nobody thought of), the user sees where rather than an unnamed library exception.
+  try {
+    read_document(c, root);
+  } catch (const YAML::Exception& e) {
+    DG_FAIL(source, e.mark.is_null() ? std::string() : ":" + std::to_string(e.mark.line + 1), ": ", e.msg);
+  }
   validate(c);
   for (const auto& o : overrides) apply_override(c, o);
   return c;

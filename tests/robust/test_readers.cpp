@@ -213,6 +213,18 @@ TEST_CASE("YAML config: absurd model sizes are errors naming the file and key", 
   expect_error([&] { dg::parse_config("model: [1, 2\n", "broken.yaml"); }, {"broken.yaml"});
 }
 
+
+// A fuzz finding (fuzz_yaml_config): YAML allows a mapping or a list as a key ("? ..."), and
+// converting one to a name threw yaml-cpp's own exception past the reader (std::terminate).
+TEST_CASE("YAML config: a section or key that is a mapping or a list names the file and line", "[robust][config]") {
+  // The crashing input, reduced: "? styl mot layedrs: C" is a section whose key is a mapping.
+  expect_error([&] { dg::parse_config("? style mot layers: C\n", "key.yaml"); },
+               {"key.yaml:1", "section name", "a mapping"});
+  expect_error([&] { dg::parse_config("? [model, train]\n: {}\n", "key.yaml"); }, {"key.yaml:1", "a list"});
+  expect_error([&] { dg::parse_config("model:\n  ? {layers: 2}\n  : 3\n", "key.yaml"); },
+               {"key.yaml:2", "key name", "a mapping"});
+  expect_error([&] { dg::parse_config("train:\n  ? [lr]\n", "key.yaml"); }, {"key.yaml:2", "key name", "a list"});
+}
 TEST_CASE("audio: a truncated or fake WAV is an error naming the file", "[robust][audio]") {
   const Scratch d("audio");
   dg::write_wav(d / "ok.wav", std::vector<float>(1600, 0.1f), 16000);
