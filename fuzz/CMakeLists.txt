@@ -51,6 +51,16 @@ foreach(t ${DG_FUZZ_TARGETS})
                    -DCORPUS=${CMAKE_CURRENT_BINARY_DIR}/corpus/${t} -DSECONDS=${DG_FUZZ_SECONDS} -DMAX_LEN=${_len}
                    -DFIXTURES=${_fixtures} -DFIXTURE_GLOB=${_glob_${t}} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.cmake)
   math(EXPR _timeout "${DG_FUZZ_SECONDS} * 3 + 60")
+  set(_asan detect_leaks=1)
+  if(t STREQUAL "h5")
+    # libhdf5 (C, not instrumented) mallocs sizes it decodes from the file before checking them
+    # against the file's end (1.10.8: an object header continuation's length, in H5Fopen). A
+    # normal malloc returns NULL for an absurd size and libhdf5 fails the call, which our reader
+    # reports naming the file; ASan would abort instead. Let malloc fail as it does outside
+    # ASan. C++ allocations (ours: operator new) are still reported by ASan, and ours through
+    # aligned_alloc throw std::bad_alloc, which the target does not catch.
+    string(APPEND _asan ":allocator_may_return_null=1")
+  endif()
   set_tests_properties(fuzz:${t} PROPERTIES TIMEOUT ${_timeout}
-                       ENVIRONMENT "ASAN_OPTIONS=detect_leaks=1;LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp;UBSAN_OPTIONS=print_stacktrace=1;DG_THREADS=1")
+                       ENVIRONMENT "ASAN_OPTIONS=${_asan};LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan.supp;UBSAN_OPTIONS=print_stacktrace=1;DG_THREADS=1")
 endforeach()

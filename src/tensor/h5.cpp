@@ -230,9 +230,28 @@ struct Opened {
   std::vector<hsize_t> dims;
 };
 
+// Compression ratios beyond this are not data but a corrupt header: deflate's limit is 1032:1.
+constexpr uint64_t kMaxExpansion = 1100;
+// Below this the stored size is not worth checking (and not worth a chunk-index walk).
+constexpr uint64_t kCheckStorageFrom = 1 << 20;
+
+// A corrupt header can claim a shape whose data the file does not hold: libhdf5 then reads fill
+// values into whatever we allocated. Refuse a dataset claiming far more bytes (`numel` elements
+// of its file type) than the file stores for it, before allocating for it.
+void check_data_in_file(hid_t ds, const std::string& where, uint64_t numel) {
+  Handle type(H5Dget_type(ds), H5Tclose);
+  DG_CHECK(type.ok(), "cannot read the element type of ", where, " (corrupt file?)");
+  if (H5Tis_variable_str(type.get()) > 0) return;  // the strings live in a heap; libhdf5 sizes them
+  const uint64_t claimed = checked_bytes(numel, H5Tget_size(type.get()));
+  if (claimed < kCheckStorageFrom) return;
+  const uint64_t stored = H5Dget_storage_size(ds);  // 0 when nothing is written (or on failure)
+  DG_CHECK(claimed / kMaxExpansion <= stored, where, ": the shape claims ", claimed, " bytes of data but the file ",
+           "stores ", stored, " for it (corrupt or truncated file?)");
+}
+
 Opened open_dataset(hid_t file, const std::string& where, const std::string& path) {
   Handle ds(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
-  DG_CHECK(ds.ok(), "missing dataset ", where);
+  DG_CHECK(ds.ok(), "cannot open dataset ", where, " (missing, or a corrupt file?)");
   Handle space(H5Dget_space(ds.get()), H5Sclose);
   const int nd = space.ok() ? H5Sget_simple_extent_ndims(space.get()) : -1;
   DG_CHECK(nd >= 0, "cannot read the shape of ", where);
@@ -244,6 +263,7 @@ Opened open_dataset(hid_t file, const std::string& where, const std::string& pat
     DG_CHECK(d <= static_cast<hsize_t>(INT64_MAX) && (d == 0 || numel <= UINT64_MAX / d), where, ": absurd shape (corrupt file?)");
     numel *= d;
   }
+  check_data_in_file(ds.get(), where, numel);
   check_fits_in_memory(checked_bytes(numel, 8), where);
   return Opened{std::move(ds), std::move(space), std::move(dims)};
 }

@@ -54,6 +54,32 @@ inline std::string with_global_heap_object(const std::string& good, const std::s
   return out;
 }
 
+// A copy of `good` whose root group's object header continuation message (a version 0
+// superblock and version 1 object headers, as libhdf5 writes by default) claims `length`
+// bytes for the continued header; returns the copy's path. REQUIREs that there is one.
+inline std::string with_root_continuation_length(const std::string& good, const std::string& out, uint64_t length) {
+  std::ifstream in(good, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto le = [&](size_t at, int n) {
+    uint64_t v = 0;
+    for (int i = 0; i < n; ++i) v |= static_cast<uint64_t>(static_cast<unsigned char>(bytes.at(at + i))) << (8 * i);
+    return v;
+  };
+  REQUIRE(bytes.size() > 0x48);
+  REQUIRE(bytes[8] == 0);  // superblock version 0: the root's object header address at byte 64
+  const size_t header = le(0x40, 8);
+  REQUIRE(bytes.at(header) == 1);  // object header version 1: 16 bytes of prefix, then messages
+  const size_t end = header + 16 + le(header + 8, 4);
+  for (size_t m = header + 16; m + 8 <= end; m += 8 + le(m + 2, 2)) {
+    if (le(m, 2) != 0x10) continue;  // 0x10: continuation (offset, length)
+    for (int i = 0; i < 8; ++i) bytes[m + 8 + 8 + i] = static_cast<char>((length >> (8 * i)) & 0xff);
+    write_text(out, bytes);
+    return out;
+  }
+  FAIL("no continuation message in the root group's object header of " << good);
+  return out;
+}
+
 // Files in `dir` (recursively) whose names contain ".tmp." — a temporary left behind.
 inline std::vector<std::string> temporaries_in(const std::string& dir) {
   std::vector<std::string> out;

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <hdf5.h>
+
 #include "config.hpp"
 #include "data/audio_io.hpp"
 #include "data/bvh.hpp"
@@ -283,6 +285,51 @@ TEST_CASE("HDF5: a corrupt global heap (libhdf5 1.10.8 loops forever on it) is a
   const std::string big = with_global_heap_object(good, d / "big.h5", 1, uint64_t{1} << 40);
   expect_error([&] { dg::H5File f(big, dg::H5File::Mode::Read); f.attr_string("/", "format"); },
                {big, "global heap", "past the collection's end"});
+}
+
+// A fuzz finding (fuzz_h5): libhdf5 1.10.8 allocates an object header's continuation chunk at
+// the length the file claims before checking it against the file's end (ASan:
+// allocation-size-too-big inside H5Fopen). The allocation fails, libhdf5 fails the open, and
+// the reader must say which file.
+TEST_CASE("HDF5: an object header continuation claiming exabytes is an error naming the file", "[robust][h5]") {
+  const Scratch d("continuation");
+  const std::string good = d / "good.h5";
+  dg::write_h5_atomically(good, [](dg::H5File& f) {
+    for (int i = 0; i < 12; ++i) f.set_attr("/", "attribute_" + std::to_string(i), std::string(40, 'x'));
+    f.write_i64("/values", {1, 2, 3}, dg::Shape({3}));
+  });
+  {
+    dg::H5File f(good, dg::H5File::Mode::Read);
+    CHECK(f.attr_string("/", "attribute_11") == std::string(40, 'x'));
+  }
+  // The crashing input's length: bytes "em" of a dataset name over the high end of the field.
+  const std::string bad = with_root_continuation_length(good, d / "bad.h5", 0x6d650000000000e0);
+  expect_error([&] { dg::H5File f(bad, dg::H5File::Mode::Read); f.read_i64("/values"); }, {bad});
+}
+
+// A dataset whose header claims a large shape the file holds no data for (never written, or a
+// corrupt shape): refused from the stored size before the reader allocates for the shape.
+TEST_CASE("HDF5: a dataset claiming far more data than the file stores is refused before allocating", "[robust][h5]") {
+  const Scratch d("unwritten");
+  const std::string p = d / "sparse.h5";
+  {
+    // HDF5's C API: our writer always writes what it creates. Chunked, nothing written: a
+    // 400 MB float32 (100000, 1000) that stores no bytes (HDF5 reads it as fill values).
+    const hid_t file = H5Fcreate(p.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hsize_t dims[2] = {100000, 1000}, chunk[2] = {1000, 1000};
+    const hid_t space = H5Screate_simple(2, dims, nullptr);
+    const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    REQUIRE(H5Pset_chunk(dcpl, 2, chunk) >= 0);
+    const hid_t ds = H5Dcreate2(file, "/motion", H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    REQUIRE(ds >= 0);
+    H5Dclose(ds);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    REQUIRE(H5Fclose(file) >= 0);
+  }
+  dg::H5File f(p, dg::H5File::Mode::Read);
+  expect_error([&] { f.read("/motion"); }, {p + ":/motion", "claims 400000000 bytes", "stores 0"});
+  expect_error([&] { f.read_rows("/motion", 0, 1); }, {p + ":/motion", "stores 0"});
 }
 
 TEST_CASE("checkpoint: a corrupt global heap in the configuration is an error naming the file", "[robust][checkpoint][h5]") {
