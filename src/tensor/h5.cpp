@@ -361,14 +361,19 @@ std::vector<std::string> H5File::read_strings(const std::string& path) const {
   if (H5Tis_variable_str(ftype.get()) > 0) {
     Handle mtype = variable_string_type(ftype.get());
     check_fits_in_memory(checked_bytes(n, sizeof(char*)), where(path));
-    std::vector<char*> ptrs(n, nullptr);
+    // libhdf5 allocates each string it reads; a read failing partway (a corrupt heap collection
+    // after the first strings) leaves those allocated, so every non-null one is freed, always.
+    struct Strings {
+      std::vector<char*> ptrs;
+      ~Strings() {
+        for (char* p : ptrs) H5free_memory(p);
+      }
+    } strings{std::vector<char*>(n, nullptr)};
     take_heap_complaint();
-    DG_CHECK(H5Dread(o.ds.get(), mtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) >= 0, "cannot read ",
+    DG_CHECK(H5Dread(o.ds.get(), mtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, strings.ptrs.data()) >= 0, "cannot read ",
              where(path), heap_note());
-    for (char* p : ptrs) {
-      out.emplace_back(p ? p : "");
-      H5free_memory(p);
-    }
+    out.reserve(n);
+    for (const char* p : strings.ptrs) out.emplace_back(p ? p : "");
   } else {
     const size_t len = H5Tget_size(ftype.get());
     DG_CHECK(len > 0 && n <= SIZE_MAX / len, where(path), ": bad string size (corrupt file?)");
