@@ -166,7 +166,7 @@ DsgImportResult import_torch_denoiser(const DsgImportOptions& o) {
   result.buffers = static_cast<int64_t>(buffers.size());
 
   const NormStats stats = load_norm_stats(o.stats);
-  DG_CHECK(stats.dim() == result.config.motion_dim, o.stats, ": the statistics have ", stats.dim(),
+  DG_CHECK(stats.dim() == result.config.motion_dim, "--stats ", stats.source, ": the statistics have ", stats.dim(),
            " dimensions but the model's motion has ", result.config.motion_dim);
   Skeleton skeleton = read_bvh(o.skeleton).skeleton();
   skeleton.validate();

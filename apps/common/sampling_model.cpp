@@ -45,8 +45,8 @@ SamplingModel load_sampling_model(const std::string& checkpoint) {
   H5File f(checkpoint, H5File::Mode::Read);
 
   m.stats = read_motion_stats(f);
-  DG_CHECK(m.stats.dim() == cfg.motion_dim, checkpoint, ": the motion statistics have ", m.stats.dim(),
-           " dimensions but the model ", cfg.motion_dim);
+  DG_CHECK(m.stats.dim() == cfg.motion_dim, m.stats.source, ": the motion statistics have ", m.stats.dim(),
+           " dimensions but the model's motion has ", cfg.motion_dim, " (model.motion_dim)");
   DG_CHECK(f.exists("/skeleton"), checkpoint, ": no /skeleton group; the skeleton the data was built from is "
            "needed to write BVH files (dg-train copies it from the dataset)");
   m.skeleton = read_skeleton(f, "/skeleton");

@@ -71,6 +71,9 @@ int run(int argc, char** argv) {
   const dg::Audio speech = dg::prepare_speech(in, input);
   dg::SpeechFeatureConfig cfg;
   cfg.loudness_normalise = !args.count("no-zeggs-loudnorm");
+  DG_CHECK(!cfg.loudness_normalise || speech.samples.size() >= static_cast<size_t>(0.4 * speech.rate), in, ": ",
+           speech.seconds(), " s of speech; ZeroEGGS' loudness normalisation measures at least 400 ms (give "
+           "--no-zeggs-loudnorm to skip it)");
   const int64_t frames = args.count("frames") ? args["frames"].as<int64_t>()
                                               : dg::frames_covered(speech.samples.size(), speech.rate, fps);
   const dg::FeatureMatrix f = dg::zeggs_speech_feature(speech.samples, fps, frames, cfg);  // (frames, 81)

@@ -119,7 +119,7 @@ int run(int argc, char** argv) {
              "--stats CK.h5 (the checkpoint), or --assume raw if they are raw");
     const std::string stats_file = args["stats"].as<std::string>();
     const dg::NormStats stats = dg::load_norm_stats(stats_file);
-    DG_CHECK(stats.dim() == f.dim, "--stats ", stats_file, ": the statistics have ", stats.dim(), " dimensions; ", in,
+    DG_CHECK(stats.dim() == f.dim, "--stats ", stats.source, ": the statistics have ", stats.dim(), " dimensions; ", in,
              " has ", f.dim);
     stats.denormalize(f.values);
   } else {

@@ -59,7 +59,7 @@ int run(int argc, char** argv) {
   if (args.count("stats")) {
     const std::string stats_file = args["stats"].as<std::string>();
     const dg::NormStats stats = dg::load_norm_stats(stats_file);
-    DG_CHECK(stats.dim() == f.dim, "--stats ", stats_file, ": the statistics have ", stats.dim(),
+    DG_CHECK(stats.dim() == f.dim, "--stats ", stats.source, ": the statistics have ", stats.dim(),
              " dimensions; the features of ", bvh.source, " have ", f.dim);
     stats.normalize(f.values);
   }

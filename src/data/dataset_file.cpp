@@ -90,6 +90,17 @@ void DatasetWriter::check(const PreparedClip& clip) const {
   if (have_skeleton_)
     DG_CHECK(clip.skeleton.names == skeleton_.names && clip.skeleton.parents == skeleton_.parents, where,
              ": its skeleton differs from the first clip's");
+  // NaN or inf in a feature would make the statistics and then every training loss NaN.
+  const auto check_finite = [&](const FeatureMatrix& m, const char* key) {
+    for (int64_t t = 0; t < m.rows(); ++t)
+      for (int64_t c = 0; c < m.cols(); ++c)
+        DG_CHECK(std::isfinite(m(t, c)), where, " (", clip.source.empty() ? std::string("no source") : clip.source,
+                 "): /clips/", clip.name, "/", key, " would hold ", m(t, c), " at frame ", t, ", dimension ", c);
+  };
+  check_finite(clip.motion, "motion");
+  check_finite(clip.audio, "audio");
+  check_finite(clip.text, "text");
+  check_finite(clip.audio_windows, "audio_windows");
 }
 
 void DatasetWriter::add(const PreparedClip& clip) {

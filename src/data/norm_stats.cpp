@@ -89,7 +89,14 @@ NormStats read_norm_stats(const H5File& file, const std::string& group) {
   s.std = file.read_f64(group + "/std");
   DG_CHECK(s.mean.size() == s.std.size() && !s.mean.empty(), file.filename(), ":", group, ": mean has ",
            s.mean.size(), " values and std ", s.std.size());
+  for (size_t i = 0; i < s.mean.size(); ++i) {
+    DG_CHECK(std::isfinite(s.mean[i]), file.filename(), ":", group, "/mean: value ", i, " is ", s.mean[i]);
+    DG_CHECK(std::isfinite(s.std[i]) && s.std[i] >= 0, file.filename(), ":", group, "/std: value ", i, " is ", s.std[i]);
+  }
   if (file.has_attr(group, "std_floor")) s.std_floor = file.attr_double(group, "std_floor");
+  DG_CHECK(std::isfinite(s.std_floor) && s.std_floor >= 0, file.filename(), ":", group, ": attribute std_floor is ",
+           s.std_floor);
+  s.source = file.filename() + ":" + group;
   return s;
 }
 
@@ -104,9 +111,12 @@ NormStats read_norm_stats_csv(const std::string& mean_path, const std::string& s
   DG_CHECK(std.rows == 1 && std.cols == mean.cols, std_path, ": expected one row of ", mean.cols,
            " standard deviations, found ", std.rows, " × ", std.cols);
   for (double v : std.values) DG_CHECK(v >= 0 && std::isfinite(v), std_path, ": a standard deviation is ", v);
+  for (size_t i = 0; i < mean.values.size(); ++i)
+    DG_CHECK(std::isfinite(mean.values[i]), mean_path, ": mean ", i, " is ", mean.values[i]);
   NormStats s;
   s.mean = mean.values;
   s.std = std.values;
+  s.source = mean_path + " + " + std_path;
   return s;
 }
 
@@ -131,6 +141,7 @@ NormStats read_norm_stats_numpy(const std::string& mean_path, const std::string&
   for (size_t i = 0; i < s.std.size(); ++i)
     DG_CHECK(std::isfinite(s.mean[i]) && std::isfinite(s.std[i]) && s.std[i] >= 0, mean_path, " / ", std_path,
              ": value ", i, " is not a finite mean / non-negative std");
+  s.source = mean_path + " + " + std_path;
   return s;
 }
 

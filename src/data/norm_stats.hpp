@@ -14,6 +14,8 @@ class H5File;
 struct NormStats {
   std::vector<double> mean, std;  // (dim)
   double std_floor = 0.01;
+  // Where they were read from, for errors: "ck.h5:/stats/motion", "dir/mean.csv + dir/std.csv".
+  std::string source;
 
   int64_t dim() const { return static_cast<int64_t>(mean.size()); }
   // In place over (frames, dim) row-major values.

@@ -98,21 +98,26 @@ inline void check_no_raw_failure(const std::string& output) {
 }
 
 // A program run that must fail cleanly: exit 1 or 2 (not 126+, which the shell reports for a
-// signal), output naming `needle`, and `output_path` (if given) not created.
-inline void expect_program_fails(const std::string& program, const std::string& args, const std::string& needle,
-                                 const std::string& output_path = "") {
+// signal), output naming every needle, and `output_path` (if given) not created.
+inline void expect_program_fails(const std::string& program, const std::string& args,
+                                 const std::vector<std::string>& needles, const std::string& output_path = "") {
   INFO(program << " " << args);
   const ProgramResult r = run_program(program, args);
   INFO(r.output);
   CHECK(r.exit_code >= 1);
   CHECK(r.exit_code <= 2);
-  CHECK_THAT(r.output, Catch::Contains(needle));
+  for (const std::string& needle : needles) CHECK_THAT(r.output, Catch::Contains(needle));
   check_no_raw_failure(r.output);
   if (!output_path.empty()) {
     CHECK_FALSE(fs::exists(output_path));
     const fs::path parent = fs::path(output_path).parent_path();
     if (!parent.empty()) CHECK(temporaries_in(parent.string()).empty());
   }
+}
+
+inline void expect_program_fails(const std::string& program, const std::string& args, const std::string& needle,
+                                 const std::string& output_path = "") {
+  expect_program_fails(program, args, std::vector<std::string>{needle}, output_path);
 }
 
 // A library call that must throw dg::Error whose message contains every needle.

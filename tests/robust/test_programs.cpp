@@ -1,5 +1,7 @@
 // The programs given malformed files: exit 1 or 2 with a message naming the file or key,
 // no signal, and no output file (see robust_util.hpp: expect_program_fails).
+#include <hdf5.h>
+
 #include <cmath>
 
 #include "apps/sample_fixture.hpp"
@@ -100,37 +102,63 @@ TEST_CASE("dg-train: absurd model sizes in the YAML are refused at once, naming 
   }
 }
 
-TEST_CASE("dg-train: NaN in the dataset's features is named with the dataset", "[robust][programs][dg-train]") {
+// Sets every value of one float dataset of an existing file (HDF5's C API: our writers refuse
+// non-finite values, a file edited or written by another tool need not).
+static void overwrite_floats(const std::string& path, const std::string& dataset, float value) {
+  const hid_t file = H5Fopen(path.c_str(), H5F_ACC_RDWR, H5P_DEFAULT);
+  REQUIRE(file >= 0);
+  const hid_t ds = H5Dopen2(file, dataset.c_str(), H5P_DEFAULT);
+  REQUIRE(ds >= 0);
+  const hid_t space = H5Dget_space(ds);
+  const hssize_t n = H5Sget_simple_extent_npoints(space);
+  const std::vector<float> v(static_cast<size_t>(n), value);
+  CHECK(H5Dwrite(ds, H5T_NATIVE_FLOAT, H5S_ALL, H5S_ALL, H5P_DEFAULT, v.data()) >= 0);
+  H5Sclose(space);
+  H5Dclose(ds);
+  REQUIRE(H5Fclose(file) >= 0);
+}
+
+TEST_CASE("dg-train: a loss that becomes NaN names the step, the configuration, train.lr and the dataset",
+          "[robust][programs][dg-train]") {
+  // A training clip holding NaN after dg-prepare (its statistics are finite): the loss of the
+  // first step that samples it is NaN.
   const Scratch d("prog_train_nan");
-  dgtest::TinyDataset t;
   const std::string poisoned = d / "nan.h5";
-  {
-    dg::H5File f(poisoned, dg::H5File::Mode::Create);
-    dg::DatasetHeader h;
-    h.windows = {t.window, t.stride};
-    h.motion_dim = t.motion_dim;
-    h.audio_dim = t.audio_dim;
-    h.audio_feature = "zeggs-logmel81";
-    h.styles = t.styles;
-    dg::DatasetWriter w(f, h);
-    for (int c = 0; c < 3; ++c) {
-      dg::PreparedClip clip;
-      clip.name = "clip" + std::to_string(c);
-      clip.style_index = c;
-      clip.style = t.styles[c];
-      clip.split = "train";
-      clip.motion = dg::FeatureMatrix::Constant(t.frames, t.motion_dim, c == 1 ? NAN : 0.5);
-      clip.audio = dg::FeatureMatrix::Constant(t.frames, t.audio_dim, 0.25);
-      clip.skeleton.names = {"root"};
-      clip.skeleton.parents = {-1};
-      clip.skeleton.offsets = {dg::Vec3(0, 0, 0)};
-      w.add(clip);
-    }
-    w.finish();
-    f.close();
-  }
+  write_tiny_dataset(poisoned);
+  for (int c = 0; c < 5; ++c) overwrite_floats(poisoned, "/clips/clip" + std::to_string(c) + "/motion", NAN);
   write_text(d / "c.yaml", train_config(poisoned, d / "run"));
-  expect_program_fails("dg-train", "--config " + (d / "c.yaml"), poisoned, d / "run/ckpt-00000001.h5");
+  expect_program_fails("dg-train", "--config " + (d / "c.yaml"),
+                       {"the training loss became nan at step 1", d / "c.yaml", "train.lr (0.001)", poisoned},
+                       d / "run/ckpt-00000001.h5");
+}
+
+TEST_CASE("dg-prepare: NaN or inf in a clip's features is refused naming the clip, key, frame and dimension",
+          "[robust][dg-prepare]") {
+  const Scratch d("writer_nan");
+  dg::H5File f(d / "out.h5", dg::H5File::Mode::Create);
+  dg::DatasetHeader h;
+  h.windows = {4, 2};
+  h.motion_dim = 3;
+  h.audio_dim = 2;
+  h.audio_feature = "zeggs-logmel81";
+  h.styles = {"A"};
+  dg::DatasetWriter w(f, h);
+  dg::PreparedClip clip;
+  clip.name = "take1";
+  clip.style = "A";
+  clip.style_index = 0;
+  clip.split = "train";
+  clip.source = "take1.bvh";
+  clip.motion = dg::FeatureMatrix::Constant(8, 3, 0.5);
+  clip.audio = dg::FeatureMatrix::Constant(8, 2, 0.25);
+  clip.skeleton.names = {"root"};
+  clip.skeleton.parents = {-1};
+  clip.skeleton.offsets = {dg::Vec3(0, 0, 0)};
+  clip.motion(5, 2) = NAN;
+  expect_error([&] { w.add(clip); }, {"take1.bvh", "/clips/take1/motion", "nan", "frame 5, dimension 2"});
+  clip.motion(5, 2) = 0;
+  clip.audio(1, 0) = INFINITY;
+  expect_error([&] { w.add(clip); }, {"take1.bvh", "/clips/take1/audio", "inf", "frame 1, dimension 0"});
 }
 
 TEST_CASE("dg-sample: a checkpoint with a NaN weight or a broken file is named", "[robust][programs][dg-sample]") {
@@ -162,4 +190,50 @@ TEST_CASE("options: a value that does not parse is named with its option in ever
   expect_program_fails("dg-prepare", "words x.wav -o x.tsv --asr-max-piece abc", "--asr-max-piece: 'abc'");
   expect_program_fails("dg-sample", "--checkpoint c.h5 --audio a.wav --emotion Happy --out o.bvh --steps=abc", "--steps: 'abc'");
   expect_program_fails("dg-train", "--config c.yaml --threads abc", "--threads: 'abc'");
+}
+
+// Errors that used to name neither the file, the dataset key nor the option (issue 12): each
+// case is a program run that must fail naming every needle, leaving no output.
+TEST_CASE("messages name the file, dataset key or option to change", "[robust][programs]") {
+  const Scratch d("prog_messages");
+  // Statistics of the wrong width, in a file of their own and in a checkpoint.
+  dg::NormStats narrow;
+  narrow.mean.assign(10, 0.0);
+  narrow.std.assign(10, 1.0);
+  dg::write_h5_atomically(d / "stats10.h5", [&](dg::H5File& f) { dg::write_norm_stats(f, "/stats/motion", narrow); });
+  write_sampling_checkpoint(d / "wide.h5", false, 5, 0,
+                            [&](dg::H5File& f) { dg::write_norm_stats(f, "/stats/motion", narrow); });
+  write_sampling_checkpoint(d / "nanstats.h5", true, 5, 0);
+  overwrite_floats(d / "nanstats.h5", "/stats/motion/mean", NAN);  // float32 NaN read back as float64
+  dg::write_npy(d / "normalised.npy", dg::Shape{4, dg::kZeggsMotionDim}, std::vector<double>(4 * dg::kZeggsMotionDim, 0.0));
+  write_speech(d / "speech.wav", 1.0);
+  write_speech(d / "short.wav", 0.2);
+  const auto syn = run_program("dg-prepare", "--synthetic " + (d / "takes") + " --train-takes 1 --valid-takes 0 --seconds 6");
+  INFO(syn.output);
+  REQUIRE(syn.exit_code == 0);
+
+  struct Case {
+    std::string program, args;
+    std::vector<std::string> needles;
+    std::string output;
+  };
+  const std::string sample = " --sampler ddim --steps 2 --no-progress --emotion Happy --audio " + (d / "speech.wav") +
+                             " --out " + (d / "out.bvh");
+  const std::vector<Case> cases = {
+      {"dg-sample", "--checkpoint " + (d / "wide.h5") + sample,
+       {d / "wide.h5:/stats/motion", "10 dimensions", "model.motion_dim"}, d / "out.bvh"},
+      {"dg-sample", "--checkpoint " + (d / "nanstats.h5") + sample, {d / "nanstats.h5:/stats/motion/mean", "nan"},
+       d / "out.bvh"},
+      {"dg-prepare", "bvh " + (d / "normalised.npy") + " --assume normalised --stats " + (d / "stats10.h5") + " -o " +
+                         (d / "out.bvh"),
+       {"--stats " + (d / "stats10.h5:/stats/motion"), "10 dimensions", "normalised.npy"}, d / "out.bvh"},
+      {"dg-prepare", "audio " + (d / "short.wav") + " -o " + (d / "out.npy"),
+       {d / "short.wav", "400 ms", "--no-zeggs-loudnorm"}, d / "out.npy"},
+      {"dg-prepare", "audio " + (d / "speech.wav") + " --fps 0 -o " + (d / "out.npy"), {"--fps"}, d / "out.npy"},
+      {"dg-prepare", "audio " + (d / "speech.wav") + " --fps nan -o " + (d / "out.npy"), {"--fps"}, d / "out.npy"},
+      {"dg-prepare", (d / "takes") + " --window 0 -o " + (d / "out.h5"), {"--window"}, d / "out.h5"},
+      {"dg-prepare", (d / "takes") + " --stride 0 -o " + (d / "out.h5"), {"--stride"}, d / "out.h5"},
+      {"dg-prepare", (d / "takes") + " --fps 0 -o " + (d / "out.h5"), {"--fps"}, d / "out.h5"},
+  };
+  for (const Case& c : cases) expect_program_fails(c.program, c.args, c.needles, c.output);
 }
