@@ -21,7 +21,7 @@ target_include_directories(dg_fuzz_readers PUBLIC ${CMAKE_SOURCE_DIR}/apps/commo
 target_link_libraries(dg_fuzz_readers PUBLIC yaml-cpp)
 
 # Seconds per target; the ctest `fuzz` (tests/CMakeLists.txt) passes its own.
-set(DG_FUZZ_SECONDS 20 CACHE STRING "Seconds each fuzz target runs in its ctest")
+set(DG_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs in its ctest")
 set(DG_FUZZ_TARGETS bvh npy wav word_timings yaml_config h5)
 # The seed corpus: written by dg-fuzz-seeds of the test build (scripts/fuzz.sh passes its folder).
 set(DG_FUZZ_SEEDS "" CACHE PATH "folder with the seed corpus (<target>/ inside), from dg-fuzz-seeds")

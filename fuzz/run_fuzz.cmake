@@ -15,8 +15,11 @@ if(FIXTURES AND FIXTURE_GLOB AND EXISTS ${FIXTURES})
   endforeach()
 endif()
 separate_arguments(_extra UNIX_COMMAND "${EXTRA}")
+# -timeout: one input taking a minute is a hang. Less would flag slow inputs of a loaded machine
+# (libhdf5 converting a corrupt variable-length string of hundreds of MB: a second natively,
+# 45 s under ASan with other builds running).
 execute_process(
-  COMMAND ${FUZZER} ${_extra} -max_total_time=${SECONDS} -timeout=20 -rss_limit_mb=3072 -max_len=${MAX_LEN}
+  COMMAND ${FUZZER} ${_extra} -max_total_time=${SECONDS} -timeout=60 -rss_limit_mb=3072 -max_len=${MAX_LEN}
           -print_final_stats=1 -artifact_prefix=${CORPUS}/../ ${CORPUS} ${SEEDS}
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 string(REGEX MATCHALL "#[0-9]+:?[\t ]+(DONE|cov:)[^\n]*" done "${err}")

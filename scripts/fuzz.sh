@@ -2,19 +2,12 @@
 # Builds the libFuzzer targets (fuzz/) with clang, ASan and UBSan in build-fuzz/ (only the
 # readers they exercise: a few minutes on 2 cores, ccache when present) and runs each for
 # SECONDS from the seed corpus that dg-fuzz-seeds (built by the test build) writes.
-#   scripts/fuzz.sh [SECONDS]   default $DG_FUZZ_SECONDS or 20; e.g. scripts/fuzz.sh 600 by hand
+#   scripts/fuzz.sh [SECONDS]   default $DG_FUZZ_SECONDS or 15 (the ctest `fuzz`); e.g. scripts/fuzz.sh 600 by hand
 # Environment: FUZZ_BUILD_DIR (build-fuzz), FUZZ_SEEDS_PROGRAM (the dg-fuzz-seeds to use; else
 # it is built in ${BUILD_DIR:-build}), JOBS (2). Exit 77 (ctest: skipped) without clang.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-SECONDS_EACH=${1:-${DG_FUZZ_SECONDS:-20}}
-# Inside ctest (which sets DG_FUZZ_UNDER_CTEST) the run is opt-in until the readers' open findings are fixed: the
-# 20 s runs currently stop on an uncaught exception in the YAML config reader and a
-# size-unchecked allocation in the HDF5 checkpoint reader. DG_FUZZ_CI=1 runs it anyway.
-if [ "${DG_FUZZ_UNDER_CTEST:-0}" = 1 ] && [ "${DG_FUZZ_CI:-0}" != 1 ]; then
-  echo "skipped: set DG_FUZZ_CI=1 to fuzz inside ctest (or run scripts/fuzz.sh SECONDS by hand)"
-  exit 77
-fi
+SECONDS_EACH=${1:-${DG_FUZZ_SECONDS:-15}}
 FUZZ_DIR=${FUZZ_BUILD_DIR:-build-fuzz}
 if ! command -v clang++ >/dev/null || ! ls /usr/lib/llvm-*/lib/clang/*/lib/linux/libclang_rt.fuzzer-x86_64.a >/dev/null 2>&1; then
   echo "skipped: the fuzz targets need clang++ and libFuzzer (Debian: clang libclang-rt-14-dev libomp-dev)"

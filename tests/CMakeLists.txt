@@ -75,8 +75,9 @@ dg_test_area(robust    dg_app_common   THREADS 2)
 if(TARGET test_robust)
   add_dependencies(test_robust dg-train dg-prepare dg-sample dg-render dg-eval)
 endif()
-# The fuzz targets (fuzz/), each for $DG_FUZZ_SECONDS (default 20) from the seeds dg-fuzz-seeds
-# writes, in their own clang build of the readers (scripts/fuzz.sh; a few minutes cold, ccache).
+# The fuzz targets (fuzz/), each for $DG_FUZZ_SECONDS (default 15) from the seeds dg-fuzz-seeds
+# writes, in their own clang build of the readers (scripts/fuzz.sh; a few minutes cold, ccache):
+# about 2 minutes of one core besides the build.
 # Skipped without clang. Label "fuzz": `ctest -LE fuzz` leaves it out. It starts first (COST) so
 # it overlaps the other tests.
 add_executable(dg-fuzz-seeds ${CMAKE_SOURCE_DIR}/fuzz/make_seeds.cpp)
@@ -84,7 +85,7 @@ target_link_libraries(dg-fuzz-seeds PRIVATE deepgesture)
 if(NOT DG_FUZZ)
   add_test(NAME fuzz COMMAND ${CMAKE_SOURCE_DIR}/scripts/fuzz.sh WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   set_tests_properties(fuzz PROPERTIES SKIP_RETURN_CODE 77 LABELS fuzz TIMEOUT 3600 COST 1000
-                       ENVIRONMENT "DG_FUZZ_UNDER_CTEST=1;FUZZ_BUILD_DIR=${CMAKE_SOURCE_DIR}/build-fuzz;FUZZ_SEEDS_PROGRAM=$<TARGET_FILE:dg-fuzz-seeds>")
+                       ENVIRONMENT "FUZZ_BUILD_DIR=${CMAKE_SOURCE_DIR}/build-fuzz;FUZZ_SEEDS_PROGRAM=$<TARGET_FILE:dg-fuzz-seeds>")
 endif()
 
 # WavLM at the real Large shapes (1.26 GB of random weights written by PyTorch, a minute on 2
