@@ -404,6 +404,12 @@ Handle open_attr(hid_t file, const std::string& where, const std::string& path, 
   DG_CHECK(H5Aexists(obj.get(), name.c_str()) > 0, "missing attribute '", name, "' on ", where);
   Handle attr(H5Aopen(obj.get(), name.c_str(), H5P_DEFAULT), H5Aclose);
   DG_CHECK(attr.ok(), "cannot open attribute '", name, "' on ", where);
+  // Every attribute we read is one value, read into one variable: H5Aread would write an
+  // attribute of n values (a corrupt or foreign file) past it.
+  Handle space(H5Aget_space(attr.get()), H5Sclose);
+  const hssize_t n = space.ok() ? H5Sget_simple_extent_npoints(space.get()) : -1;
+  DG_CHECK(n == 1, "attribute '", name, "' of ", where, " holds ", n < 0 ? std::string("an unreadable number of") :
+           std::to_string(n), " values, expected one (corrupt file?)");
   return attr;
 }
 }  // namespace

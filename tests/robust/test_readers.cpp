@@ -332,6 +332,35 @@ TEST_CASE("HDF5: a dataset claiming far more data than the file stores is refuse
   expect_error([&] { f.read_rows("/motion", 0, 1); }, {p + ":/motion", "stores 0"});
 }
 
+// A fuzz finding (fuzz_h5): an attribute we read as one value but which holds many (a corrupt
+// dataspace) made H5Aread write every value past the variable (1883 strings of a MB each).
+TEST_CASE("HDF5: an attribute holding several values where one is read is an error naming it", "[robust][h5]") {
+  const Scratch d("vector_attr");
+  const std::string p = d / "vector.h5";
+  {
+    const hid_t file = H5Fcreate(p.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hsize_t n = 4;
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    const int64_t values[4] = {1, 2, 3, 4};
+    const hid_t ints = H5Acreate2(file, "window", H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(H5Awrite(ints, H5T_NATIVE_INT64, values) >= 0);
+    H5Aclose(ints);
+    const hid_t str = H5Tcopy(H5T_C_S1);
+    H5Tset_size(str, H5T_VARIABLE);
+    const char* names[4] = {"a", "b", "c", "d"};
+    const hid_t strings = H5Acreate2(file, "format", str, space, H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(H5Awrite(strings, str, names) >= 0);
+    H5Aclose(strings);
+    H5Tclose(str);
+    H5Sclose(space);
+    REQUIRE(H5Fclose(file) >= 0);
+  }
+  dg::H5File f(p, dg::H5File::Mode::Read);
+  expect_error([&] { f.attr_int("/", "window"); }, {"attribute 'window'", p, "holds 4 values, expected one"});
+  expect_error([&] { f.attr_double("/", "window"); }, {"attribute 'window'", p, "holds 4 values"});
+  expect_error([&] { f.attr_string("/", "format"); }, {"attribute 'format'", p, "holds 4 values"});
+}
+
 TEST_CASE("checkpoint: a corrupt global heap in the configuration is an error naming the file", "[robust][checkpoint][h5]") {
   const Scratch d("checkpoint_heap");
   const dg::DenoiserConfig c = dgtest::gradcheck_config(0);
