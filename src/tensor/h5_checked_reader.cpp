@@ -7,6 +7,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <vector>
 
 #include "tensor/error.hpp"
 
@@ -31,6 +32,11 @@ struct CheckedFile {
   dev_t device = 0;
   ino_t inode = 0;
   unsigned size_of_lengths = 8;  // from the superblock once it has been read
+  // A global heap collection larger than libhdf5's first, speculative read: libhdf5 reads the
+  // rest separately (at the address where the first part ended), so the collection is checked
+  // once its parts are together. Empty when none is pending.
+  haddr_t pending_end = 0;
+  std::vector<uint8_t> pending;
 };
 
 H5FD_t* checked_open(const char* name, unsigned flags, hid_t, haddr_t maxaddr) {
@@ -113,12 +119,33 @@ herr_t checked_read(H5FD_t* file, H5FD_mem_t type, hid_t, haddr_t addr, size_t s
   }
   if (type == H5FD_MEM_SUPER) note_superblock(f, out, size);
   // libhdf5 reads a global heap collection as raw data (H5F_block_read maps GHEAP to DRAW).
-  if ((type == H5FD_MEM_DRAW || type == H5FD_MEM_GHEAP) && size >= 4 && std::memcmp(out, "GCOL", 4) == 0) {
-    std::string problem = global_heap_problem(out, size, f->size_of_lengths);
-    if (!problem.empty()) {
-      g_heap_complaint = "the global heap collection at byte " + std::to_string(addr) + " is corrupt (" + problem + ")";
-      return -1;
+  if (type != H5FD_MEM_DRAW && type != H5FD_MEM_GHEAP) return 0;
+  const uint8_t* collection = nullptr;
+  size_t collection_len = 0;
+  haddr_t collection_addr = addr;
+  if (size >= 4 && std::memcmp(out, "GCOL", 4) == 0) {
+    collection = out;
+    collection_len = size;
+    f->pending.clear();
+    const unsigned L = f->size_of_lengths;
+    if (size >= 8 + L && decode_le(out + 8, L) > size) {  // the speculative first part
+      f->pending.assign(out, out + size);
+      f->pending_end = addr + size;
+      return 0;
     }
+  } else if (!f->pending.empty() && addr == f->pending_end) {  // the rest of a pending collection
+    f->pending.insert(f->pending.end(), out, out + size);
+    collection = f->pending.data();
+    collection_len = f->pending.size();
+    collection_addr = f->pending_end - (f->pending.size() - size);
+  }
+  if (!collection) return 0;
+  std::string problem = global_heap_problem(collection, collection_len, f->size_of_lengths);
+  f->pending.clear();
+  if (!problem.empty()) {
+    g_heap_complaint =
+        "the global heap collection at byte " + std::to_string(collection_addr) + " is corrupt (" + problem + ")";
+    return -1;
   }
   return 0;
 }
@@ -182,6 +209,11 @@ std::string global_heap_problem(const uint8_t* p, size_t len, unsigned L) {
       if (need == 0 || need > left)
         return "its free space at offset " + std::to_string(at) + " has size " + std::to_string(object_size) +
                (need == 0 ? " (libhdf5 would loop forever)" : ", past the collection's end");
+      // libhdf5 writes no free-space object too small for its own header; a string referring to
+      // one would make H5HG_read copy (size - header) bytes, i.e. nearly 2^64.
+      if (need < object_header)
+        return "its free space at offset " + std::to_string(at) + " has size " + std::to_string(object_size) +
+               ", smaller than its own header";
     }
     at += need;
   }

@@ -281,6 +281,11 @@ TEST_CASE("HDF5: a corrupt global heap (libhdf5 1.10.8 loops forever on it) is a
   expect_error([&] { dg::H5File f(loop, dg::H5File::Mode::Read); f.attr_string("/", "format"); },
                {loop, "'format'", "global heap", "loop forever"});
   expect_error([&] { dg::H5File f(loop, dg::H5File::Mode::Read); f.read_strings("/names"); }, {loop, "/names", "global heap"});
+  // A free-space object smaller than its own header (a fuzz finding: libhdf5 would copy nearly
+  // 2^64 bytes for a string referring to it).
+  const std::string tiny = with_global_heap_object(good, d / "tiny.h5", 0, 8);
+  expect_error([&] { dg::H5File f(tiny, dg::H5File::Mode::Read); f.read_strings("/names"); },
+               {tiny, "/names", "global heap", "smaller than its own header"});
   // An object claiming more bytes than its collection holds (libhdf5 would copy past it).
   const std::string big = with_global_heap_object(good, d / "big.h5", 1, uint64_t{1} << 40);
   expect_error([&] { dg::H5File f(big, dg::H5File::Mode::Read); f.attr_string("/", "format"); },
@@ -359,6 +364,22 @@ TEST_CASE("HDF5: an attribute holding several values where one is read is an err
   expect_error([&] { f.attr_int("/", "window"); }, {"attribute 'window'", p, "holds 4 values, expected one"});
   expect_error([&] { f.attr_double("/", "window"); }, {"attribute 'window'", p, "holds 4 values"});
   expect_error([&] { f.attr_string("/", "format"); }, {"attribute 'format'", p, "holds 4 values"});
+}
+
+// A fuzz finding (fuzz_h5): a collection larger than libhdf5's first 4096-byte read arrives in
+// two reads, the second not starting with "GCOL"; the check must judge the parts together.
+TEST_CASE("HDF5: a corrupt global heap collection larger than 4 KiB is an error, not a copy past it", "[robust][h5]") {
+  const Scratch d("global_heap_large");
+  const std::string good = d / "good.h5";
+  const std::string long_name(6000, 'x');  // one object: a collection of more than 6000 bytes
+  dg::write_h5_atomically(good, [&](dg::H5File& f) { f.write_strings("/names", {long_name}); });
+  {
+    dg::H5File f(good, dg::H5File::Mode::Read);
+    CHECK(f.read_strings("/names") == std::vector<std::string>{long_name});
+  }
+  const std::string big = with_global_heap_object(good, d / "big.h5", 1, uint64_t{1} << 40);
+  expect_error([&] { dg::H5File f(big, dg::H5File::Mode::Read); f.read_strings("/names"); },
+               {big, "/names", "global heap", "past the collection's end"});
 }
 
 TEST_CASE("checkpoint: a corrupt global heap in the configuration is an error naming the file", "[robust][checkpoint][h5]") {
