@@ -89,7 +89,9 @@ function(libhdf5_internal report out)
     string(REGEX MATCHALL "#[0-9]+ 0x[0-9a-f]+ [^\n]*" frames "${block}")
     set(first "")
     foreach(f ${frames})
-      if(NOT f MATCHES " in (__interceptor_[a-z_0-9]*|__asan_[a-z_0-9]*|malloc|calloc|realloc|free|__mem[a-z_0-9]*|mem(cpy|move|set)) |/sysdeps/|libc\\.so")
+      # Skipped: the sanitizer runtime's interceptors (strdup, memcpy, ...: frames in the fuzzer
+      # binary without a source line) and libc.
+      if(NOT f MATCHES " in (__interceptor_[a-z_0-9]*|__asan_[a-z_0-9]*|malloc|calloc|realloc|free|__mem[a-z_0-9]*|mem(cpy|move|set)) |/sysdeps/|libc\\.so|/fuzz_[a-z0-9_]+\\+0x[0-9a-f]+\\)")
         set(first "${f}")
         break()
       endif()
