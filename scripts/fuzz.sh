@@ -33,7 +33,8 @@ cmake --build "$FUZZ_DIR" -j "${JOBS:-2}" --target fuzz_bvh fuzz_npy fuzz_wav fu
 cd "$FUZZ_DIR"
 status=0
 ctest -R '^fuzz:' -V --output-on-failure >fuzz.log 2>&1 || status=$?
-# Per target: libFuzzer's final line (executions, coverage, corpus) and its stats.
-grep -E "Test +#|DONE|stat::number_of_executed_units|stat::peak_rss_mb|found a problem|SUMMARY:|tests passed|tests failed" fuzz.log || true
+# Per target: libFuzzer's final line (executions, coverage, corpus) and its stats, and a note
+# when it stopped on a libhdf5 finding (fuzz/README.md).
+grep -E "Test +#|DONE|stat::number_of_executed_units|stat::peak_rss_mb|found a problem|inside libhdf5|SUMMARY:|tests passed|tests failed" fuzz.log || true
 [ $status -eq 0 ] || echo "fuzz: failures; see $FUZZ_DIR/fuzz.log and the crash-* files in $FUZZ_DIR/fuzz/corpus"
 exit $status
