@@ -230,9 +230,28 @@ struct Opened {
   std::vector<hsize_t> dims;
 };
 
+// Compression ratios beyond this are not data but a corrupt header: deflate's limit is 1032:1.
+constexpr uint64_t kMaxExpansion = 1100;
+// Below this the stored size is not worth checking (and not worth a chunk-index walk).
+constexpr uint64_t kCheckStorageFrom = 1 << 20;
+
+// A corrupt header can claim a shape whose data the file does not hold: libhdf5 then reads fill
+// values into whatever we allocated. Refuse a dataset claiming far more bytes (`numel` elements
+// of its file type) than the file stores for it, before allocating for it.
+void check_data_in_file(hid_t ds, const std::string& where, uint64_t numel) {
+  Handle type(H5Dget_type(ds), H5Tclose);
+  DG_CHECK(type.ok(), "cannot read the element type of ", where, " (corrupt file?)");
+  if (H5Tis_variable_str(type.get()) > 0) return;  // the strings live in a heap; libhdf5 sizes them
+  const uint64_t claimed = checked_bytes(numel, H5Tget_size(type.get()));
+  if (claimed < kCheckStorageFrom) return;
+  const uint64_t stored = H5Dget_storage_size(ds);  // 0 when nothing is written (or on failure)
+  DG_CHECK(claimed / kMaxExpansion <= stored, where, ": the shape claims ", claimed, " bytes of data but the file ",
+           "stores ", stored, " for it (corrupt or truncated file?)");
+}
+
 Opened open_dataset(hid_t file, const std::string& where, const std::string& path) {
   Handle ds(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
-  DG_CHECK(ds.ok(), "missing dataset ", where);
+  DG_CHECK(ds.ok(), "cannot open dataset ", where, " (missing, or a corrupt file?)");
   Handle space(H5Dget_space(ds.get()), H5Sclose);
   const int nd = space.ok() ? H5Sget_simple_extent_ndims(space.get()) : -1;
   DG_CHECK(nd >= 0, "cannot read the shape of ", where);
@@ -244,6 +263,7 @@ Opened open_dataset(hid_t file, const std::string& where, const std::string& pat
     DG_CHECK(d <= static_cast<hsize_t>(INT64_MAX) && (d == 0 || numel <= UINT64_MAX / d), where, ": absurd shape (corrupt file?)");
     numel *= d;
   }
+  check_data_in_file(ds.get(), where, numel);
   check_fits_in_memory(checked_bytes(numel, 8), where);
   return Opened{std::move(ds), std::move(space), std::move(dims)};
 }
@@ -341,14 +361,19 @@ std::vector<std::string> H5File::read_strings(const std::string& path) const {
   if (H5Tis_variable_str(ftype.get()) > 0) {
     Handle mtype = variable_string_type(ftype.get());
     check_fits_in_memory(checked_bytes(n, sizeof(char*)), where(path));
-    std::vector<char*> ptrs(n, nullptr);
+    // libhdf5 allocates each string it reads; a read failing partway (a corrupt heap collection
+    // after the first strings) leaves those allocated, so every non-null one is freed, always.
+    struct Strings {
+      std::vector<char*> ptrs;
+      ~Strings() {
+        for (char* p : ptrs) H5free_memory(p);
+      }
+    } strings{std::vector<char*>(n, nullptr)};
     take_heap_complaint();
-    DG_CHECK(H5Dread(o.ds.get(), mtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, ptrs.data()) >= 0, "cannot read ",
+    DG_CHECK(H5Dread(o.ds.get(), mtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, strings.ptrs.data()) >= 0, "cannot read ",
              where(path), heap_note());
-    for (char* p : ptrs) {
-      out.emplace_back(p ? p : "");
-      H5free_memory(p);
-    }
+    out.reserve(n);
+    for (const char* p : strings.ptrs) out.emplace_back(p ? p : "");
   } else {
     const size_t len = H5Tget_size(ftype.get());
     DG_CHECK(len > 0 && n <= SIZE_MAX / len, where(path), ": bad string size (corrupt file?)");
@@ -379,6 +404,12 @@ Handle open_attr(hid_t file, const std::string& where, const std::string& path, 
   DG_CHECK(H5Aexists(obj.get(), name.c_str()) > 0, "missing attribute '", name, "' on ", where);
   Handle attr(H5Aopen(obj.get(), name.c_str(), H5P_DEFAULT), H5Aclose);
   DG_CHECK(attr.ok(), "cannot open attribute '", name, "' on ", where);
+  // Every attribute we read is one value, read into one variable: H5Aread would write an
+  // attribute of n values (a corrupt or foreign file) past it.
+  Handle space(H5Aget_space(attr.get()), H5Sclose);
+  const hssize_t n = space.ok() ? H5Sget_simple_extent_npoints(space.get()) : -1;
+  DG_CHECK(n == 1, "attribute '", name, "' of ", where, " holds ", n < 0 ? std::string("an unreadable number of") :
+           std::to_string(n), " values, expected one (corrupt file?)");
   return attr;
 }
 }  // namespace

@@ -3,6 +3,8 @@
 #include <cmath>
 #include <cstring>
 
+#include <hdf5.h>
+
 #include "config.hpp"
 #include "data/audio_io.hpp"
 #include "data/bvh.hpp"
@@ -213,6 +215,18 @@ TEST_CASE("YAML config: absurd model sizes are errors naming the file and key", 
   expect_error([&] { dg::parse_config("model: [1, 2\n", "broken.yaml"); }, {"broken.yaml"});
 }
 
+
+// A fuzz finding (fuzz_yaml_config): YAML allows a mapping or a list as a key ("? ..."), and
+// converting one to a name threw yaml-cpp's own exception past the reader (std::terminate).
+TEST_CASE("YAML config: a section or key that is a mapping or a list names the file and line", "[robust][config]") {
+  // The crashing input, reduced: "? styl mot layedrs: C" is a section whose key is a mapping.
+  expect_error([&] { dg::parse_config("? style mot layers: C\n", "key.yaml"); },
+               {"key.yaml:1", "section name", "a mapping"});
+  expect_error([&] { dg::parse_config("? [model, train]\n: {}\n", "key.yaml"); }, {"key.yaml:1", "a list"});
+  expect_error([&] { dg::parse_config("model:\n  ? {layers: 2}\n  : 3\n", "key.yaml"); },
+               {"key.yaml:2", "key name", "a mapping"});
+  expect_error([&] { dg::parse_config("train:\n  ? [lr]\n", "key.yaml"); }, {"key.yaml:2", "key name", "a list"});
+}
 TEST_CASE("audio: a truncated or fake WAV is an error naming the file", "[robust][audio]") {
   const Scratch d("audio");
   dg::write_wav(d / "ok.wav", std::vector<float>(1600, 0.1f), 16000);
@@ -267,10 +281,105 @@ TEST_CASE("HDF5: a corrupt global heap (libhdf5 1.10.8 loops forever on it) is a
   expect_error([&] { dg::H5File f(loop, dg::H5File::Mode::Read); f.attr_string("/", "format"); },
                {loop, "'format'", "global heap", "loop forever"});
   expect_error([&] { dg::H5File f(loop, dg::H5File::Mode::Read); f.read_strings("/names"); }, {loop, "/names", "global heap"});
+  // A free-space object smaller than its own header (a fuzz finding: libhdf5 would copy nearly
+  // 2^64 bytes for a string referring to it).
+  const std::string tiny = with_global_heap_object(good, d / "tiny.h5", 0, 8);
+  expect_error([&] { dg::H5File f(tiny, dg::H5File::Mode::Read); f.read_strings("/names"); },
+               {tiny, "/names", "global heap", "smaller than its own header"});
   // An object claiming more bytes than its collection holds (libhdf5 would copy past it).
   const std::string big = with_global_heap_object(good, d / "big.h5", 1, uint64_t{1} << 40);
   expect_error([&] { dg::H5File f(big, dg::H5File::Mode::Read); f.attr_string("/", "format"); },
                {big, "global heap", "past the collection's end"});
+}
+
+// A fuzz finding (fuzz_h5): libhdf5 1.10.8 allocates an object header's continuation chunk at
+// the length the file claims before checking it against the file's end (ASan:
+// allocation-size-too-big inside H5Fopen). The allocation fails, libhdf5 fails the open, and
+// the reader must say which file.
+TEST_CASE("HDF5: an object header continuation claiming exabytes is an error naming the file", "[robust][h5]") {
+  const Scratch d("continuation");
+  const std::string good = d / "good.h5";
+  dg::write_h5_atomically(good, [](dg::H5File& f) {
+    for (int i = 0; i < 12; ++i) f.set_attr("/", "attribute_" + std::to_string(i), std::string(40, 'x'));
+    f.write_i64("/values", {1, 2, 3}, dg::Shape({3}));
+  });
+  {
+    dg::H5File f(good, dg::H5File::Mode::Read);
+    CHECK(f.attr_string("/", "attribute_11") == std::string(40, 'x'));
+  }
+  // The crashing input's length: bytes "em" of a dataset name over the high end of the field.
+  const std::string bad = with_root_continuation_length(good, d / "bad.h5", 0x6d650000000000e0);
+  expect_error([&] { dg::H5File f(bad, dg::H5File::Mode::Read); f.read_i64("/values"); }, {bad});
+}
+
+// A dataset whose header claims a large shape the file holds no data for (never written, or a
+// corrupt shape): refused from the stored size before the reader allocates for the shape.
+TEST_CASE("HDF5: a dataset claiming far more data than the file stores is refused before allocating", "[robust][h5]") {
+  const Scratch d("unwritten");
+  const std::string p = d / "sparse.h5";
+  {
+    // HDF5's C API: our writer always writes what it creates. Chunked, nothing written: a
+    // 400 MB float32 (100000, 1000) that stores no bytes (HDF5 reads it as fill values).
+    const hid_t file = H5Fcreate(p.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hsize_t dims[2] = {100000, 1000}, chunk[2] = {1000, 1000};
+    const hid_t space = H5Screate_simple(2, dims, nullptr);
+    const hid_t dcpl = H5Pcreate(H5P_DATASET_CREATE);
+    REQUIRE(H5Pset_chunk(dcpl, 2, chunk) >= 0);
+    const hid_t ds = H5Dcreate2(file, "/motion", H5T_IEEE_F32LE, space, H5P_DEFAULT, dcpl, H5P_DEFAULT);
+    REQUIRE(ds >= 0);
+    H5Dclose(ds);
+    H5Pclose(dcpl);
+    H5Sclose(space);
+    REQUIRE(H5Fclose(file) >= 0);
+  }
+  dg::H5File f(p, dg::H5File::Mode::Read);
+  expect_error([&] { f.read("/motion"); }, {p + ":/motion", "claims 400000000 bytes", "stores 0"});
+  expect_error([&] { f.read_rows("/motion", 0, 1); }, {p + ":/motion", "stores 0"});
+}
+
+// A fuzz finding (fuzz_h5): an attribute we read as one value but which holds many (a corrupt
+// dataspace) made H5Aread write every value past the variable (1883 strings of a MB each).
+TEST_CASE("HDF5: an attribute holding several values where one is read is an error naming it", "[robust][h5]") {
+  const Scratch d("vector_attr");
+  const std::string p = d / "vector.h5";
+  {
+    const hid_t file = H5Fcreate(p.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, H5P_DEFAULT);
+    const hsize_t n = 4;
+    const hid_t space = H5Screate_simple(1, &n, nullptr);
+    const int64_t values[4] = {1, 2, 3, 4};
+    const hid_t ints = H5Acreate2(file, "window", H5T_STD_I64LE, space, H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(H5Awrite(ints, H5T_NATIVE_INT64, values) >= 0);
+    H5Aclose(ints);
+    const hid_t str = H5Tcopy(H5T_C_S1);
+    H5Tset_size(str, H5T_VARIABLE);
+    const char* names[4] = {"a", "b", "c", "d"};
+    const hid_t strings = H5Acreate2(file, "format", str, space, H5P_DEFAULT, H5P_DEFAULT);
+    REQUIRE(H5Awrite(strings, str, names) >= 0);
+    H5Aclose(strings);
+    H5Tclose(str);
+    H5Sclose(space);
+    REQUIRE(H5Fclose(file) >= 0);
+  }
+  dg::H5File f(p, dg::H5File::Mode::Read);
+  expect_error([&] { f.attr_int("/", "window"); }, {"attribute 'window'", p, "holds 4 values, expected one"});
+  expect_error([&] { f.attr_double("/", "window"); }, {"attribute 'window'", p, "holds 4 values"});
+  expect_error([&] { f.attr_string("/", "format"); }, {"attribute 'format'", p, "holds 4 values"});
+}
+
+// A fuzz finding (fuzz_h5): a collection larger than libhdf5's first 4096-byte read arrives in
+// two reads, the second not starting with "GCOL"; the check must judge the parts together.
+TEST_CASE("HDF5: a corrupt global heap collection larger than 4 KiB is an error, not a copy past it", "[robust][h5]") {
+  const Scratch d("global_heap_large");
+  const std::string good = d / "good.h5";
+  const std::string long_name(6000, 'x');  // one object: a collection of more than 6000 bytes
+  dg::write_h5_atomically(good, [&](dg::H5File& f) { f.write_strings("/names", {long_name}); });
+  {
+    dg::H5File f(good, dg::H5File::Mode::Read);
+    CHECK(f.read_strings("/names") == std::vector<std::string>{long_name});
+  }
+  const std::string big = with_global_heap_object(good, d / "big.h5", 1, uint64_t{1} << 40);
+  expect_error([&] { dg::H5File f(big, dg::H5File::Mode::Read); f.read_strings("/names"); },
+               {big, "/names", "global heap", "past the collection's end"});
 }
 
 TEST_CASE("checkpoint: a corrupt global heap in the configuration is an error naming the file", "[robust][checkpoint][h5]") {
