@@ -1,4 +1,6 @@
-// dg-bench gemm: GFLOP/s of the model's GEMM shapes at 1 and 2 threads, beside PyTorch.
+// dg-bench gemm: GFLOP/s of the model's GEMM shapes at 1 and 2 threads, beside PyTorch;
+// our float32 kernel and, on a CPU with AVX512-BF16, the bf16 one (VDPBF16PS, float32
+// accumulation; its inputs rounded to bf16 in the timed call) in the same run.
 //
 // The shapes are those of one denoiser step (SPEC §1) for B windows:
 //   ffn.linear1 fwd   (B·89)×256 · 256×1024      ffn.linear1 dX   (B·89)×1024 · 1024×256
@@ -12,6 +14,7 @@
 #include "bench_util.hpp"
 #include "cli.hpp"
 #include "tensor/gemm.hpp"
+#include "tensor/gemm_bf16.hpp"
 #include "tensor/packed_gemm.hpp"
 #include "tensor/rng.hpp"
 #include "tensor/tensor.hpp"
@@ -39,12 +42,14 @@ std::vector<GemmShape> model_shapes(int64_t B) {
   };
 }
 
-double gflops_of(const GemmShape& s) {
+double gflops_of(const GemmShape& s, Precision precision) {
   Generator g(1);
   Tensor A = Tensor::empty({s.M * s.K}), B = Tensor::empty({s.K * s.N}), C = Tensor::zeros({s.M * s.N});
   g.normal(A.data(), A.numel());
   g.normal(B.data(), B.numel());
-  const double sec = bench::time_per_call([&] { gemm(s.ta, s.tb, s.M, s.N, s.K, A.data(), B.data(), 0, C.data()); }, 0.4);
+  auto product = precision == Precision::BF16 ? &gemm_bf16 : &gemm;
+  const double sec =
+      bench::time_per_call([&] { product(s.ta, s.tb, s.M, s.N, s.K, A.data(), B.data(), 0, C.data()); }, 0.4);
   return 2.0 * s.M * s.N * s.K / sec / 1e9;
 }
 
@@ -58,8 +63,9 @@ constexpr LinearShape kLinearShapes[] = {{"in_proj   ·(256→768)", 768, 256}, 
                                          {"linear1   ·(256→1024)", 1024, 256}, {"linear2   ·(1024→256)", 256, 1024},
                                          {"pose      ·(1141→256)", 256, 1141}, {"poseFinal ·(256→1141)", 1141, 256}};
 
-void packed_table() {
-  std::printf("\ninference x·Wᵀ (GFLOP/s, 2 threads)        %10s %10s %8s\n", "gemm", "packed", "ratio");
+void packed_table(bool bf16) {
+  std::printf("\ninference x·Wᵀ (GFLOP/s, 2 threads)        %10s %10s %8s %10s %8s\n", "gemm", "packed", "ratio",
+              "bf16 pack", "vs pack");
   for (int64_t B : {1, 2})
     for (const LinearShape& s : kLinearShapes) {
       const int64_t M = B * 89;
@@ -71,8 +77,13 @@ void packed_table() {
       const double flop = 2.0 * M * s.N * s.K;
       const double t_gemm = bench::time_per_call([&] { gemm(false, true, M, s.N, s.K, A.data(), W.data(), 0, C.data()); }, 0.3);
       const double t_pack = bench::time_per_call([&] { gemm_packed(M, A.data(), s.K, P, nullptr, C.data(), s.N); }, 0.3);
-      std::printf("B=%lld %-37s %10.1f %10.1f %7.2fx\n", static_cast<long long>(B), s.name, flop / t_gemm / 1e9,
-                  flop / t_pack / 1e9, t_gemm / t_pack);
+      double t_bf16 = NAN;
+      if (bf16) {
+        const PackedMatrix Pb(W.data(), s.N, s.K, Precision::BF16);
+        t_bf16 = bench::time_per_call([&] { gemm_packed(M, A.data(), s.K, Pb, nullptr, C.data(), s.N); }, 0.3);
+      }
+      std::printf("B=%lld %-37s %10.1f %10.1f %7.2fx %10.1f %7.2fx\n", static_cast<long long>(B), s.name,
+                  flop / t_gemm / 1e9, flop / t_pack / 1e9, t_gemm / t_pack, flop / t_bf16 / 1e9, t_pack / t_bf16);
     }
 }
 
@@ -86,7 +97,9 @@ int run(int argc, char** argv) {
     return 0;
   }
   set_num_threads(2);
-  packed_table();
+  const bool bf16 = bf16_supported();
+  if (!bf16) std::printf("%s: the bf16 columns are empty\n", precision_fallback_note(Precision::BF16).c_str());
+  packed_table(bf16);
   if (args.count("packed-only")) return 0;
   std::vector<GemmShape> shapes = {{"square 2048³ (peak reference)", false, false, 2048, 2048, 2048}};
   for (int64_t B : {1, 64})
@@ -102,18 +115,30 @@ int run(int argc, char** argv) {
     torch_out = bench::run_reference("gemm.py", spec.str());
   }
   const bool have_torch = !torch_out.empty();
-  std::printf("%-40s %10s %10s %10s %10s %8s\n", "shape", "ours 1t", "ours 2t", "torch 1t", "torch 2t", "2t ratio");
+  std::printf("%-40s %10s %10s %10s %10s %8s %10s %10s %8s\n", "shape", "ours 1t", "ours 2t", "torch 1t", "torch 2t",
+              "2t ratio", "bf16 1t", "bf16 2t", "bf16/f32");
+  std::string keys;  // key=value lines after the table
   for (size_t i = 0; i < shapes.size(); ++i) {
-    set_num_threads(1);
-    const double g1 = gflops_of(shapes[i]);
-    set_num_threads(2);
-    const double g2 = gflops_of(shapes[i]);
-    const double t1 = have_torch ? bench::parse_value(torch_out, "gflops_" + std::to_string(i) + "_t1") : NAN;
-    const double t2 = have_torch ? bench::parse_value(torch_out, "gflops_" + std::to_string(i) + "_t2") : NAN;
-    std::printf("%-40s %10.1f %10.1f %10.1f %10.1f %7.2fx\n", shapes[i].name.c_str(), g1, g2, t1, t2, g2 / t2);
+    double g[2][2] = {{NAN, NAN}, {NAN, NAN}};  // [precision][threads − 1]
+    for (int p = 0; p < (bf16 ? 2 : 1); ++p)
+      for (int nt : {1, 2}) {
+        set_num_threads(nt);
+        g[p][nt - 1] = gflops_of(shapes[i], p ? Precision::BF16 : Precision::Float32);
+      }
+    const std::string id = "gflops_" + std::to_string(i);
+    const double t1 = have_torch ? bench::parse_value(torch_out, id + "_t1") : NAN;
+    const double t2 = have_torch ? bench::parse_value(torch_out, id + "_t2") : NAN;
+    std::printf("%-40s %10.1f %10.1f %10.1f %10.1f %7.2fx %10.1f %10.1f %7.2fx\n", shapes[i].name.c_str(), g[0][0],
+                g[0][1], t1, t2, g[0][1] / t2, g[1][0], g[1][1], g[1][1] / g[0][1]);
+    char line[256];
+    std::snprintf(line, sizeof line, "%s_t1=%.1f\n%s_t2=%.1f\n%s_bf16_t1=%.1f\n%s_bf16_t2=%.1f\ntorch_%s_t1=%.1f\ntorch_%s_t2=%.1f\n",
+                  id.c_str(), g[0][0], id.c_str(), g[0][1], id.c_str(), g[1][0], id.c_str(), g[1][1], id.c_str(), t1,
+                  id.c_str(), t2);
+    keys += line;
   }
-  std::printf("(GFLOP/s; ratio = ours / torch at 2 threads%s)\n",
+  std::printf("(GFLOP/s; ratio = ours / torch at 2 threads; bf16/f32 = our bf16 / our float32 at 2 threads%s)\n",
               have_torch ? "" : "; PyTorch not available: install python3-torch for the reference");
+  std::printf("%s", keys.c_str());
   return 0;
 }
 

@@ -3,6 +3,9 @@
 // Training samples/s at batch 64 (forward, loss, backward, AdamW, dropout and condition
 // masking on), eval forward latency at batch 1 and 2, and peak RSS; the same measurements of
 // tests/reference/denoiser_ref.py in a separate process (bench/reference/model.py), and ratios.
+// --precision bf16 adds the eval forward with the Linear weights packed in bf16 (the VDPBF16PS
+// kernel, tensor/gemm_bf16.hpp), timed in rounds alternating with float32 so that both see the
+// same load, and the packs' sizes.
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -62,6 +65,8 @@ int run(int argc, char** argv) {
   opts.add_options()("batch", "training batch", cxxopts::value<int64_t>()->default_value("64"))(
       "steps", "timed training steps (median)", cxxopts::value<int>()->default_value("3"))(
       "threads", "threads", cxxopts::value<int>()->default_value("2"))("no-torch", "skip the PyTorch reference")(
+      "precision", "float32 | bf16 (bf16: also the bf16 eval forward, beside float32)",
+      cxxopts::value<std::string>()->default_value("float32"))(
       "h,help", "show help");
   auto args = opts.parse(argc, argv);
   if (args.count("help")) {
@@ -71,6 +76,7 @@ int run(int argc, char** argv) {
   const int threads = args["threads"].as<int>();
   const int64_t B = args["batch"].as<int64_t>();
   const int steps = args["steps"].as<int>();
+  const Precision precision = parse_precision(args["precision"].as<std::string>(), "--precision");
   set_num_threads(threads);
 
   const DenoiserConfig config;  // SPEC §1: the published DSG model
@@ -102,17 +108,34 @@ int run(int argc, char** argv) {
       steps, &step_cpu);
   const double train_sps = B / step;
 
-  // The eval forward as the sampler runs it: weights packed once for the inference GEMM.
+  // The eval forward as the sampler runs it: weights packed once for the inference GEMM. With
+  // bf16, rounds alternate float32 and bf16 packs and each figure is the median of its rounds.
   model.eval();
-  model.pack_weights();
-  double fwd_ms[3] = {0, 0, 0}, fwd_cpu_ms[3] = {0, 0, 0};
+  const int64_t pack_bytes = model.pack_weights();
+  const bool bf16 = precision == Precision::BF16 && bf16_supported();
+  const int rounds = bf16 ? 3 : 1;
+  double fwd_ms[2][3] = {}, fwd_cpu_ms[2][3] = {};  // [float32, bf16][batch]
+  int64_t pack_bytes_bf16 = 0;
   for (int64_t b : {1, 2}) {
     const DenoiserInput in = make_input(config, b, 3);
     NoGradGuard ng;
-    double cpu = 0;
-    fwd_ms[b] = 1e3 * median_seconds([&] { model.forward(in, gen); }, 30, &cpu);
-    fwd_cpu_ms[b] = 1e3 * cpu;
+    std::vector<double> wall[2], cpu_ms[2];
+    for (int r = 0; r < rounds; ++r)
+      for (int p = 0; p < (bf16 ? 2 : 1); ++p) {
+        const int64_t bytes = model.pack_weights(p ? Precision::BF16 : Precision::Float32);
+        if (p) pack_bytes_bf16 = bytes;
+        double cpu = 0;
+        wall[p].push_back(1e3 * median_seconds([&] { model.forward(in, gen); }, 30, &cpu));
+        cpu_ms[p].push_back(1e3 * cpu);
+      }
+    for (int p = 0; p < (bf16 ? 2 : 1); ++p) {
+      std::sort(wall[p].begin(), wall[p].end());
+      std::sort(cpu_ms[p].begin(), cpu_ms[p].end());
+      fwd_ms[p][b] = wall[p][wall[p].size() / 2];
+      fwd_cpu_ms[p][b] = cpu_ms[p][cpu_ms[p].size() / 2];
+    }
   }
+  model.pack_weights();  // float32 again for the encoder figures below
   const double rss = bench::peak_rss_mib();
 
   // The encoder layer's copies at the model's shapes (L = M + 1 tokens): what each fused form
@@ -174,23 +197,38 @@ int run(int argc, char** argv) {
   std::printf("%-36s %12s %12s %10s  %s\n", "measure", "ours", "torch", "ratio", "target");
   std::printf("%-36s %12.2f %12.2f %9.2fx  >= 1.5x\n", ("training samples/s (batch " + std::to_string(B) + ")").c_str(),
               train_sps, t_sps, train_sps / t_sps);
-  std::printf("%-36s %12.2f %12.2f %9.2fx  <= 0.6x\n", "eval forward, batch 1 (ms)", fwd_ms[1], t_b1, fwd_ms[1] / t_b1);
-  std::printf("%-36s %12.2f %12.2f %9.2fx\n", "eval forward, batch 2 (ms)", fwd_ms[2], t_b2, fwd_ms[2] / t_b2);
+  std::printf("%-36s %12.2f %12.2f %9.2fx  <= 0.6x\n", "eval forward, batch 1 (ms)", fwd_ms[0][1], t_b1, fwd_ms[0][1] / t_b1);
+  std::printf("%-36s %12.2f %12.2f %9.2fx\n", "eval forward, batch 2 (ms)", fwd_ms[0][2], t_b2, fwd_ms[0][2] / t_b2);
   std::printf("%-36s %12.1f %12.1f %9.2fx  <= 0.5x\n", "peak RSS (MiB)", rss, t_rss, rss / t_rss);
   std::printf("%-36s %12.3f %12.3f %9.2fx\n", "training CPU s per step (all threads)", step_cpu, t_step_cpu,
               step_cpu / t_step_cpu);
-  std::printf("%-36s %12.2f %12.2f %9.2fx\n", "forward batch 1 CPU ms (all threads)", fwd_cpu_ms[1], t_b1_cpu,
-              fwd_cpu_ms[1] / t_b1_cpu);
+  std::printf("%-36s %12.2f %12.2f %9.2fx\n", "forward batch 1 CPU ms (all threads)", fwd_cpu_ms[0][1], t_b1_cpu,
+              fwd_cpu_ms[0][1] / t_b1_cpu);
   std::printf("(CPU time is the load-robust measure when other processes share the cores)\n");
   std::printf("encoder stack (%lld layers), CPU ms per call: training batch %lld: composed %.1f, fused %.1f (%.2fx); "
               "eval batch 1: composed %.2f, fused %.2f, inference kernel %.2f (%.2fx over fused)\n",
               static_cast<long long>(config.layers), static_cast<long long>(B), enc_train_composed, enc_train_fused,
               enc_train_composed / enc_train_fused, enc_eval_composed, enc_eval_fused, enc_eval_kernel,
               enc_eval_fused / enc_eval_kernel);
+  if (precision == Precision::BF16 && !bf16)
+    std::printf("%s: no bf16 figures\n", precision_fallback_note(Precision::BF16).c_str());
+  if (bf16)
+    std::printf("%-36s %12.2f %12s %9.2fx  <= 0.65x\n%-36s %12.2f %12s %9.2fx\n%-36s %12.2f %12s %9.2fx\n",
+                "eval forward bf16, batch 1 (ms)", fwd_ms[1][1], "(/ f32)", fwd_ms[1][1] / fwd_ms[0][1],
+                "eval forward bf16, batch 2 (ms)", fwd_ms[1][2], "(/ f32)", fwd_ms[1][2] / fwd_ms[0][2],
+                "forward bf16 batch 1 CPU ms", fwd_cpu_ms[1][1], "(/ f32)", fwd_cpu_ms[1][1] / fwd_cpu_ms[0][1]);
   if (!have) std::printf("(PyTorch reference not run: %s)\n", args.count("no-torch") ? "--no-torch" : "python3-torch not importable");
-  std::printf("train_samples_per_s=%.3f\nforward_ms_b1=%.3f\nforward_ms_b2=%.3f\npeak_rss_mb=%.1f\n", train_sps, fwd_ms[1],
-              fwd_ms[2], rss);
-  std::printf("train_cpu_s_per_step=%.3f\nforward_cpu_ms_b1=%.3f\n", step_cpu, fwd_cpu_ms[1]);
+  std::printf("train_samples_per_s=%.3f\nforward_ms_b1=%.3f\nforward_ms_b2=%.3f\npeak_rss_mb=%.1f\n", train_sps, fwd_ms[0][1],
+              fwd_ms[0][2], rss);
+  std::printf("train_cpu_s_per_step=%.3f\nforward_cpu_ms_b1=%.3f\n", step_cpu, fwd_cpu_ms[0][1]);
+  std::printf("weight_pack_mb=%.2f\n", pack_bytes / 1048576.0);
+  if (bf16)
+    std::printf("forward_ms_b1_bf16=%.3f\nforward_ms_b2_bf16=%.3f\nforward_cpu_ms_b1_bf16=%.3f\nforward_cpu_ms_b2_bf16=%.3f\n"
+                "forward_cpu_ms_b2=%.3f\nforward_bf16_over_f32_b1=%.3f\nforward_bf16_over_f32_b2=%.3f\n"
+                "forward_cpu_bf16_over_f32_b1=%.3f\nweight_pack_mb_bf16=%.2f\n",
+                fwd_ms[1][1], fwd_ms[1][2], fwd_cpu_ms[1][1], fwd_cpu_ms[1][2], fwd_cpu_ms[0][2],
+                fwd_ms[1][1] / fwd_ms[0][1], fwd_ms[1][2] / fwd_ms[0][2], fwd_cpu_ms[1][1] / fwd_cpu_ms[0][1],
+                pack_bytes_bf16 / 1048576.0);
   std::printf("encoder_train_cpu_ms_composed=%.2f\nencoder_train_cpu_ms_fused=%.2f\nencoder_eval_cpu_ms_composed=%.3f\n"
               "encoder_eval_cpu_ms_fused=%.3f\nencoder_eval_cpu_ms_kernel=%.3f\n",
               enc_train_composed, enc_train_fused, enc_eval_composed, enc_eval_fused, enc_eval_kernel);

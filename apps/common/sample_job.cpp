@@ -277,6 +277,7 @@ JobResult run_sample_job(const SamplingModel& m, const SampleJob& job, const Sam
   SequenceOptions opts;
   opts.sampler = s.sampler;
   opts.crossfade = s.crossfade;
+  opts.precision = s.precision;
   if (!job.emotion2.empty()) {
     DG_CHECK(s.guidance == 1.0, "--emotion2 (interpolation) and --guidance are two different second passes; use one");
     opts.guidance.mode = TwoPass::Interpolation;

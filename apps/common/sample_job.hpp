@@ -33,6 +33,7 @@ struct SampleSettings {
   std::string word_vectors;    // fastText .bin / .vec for text models
   std::string wavlm;           // WavLM .pt: turns a sound file into a WavLM model's speech features
   bool progress = true;
+  Precision precision = Precision::Float32;  // --precision: the denoiser's Linear products
 };
 
 struct JobResult {

@@ -1,8 +1,10 @@
 #include "settings_flags.hpp"
 
 #include <cmath>
+#include <cstdio>
 
 #include "cli.hpp"
+#include "tensor/bf16.hpp"
 #include "tensor/error.hpp"
 
 namespace dg {
@@ -28,6 +30,10 @@ void add_settings_flags(cxxopts::Options& opts) {
      "FILE")
     ("threads", "threads (default: DG_THREADS, else all cores)", cxxopts::value<int>(), "N")
     ("no-progress", "no progress bar");
+  // Precision of the denoiser's products (tensor/bf16.hpp): its own group, apart from the rest.
+  opts.add_options("precision")
+    ("precision", "float32 | bf16 (the Linear products in bfloat16 with float32 sums, on CPUs with AVX512-BF16; "
+                  "elsewhere it falls back to float32 and says so)", cxxopts::value<std::string>()->default_value("float32"));
 }
 
 SampleSettings read_settings_flags(const cxxopts::ParseResult& args) {
@@ -58,6 +64,12 @@ SampleSettings read_settings_flags(const cxxopts::ParseResult& args) {
   if (args.count("word-vectors")) s.word_vectors = args["word-vectors"].as<std::string>();
   if (args.count("wavlm")) s.wavlm = args["wavlm"].as<std::string>();
   s.progress = !args.count("no-progress");
+  try {
+    s.precision = parse_precision(args["precision"].as<std::string>(), "--precision");
+  } catch (const Error& e) {
+    DG_USAGE_CHECK(false, e.what());
+  }
+  if (const std::string note = precision_fallback_note(s.precision); !note.empty()) std::fprintf(stderr, "%s\n", note.c_str());
   cli::apply_threads_option(args);
   return s;
 }

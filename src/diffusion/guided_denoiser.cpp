@@ -18,10 +18,11 @@ Tensor stack_copies(const Tensor& row, int64_t rows, const std::string& name) {
 }
 }  // namespace
 
-GuidedDenoiser::GuidedDenoiser(const Denoiser& model, const ClipCondition& c, const GuidanceOptions& g)
+GuidedDenoiser::GuidedDenoiser(const Denoiser& model, const ClipCondition& c, const GuidanceOptions& g,
+                               Precision precision)
     : model_(model), gamma_(g.gamma), batch_(g.mode == TwoPass::None ? 1 : 2) {
   DG_CHECK(!model.training(), "sampling needs the denoiser in eval mode");
-  model.pack_weights();  // once per model: every step reuses the packed Linear weights
+  model.pack_weights(precision);  // once per model: every step reuses the packed Linear weights
   const DenoiserConfig& cfg = model.config();
   DG_CHECK(c.style.defined() && c.style.numel() == cfg.style_dim(), "condition style must have ", cfg.style_dim(),
            " values");

@@ -33,8 +33,10 @@ struct GuidanceOptions {
 
 class GuidedDenoiser {
  public:
-  // The model must be in eval mode (no dropout, no random masks).
-  GuidedDenoiser(const Denoiser& model, const ClipCondition& condition, const GuidanceOptions& guidance);
+  // The model must be in eval mode (no dropout, no random masks). Its Linear weights are packed
+  // once in `precision` (bf16: the VDPBF16PS products, where the CPU has them; Module::pack_weights).
+  GuidedDenoiser(const Denoiser& model, const ClipCondition& condition, const GuidanceOptions& guidance,
+                 Precision precision = Precision::Float32);
   // x_t (1, M, D) at timestep t of the original process -> x̂0 (1, M, D)
   Tensor operator()(const Tensor& x_t, int64_t t);
   int64_t batch() const { return batch_; }  // 1 or 2 rows per forward

@@ -32,7 +32,7 @@ Tensor sample_sequence(const Denoiser& model, const NoiseSchedule& base, const S
     c.audio = condition.audio_clips.defined() ? condition.audio_clips.rows(k, 1).reshape(Shape{cfg.n_poses, cfg.audio_dim})
                                               : layout.clip_condition(condition.audio, k);  // (M, A)
     if (cfg.has_text()) c.text = layout.clip_condition(condition.text, k);  // (M, V)
-    GuidedDenoiser predictor(model, c, options.guidance);
+    GuidedDenoiser predictor(model, c, options.guidance, options.precision);
     StepCallback on_step;
     if (progress) on_step = [&](int64_t done, int64_t total) { progress(k, done, total, clips); };
     const Tensor clip = sample_loop(

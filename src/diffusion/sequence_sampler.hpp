@@ -27,6 +27,7 @@ struct SequenceOptions {
   SamplerOptions sampler;
   GuidanceOptions guidance;
   Crossfade crossfade = Crossfade::Linear;
+  Precision precision = Precision::Float32;  // of the denoiser's Linear products (GuidedDenoiser)
 };
 
 // Called after every step with (clip, step done in that clip, steps per clip, clips).

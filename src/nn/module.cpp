@@ -58,12 +58,12 @@ void Module::zero_grad() const {
   for (auto& [n, v] : named_parameters()) v.zero_grad();
 }
 
-int64_t Module::pack_weights() const {
+int64_t Module::pack_weights(Precision precision) const {
   int64_t bytes = 0;
   for (const auto& [n, v] : named_parameters()) {
     const Tensor& w = std::as_const(v).value();
     if (w.ndim() != 2 || w.numel() == 0) continue;
-    w.pack_for_gemm();
+    w.pack_for_gemm(precision);
     bytes += w.packed()->bytes();
   }
   return bytes;

@@ -36,8 +36,10 @@ class Module {
   // Packs every 2-D parameter (the Linear weights) for the inference GEMM, so repeated
   // forwards with fixed weights — the sampler's thousand steps — skip re-packing them in every
   // product. Idempotent and logically const: any write to a parameter drops its pack
-  // (Tensor::pack_for_gemm). Returns the bytes the packs hold.
-  int64_t pack_weights() const;
+  // (Tensor::pack_for_gemm). Returns the bytes the packs hold. Precision::BF16 packs them in
+  // bf16 for the VDPBF16PS kernel (float32 where the CPU lacks it: effective_precision()); the
+  // float32 values stay the parameters.
+  int64_t pack_weights(Precision precision = Precision::Float32) const;
   // How many parameters hold a current pack.
   int64_t packed_weights() const;  // parameters are handles: their gradients are not the tree's structure
 

@@ -9,11 +9,16 @@
 //
 // The kernel is written with GCC vector extensions, so it compiles to AVX-512, AVX or SSE
 // (and to doubles for the f64 build); gemm_packed_ref() is the naive loop beside it.
+//
+// Packed with Precision::BF16 (on a CPU with AVX512-BF16; elsewhere the pack falls back to
+// float32, see precision()), the panels hold bf16 k-pairs for the VDPBF16PS kernel
+// (gemm_bf16.hpp) at half the bytes, and gemm_packed() rounds A to bf16 and accumulates in
+// float32.
 #pragma once
 #include <cstdint>
 #include <memory>
 
-#include "tensor/real.hpp"
+#include "tensor/bf16.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -35,24 +40,32 @@ inline constexpr int kPanelCols = 2 * kLanes;  // output columns per panel: two 
 class PackedMatrix {
  public:
   // W (N, K) row-major.
-  PackedMatrix(const real* W, int64_t N, int64_t K);
+  PackedMatrix(const real* W, int64_t N, int64_t K, Precision precision = Precision::Float32);
+  // Element (j, k) of the (N, K) weight at W[j·sn + k·sk]: op(B)ᵀ of a general product.
+  PackedMatrix(const real* W, int64_t N, int64_t K, int64_t sn, int64_t sk, Precision precision);
+  // What the panels hold: the precision asked for, or Float32 where the CPU lacks BF16.
+  Precision precision() const { return precision_; }
   int64_t rows() const { return n_; }  // N, the output width
   int64_t cols() const { return k_; }  // K, the reduction depth
   int64_t panels() const { return panels_; }
-  // Panel p: (K, kPanelCols), 64-byte aligned.
+  // Float32: panel p: (K, kPanelCols), 64-byte aligned.
   const real* panel(int64_t p) const { return data_.get() + p * k_ * packed_gemm::kPanelCols; }
-  int64_t bytes() const { return panels_ * k_ * packed_gemm::kPanelCols * static_cast<int64_t>(sizeof(real)); }
+  // BF16: all panels, (panels, ⌈K/2⌉, gemm_bf16_kernel::kPanelCols, 2), 64-byte aligned.
+  const uint16_t* bf16_panels() const { return bf16_.get(); }
+  int64_t bytes() const;
 
  private:
   struct Free {
-    void operator()(real* p) const;
+    void operator()(void* p) const;
   };
   int64_t n_, k_, panels_;
-  std::unique_ptr<real[], Free> data_;  // (panels, K, kPanelCols)
+  Precision precision_;
+  std::unique_ptr<real[], Free> data_;      // float32: (panels, K, kPanelCols)
+  std::unique_ptr<uint16_t[], Free> bf16_;  // bf16: (panels, ⌈K/2⌉, 32, 2)
 };
 
 // C (M, N) = A (M, K) · Wᵀ + bias;  A rows are lda apart, C rows ldc apart; bias (N,) or nullptr.
-// Threaded over (panel, row tile) pairs on the team when called outside a parallel region.
+// In W's precision (a bf16 pack rounds A to bf16 and accumulates in float32). Threaded over (panel, row tile) pairs on the team when called outside a parallel region.
 void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, const real* bias, real* C,
                  int64_t ldc);
 // The same from the unpacked W (N, K), one multiply-add at a time in double.

@@ -142,10 +142,10 @@ Tensor Tensor::narrow(int axis, int64_t start, int64_t len) const {
   return out;
 }
 
-void Tensor::pack_for_gemm() const {
+void Tensor::pack_for_gemm(Precision precision) const {
   DG_CHECK(ndim() == 2, "pack_for_gemm: ", describe(), " is not a 2-D weight");
-  if (packed()) return;
-  storage_->set_pack(std::make_shared<const PackedMatrix>(data(), dim(0), dim(1)), offset_);
+  if (packed() && packed()->precision() == effective_precision(precision)) return;
+  storage_->set_pack(std::make_shared<const PackedMatrix>(data(), dim(0), dim(1), precision), offset_);
 }
 
 const PackedMatrix* Tensor::packed() const {

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "tensor/bf16.hpp"
 #include "tensor/error.hpp"
 #include "tensor/shape.hpp"
 #include "tensor/storage.hpp"
@@ -60,8 +61,10 @@ class Tensor {
 
   // A 2-D weight (N, K) packed for the inference GEMM (packed_gemm.hpp), kept beside the values
   // until the next mutable access to them. pack_for_gemm() is idempotent; packed() is nullptr
-  // when there is no current pack for exactly this tensor.
-  void pack_for_gemm() const;
+  // when there is no current pack for exactly this tensor. A pack in another precision than
+  // asked (after effective_precision(): bf16 falls back to float32 without AVX512-BF16) is
+  // replaced.
+  void pack_for_gemm(Precision precision = Precision::Float32) const;
   const PackedMatrix* packed() const;
 
   void fill(real value);

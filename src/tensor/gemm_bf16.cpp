@@ -1,0 +1,185 @@
+#include "tensor/gemm_bf16.hpp"
+
+#include <immintrin.h>
+#include <omp.h>
+
+#include <algorithm>
+#include <vector>
+
+#include "tensor/error.hpp"
+#include "tensor/packed_gemm.hpp"
+#include "tensor/threads.hpp"
+
+DG_NAMESPACE_BEGIN
+
+namespace gemm_bf16_kernel {
+#ifndef DG_REAL_DOUBLE
+namespace {
+// Only the functions marked DG_BF16 use AVX-512 and BF16 instructions: the rest of this file,
+// and every inline function of the headers above, compiles for the build's target, so no
+// AVX-512 copy of a shared inline function can reach a CPU without it.
+#define DG_BF16 __attribute__((target("avx512f,avx512bw,avx512vl,avx512bf16")))
+
+constexpr int64_t kBlockTiles = 8;     // row tiles whose bf16 rows are converted together
+constexpr int64_t kDepthBlock = 1024;  // even: A's block stays in L2, a panel's slice in L1/L2
+
+// 16 floats -> their bf16 bits in the low half of 16 lanes (bf16_bits(), vectorised).
+DG_BF16 inline __m512i bf16_lanes(__m512 x) {
+  const __m512i u = _mm512_castps_si512(x);
+  const __m512i lsb = _mm512_and_si512(_mm512_srli_epi32(u, 16), _mm512_set1_epi32(1));
+  const __m512i rounded = _mm512_srli_epi32(_mm512_add_epi32(u, _mm512_add_epi32(lsb, _mm512_set1_epi32(0x7fff))), 16);
+  const __mmask16 nan = _mm512_cmp_ps_mask(x, x, _CMP_UNORD_Q);
+  return _mm512_mask_or_epi32(rounded, nan, _mm512_srli_epi32(u, 16), _mm512_set1_epi32(0x40));
+}
+
+DG_BF16 void convert(const float* x, uint16_t* out, int64_t n) {
+  int64_t i = 0;
+  for (; i + 16 <= n; i += 16)
+    _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + i), _mm512_cvtepi32_epi16(bf16_lanes(_mm512_loadu_ps(x + i))));
+  if (i < n) {
+    const __mmask16 m = static_cast<__mmask16>((1u << (n - i)) - 1);
+    _mm512_mask_cvtepi32_storeu_epi16(out + i, m, bf16_lanes(_mm512_maskz_loadu_ps(m, x + i)));
+  }
+}
+
+inline __mmask16 lanes_mask(int n) { return n >= 16 ? __mmask16(0xffff) : n <= 0 ? __mmask16(0) : __mmask16((1u << n) - 1); }
+
+// R rows of C against one packed panel over `pairs` k-pairs:
+//   C[r][j] = [C[r][j] +] [bias[j] +] Σ_kp A[r][2kp]·B[2kp][j] + A[r][2kp+1]·B[2kp+1][j]
+// A: bf16 rows lda apart; B: the panel slice (pairs, kPanelCols, 2), 64-byte aligned.
+template <int R>
+DG_BF16 void tile(int64_t pairs, const uint16_t* A, int64_t lda, const uint16_t* B, const float* bias, bool accumulate,
+                  float* C, int64_t ldc, int cols) {
+  const __mmask16 m0 = lanes_mask(cols), m1 = lanes_mask(cols - 16);
+  const __m512 b0 = bias ? _mm512_maskz_loadu_ps(m0, bias) : _mm512_setzero_ps();
+  const __m512 b1 = bias ? _mm512_maskz_loadu_ps(m1, bias + 16) : _mm512_setzero_ps();
+  __m512 lo[R], hi[R];
+#pragma GCC unroll 16
+  for (int r = 0; r < R; ++r) {
+    lo[r] = b0;
+    hi[r] = b1;
+    if (accumulate) {
+      lo[r] = _mm512_add_ps(lo[r], _mm512_maskz_loadu_ps(m0, C + r * ldc));
+      hi[r] = _mm512_add_ps(hi[r], _mm512_maskz_loadu_ps(m1, C + r * ldc + 16));
+    }
+  }
+  for (int64_t kp = 0; kp < pairs; ++kp) {
+    const __m512bh p0 = (__m512bh)_mm512_load_si512(B + kp * 2 * kPanelCols);
+    const __m512bh p1 = (__m512bh)_mm512_load_si512(B + kp * 2 * kPanelCols + kPanelCols);
+#pragma GCC unroll 16
+    for (int r = 0; r < R; ++r) {
+      int32_t pair;  // A[r][2kp], A[r][2kp + 1]
+      std::memcpy(&pair, A + r * lda + 2 * kp, sizeof pair);
+      const __m512bh a = (__m512bh)_mm512_set1_epi32(pair);
+      lo[r] = _mm512_dpbf16_ps(lo[r], a, p0);
+      hi[r] = _mm512_dpbf16_ps(hi[r], a, p1);
+    }
+  }
+#pragma GCC unroll 16
+  for (int r = 0; r < R; ++r) {
+    _mm512_mask_storeu_ps(C + r * ldc, m0, lo[r]);
+    _mm512_mask_storeu_ps(C + r * ldc + 16, m1, hi[r]);
+  }
+}
+
+using TileFn = void (*)(int64_t, const uint16_t*, int64_t, const uint16_t*, const float*, bool, float*, int64_t, int);
+constexpr TileFn kTiles[kTileRows] = {&tile<1>, &tile<2>, &tile<3>, &tile<4>,  &tile<5>,  &tile<6>,
+                                      &tile<7>, &tile<8>, &tile<9>, &tile<10>, &tile<11>, &tile<12>};
+
+// op(A) rows [r0, r0 + rows), depth [k0, k0 + kk) -> bf16 (rows, kkp), kkp = kk rounded up to
+// even, the odd tail zero.
+void convert_rows(const float* A, int64_t sr, int64_t sk, int64_t r0, int64_t rows, int64_t k0, int64_t kk,
+                  int64_t kkp, uint16_t* out) {
+  if (sk == 1) {
+    for (int64_t i = 0; i < rows; ++i) convert(A + (r0 + i) * sr + k0, out + i * kkp, kk);
+  } else {  // Aᵀ stored (K, M): gather a row at a time
+    for (int64_t k = 0; k < kk; ++k)
+      for (int64_t i = 0; i < rows; ++i) out[i * kkp + k] = bf16_bits(A[(r0 + i) * sr + (k0 + k) * sk]);
+  }
+  if (kk < kkp)
+    for (int64_t i = 0; i < rows; ++i) out[i * kkp + kk] = 0;
+}
+}  // namespace
+
+void to_bf16(const real* x, uint16_t* out, int64_t n) { convert(x, out, n); }
+
+void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const uint16_t* panels,
+                 const real* bias, bool accumulate, real* C, int64_t ldc) {
+  if (M <= 0 || N <= 0 || K <= 0) return;
+  const int64_t panel_count = (N + kPanelCols - 1) / kPanelCols, tiles = (M + kTileRows - 1) / kTileRows;
+  const int64_t Kp = (K + 1) / 2 * 2;  // the panels' padded depth
+  const double work = static_cast<double>(M) * N * K;
+  // As the float32 loop (gemm.cpp): a thread hand-off is worth it from ~0.5 M multiply-adds.
+  const int nt = omp_in_parallel() || work < 5e5 ? 1 : num_threads();
+  const bool split_panels = panel_count >= 2 * nt;
+
+  auto run = [&](int64_t id, int64_t k) {
+    const int64_t p0 = split_panels ? panel_count * id / k : 0, p1 = split_panels ? panel_count * (id + 1) / k : panel_count;
+    const int64_t t0 = split_panels ? 0 : tiles * id / k, t1 = split_panels ? tiles : tiles * (id + 1) / k;
+    if (p0 >= p1 || t0 >= t1) return;
+    const int64_t depth = std::min(kDepthBlock, Kp);
+    std::vector<uint16_t> rows_bf16(static_cast<size_t>(kBlockTiles * kTileRows * depth));  // (block rows, kkp)
+    for (int64_t k0 = 0; k0 < K; k0 += kDepthBlock) {
+      const int64_t kk = std::min(kDepthBlock, K - k0), kkp = (kk + 1) / 2 * 2;
+      for (int64_t tb0 = t0; tb0 < t1; tb0 += kBlockTiles) {
+        const int64_t tb1 = std::min(t1, tb0 + kBlockTiles);
+        const int64_t r0 = tb0 * kTileRows, r1 = std::min(M, tb1 * kTileRows);
+        convert_rows(A, sr, sk, r0, r1 - r0, k0, kk, kkp, rows_bf16.data());
+        for (int64_t p = p0; p < p1; ++p) {
+          const int64_t j0 = p * kPanelCols;
+          const int cols = static_cast<int>(std::min<int64_t>(kPanelCols, N - j0));
+          const uint16_t* bp = panels + p * Kp * kPanelCols + k0 * kPanelCols;  // (kkp / 2, kPanelCols, 2)
+          const real* bias_p = bias && k0 == 0 ? bias + j0 : nullptr;           // the bias enters once
+          for (int64_t t = tb0; t < tb1; ++t) {
+            const int64_t rt = t * kTileRows, rows = std::min<int64_t>(kTileRows, M - rt);
+            kTiles[rows - 1](kkp / 2, rows_bf16.data() + (rt - r0) * kkp, kkp, bp, bias_p, accumulate || k0 > 0,
+                             C + rt * ldc + j0, ldc, cols);
+          }
+        }
+      }
+    }
+  };
+  if (nt <= 1) {
+    run(0, 1);
+    return;
+  }
+#pragma omp parallel num_threads(nt)
+  run(omp_get_thread_num(), omp_get_num_threads());
+}
+#else   // real = double: bf16_supported() is false, nothing calls these
+void to_bf16(const real*, uint16_t*, int64_t) { DG_FAIL("bf16 conversion is built for float32 only"); }
+void run_blocked(int64_t, int64_t, int64_t, const real*, int64_t, int64_t, const uint16_t*, const real*, bool, real*,
+                 int64_t) {
+  DG_FAIL("the bf16 GEMM is built for float32 only");
+}
+#endif
+}  // namespace gemm_bf16_kernel
+
+void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta, real* C) {
+  DG_CHECK(bf16_supported(), "gemm_bf16: ", precision_fallback_note(Precision::BF16));
+  if (M == 0 || N == 0) return;
+  if (K == 0 || (beta != real(0) && beta != real(1))) {
+    for (int64_t i = 0; i < M * N; ++i) C[i] = beta == real(0) ? real(0) : C[i] * beta;
+    if (K == 0) return;
+  }
+  // op(B)ᵀ (N, K): element (j, k) at B[j·K + k] when tb, at B[k·N + j] otherwise.
+  const PackedMatrix packed(B, N, K, tb ? K : 1, tb ? 1 : N, Precision::BF16);
+  gemm_bf16_kernel::run_blocked(M, N, K, A, ta ? 1 : K, ta ? M : 1, packed.bf16_panels(), nullptr, beta != real(0), C,
+                                N);
+}
+
+void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,
+                   real* C) {
+  for (int64_t i = 0; i < M; ++i)
+    for (int64_t j = 0; j < N; ++j) {
+      double acc = 0;
+      for (int64_t k = 0; k < K; ++k) {
+        const double a = round_to_bf16(static_cast<float>(ta ? A[k * M + i] : A[i * K + k]));
+        const double b = round_to_bf16(static_cast<float>(tb ? B[j * K + k] : B[k * N + j]));
+        acc += a * b;
+      }
+      C[i * N + j] = static_cast<real>(acc + (beta == real(0) ? 0.0 : beta * C[i * N + j]));
+    }
+}
+
+DG_NAMESPACE_END

@@ -1,0 +1,45 @@
+// The bf16 GEMM: bf16 inputs, float32 accumulation through VDPBF16PS (AVX512-BF16), beside the
+// float32 kernel of gemm_tile.hpp and with the same blocking and thread split.
+//
+//   C (M, N) = [C +] bf16(op(A)) (M, K) · bf16(B) (K, N) [+ bias]
+//
+// VDPBF16PS multiplies pairs of bf16 along k and adds both products to a float32 lane, so B is
+// packed k-pair-major (PackedMatrix with Precision::BF16):
+//   panel p (⌈K/2⌉, kPanelCols, 2):  [kp][j][0] = B[2kp][p·kPanelCols + j], [kp][j][1] = B[2kp + 1][...]
+// zero-padded past N and, for odd K, past K. Rows of A are converted to bf16 (⌈K/2⌉ pairs each)
+// block by block as the loop reaches them; one 32-bit broadcast of a row's pair meets the two
+// panel vectors. Each C element is summed by one thread in a fixed order (pairs in k order), so
+// the result does not depend on the thread count.
+//
+// The kernel is compiled for AVX512F/BW + AVX512-BF16 by target attributes (gemm_bf16.cpp), so
+// the rest of the binary keeps the build's flags; callers check bf16_supported() (bf16.hpp)
+// first: PackedMatrix falls back to float32 panels on other CPUs, and gemm_bf16() is an error.
+#pragma once
+#include <cstdint>
+
+#include "tensor/bf16.hpp"
+
+DG_NAMESPACE_BEGIN
+
+namespace gemm_bf16_kernel {
+inline constexpr int kPanelCols = 32;  // two vectors of 16 float32 lanes
+inline constexpr int kTileRows = 12;   // 24 accumulators + 2 panel vectors + 1 broadcast of 32 registers
+
+// The blocked, threaded loop over one product (packed panels as above):
+//   C (M, N) = [C +] op(A) · B [+ bias],  op(A)[i][k] = A[i·sr + k·sk],  C rows ldc apart.
+// On the calling thread inside a parallel region or for small products.
+void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const uint16_t* panels,
+                 const real* bias, bool accumulate, real* C, int64_t ldc);
+
+// x (n,) -> bf16 (n,), round to nearest even, vectorised; equal to bf16_bits() element by element.
+void to_bf16(const real* x, uint16_t* out, int64_t n);
+}  // namespace gemm_bf16_kernel
+
+// The general product in bf16, the float32 gemm()'s interface (gemm.hpp): C (M, N) =
+// bf16(op(A)) · bf16(op(B)) + beta·C. Packs op(B) for this call. Needs bf16_supported().
+void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta, real* C);
+// Its reference: the naive triple loop in double on the bf16-rounded inputs.
+void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,
+                   real* C);
+
+DG_NAMESPACE_END
