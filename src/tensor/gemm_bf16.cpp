@@ -4,6 +4,7 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cstring>
 #include <vector>
 
 #include "tensor/error.hpp"
@@ -46,10 +47,12 @@ inline __mmask16 lanes_mask(int n) { return n >= 16 ? __mmask16(0xffff) : n <= 0
 
 // R rows of C against one packed panel over `pairs` k-pairs:
 //   C[r][j] = [C[r][j] +] [bias[j] +] Σ_kp A[r][2kp]·B[2kp][j] + A[r][2kp+1]·B[2kp+1][j]
-// A: bf16 rows lda apart; B: the panel slice (pairs, kPanelCols, 2), 64-byte aligned.
+// A: the bf16 pair (A[r][2kp], A[r][2kp+1]) is at A + 2·(r·rs + kp·ps) (rows of pairs,
+// rs = pairs per row and ps = 1, or pairs of rows, rs = 1 and ps = rows per pair); B: the panel
+// slice (pairs, kPanelCols, 2), 64-byte aligned.
 template <int R>
-DG_BF16 void tile(int64_t pairs, const uint16_t* A, int64_t lda, const uint16_t* B, const float* bias, bool accumulate,
-                  float* C, int64_t ldc, int cols) {
+DG_BF16 void tile(int64_t pairs, const uint16_t* A, int64_t rs, int64_t ps, const uint16_t* B, const float* bias,
+                  bool accumulate, float* C, int64_t ldc, int cols) {
   const __mmask16 m0 = lanes_mask(cols), m1 = lanes_mask(cols - 16);
   const __m512 b0 = bias ? _mm512_maskz_loadu_ps(m0, bias) : _mm512_setzero_ps();
   const __m512 b1 = bias ? _mm512_maskz_loadu_ps(m1, bias + 16) : _mm512_setzero_ps();
@@ -68,8 +71,8 @@ DG_BF16 void tile(int64_t pairs, const uint16_t* A, int64_t lda, const uint16_t*
     const __m512bh p1 = (__m512bh)_mm512_load_si512(B + kp * 2 * kPanelCols + kPanelCols);
 #pragma GCC unroll 16
     for (int r = 0; r < R; ++r) {
-      int32_t pair;  // A[r][2kp], A[r][2kp + 1]
-      std::memcpy(&pair, A + r * lda + 2 * kp, sizeof pair);
+      int32_t pair;  // A[r][2kp] in the low half, A[r][2kp + 1] in the high half
+      std::memcpy(&pair, A + 2 * (r * rs + kp * ps), sizeof pair);
       const __m512bh a = (__m512bh)_mm512_set1_epi32(pair);
       lo[r] = _mm512_dpbf16_ps(lo[r], a, p0);
       hi[r] = _mm512_dpbf16_ps(hi[r], a, p1);
@@ -82,26 +85,82 @@ DG_BF16 void tile(int64_t pairs, const uint16_t* A, int64_t lda, const uint16_t*
   }
 }
 
-using TileFn = void (*)(int64_t, const uint16_t*, int64_t, const uint16_t*, const float*, bool, float*, int64_t, int);
+using TileFn = void (*)(int64_t, const uint16_t*, int64_t, int64_t, const uint16_t*, const float*, bool, float*,
+                        int64_t, int);
 constexpr TileFn kTiles[kTileRows] = {&tile<1>, &tile<2>, &tile<3>, &tile<4>,  &tile<5>,  &tile<6>,
                                       &tile<7>, &tile<8>, &tile<9>, &tile<10>, &tile<11>, &tile<12>};
 
-// op(A) rows [r0, r0 + rows), depth [k0, k0 + kk) -> bf16 (rows, kkp), kkp = kk rounded up to
-// even, the odd tail zero.
-void convert_rows(const float* A, int64_t sr, int64_t sk, int64_t r0, int64_t rows, int64_t k0, int64_t kk,
-                  int64_t kkp, uint16_t* out) {
-  if (sk == 1) {
-    for (int64_t i = 0; i < rows; ++i) convert(A + (r0 + i) * sr + k0, out + i * kkp, kk);
-  } else {  // Aᵀ stored (K, M): gather a row at a time
-    for (int64_t k = 0; k < kk; ++k)
-      for (int64_t i = 0; i < rows; ++i) out[i * kkp + k] = bf16_bits(A[(r0 + i) * sr + (k0 + k) * sk]);
+// Aᵀ stored (K, ·) with rows sk apart: k-rows 2kp and 2kp + 1 of op(A)'s rows [r0, r0 + rows)
+// -> pairs of rows, out[2·(kp·rows + i) + h] = A[r0 + i][k0 + 2kp + h].
+DG_BF16 void convert_pairs_of_rows(const float* A, int64_t sk, int64_t r0, int64_t rows, int64_t k0, int64_t kk,
+                                   uint16_t* out) {
+  for (int64_t kp = 0; kp < (kk + 1) / 2; ++kp) {
+    const float* even = A + (k0 + 2 * kp) * sk + r0;
+    const bool has_odd = 2 * kp + 1 < kk;
+    for (int64_t i = 0; i < rows; i += 16) {
+      const __mmask16 m = lanes_mask(static_cast<int>(rows - i));
+      const __m512i lo = bf16_lanes(_mm512_maskz_loadu_ps(m, even + i));
+      const __m512i hi = has_odd ? bf16_lanes(_mm512_maskz_loadu_ps(m, even + sk + i)) : _mm512_setzero_si512();
+      _mm512_mask_storeu_epi32(out + 2 * (kp * rows + i), m, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
+    }
   }
-  if (kk < kkp)
-    for (int64_t i = 0; i < rows; ++i) out[i * kkp + kk] = 0;
+}
+
+// op(A)[i][k] = A[i·sr + k·sk], rows [r0, r0 + rows), depth [k0, k0 + kk) -> bf16 pairs in
+// `out`, the odd tail zero; sets the tile's strides (rs, ps) in pairs.
+void convert_rows(const float* A, int64_t sr, int64_t sk, int64_t r0, int64_t rows, int64_t k0, int64_t kk,
+                  uint16_t* out, int64_t& rs, int64_t& ps) {
+  const int64_t pairs = (kk + 1) / 2;
+  if (sk == 1) {  // A row-major: rows of pairs
+    for (int64_t i = 0; i < rows; ++i) {
+      convert(A + (r0 + i) * sr + k0, out + i * 2 * pairs, kk);
+      if (kk % 2) out[i * 2 * pairs + kk] = 0;
+    }
+    rs = pairs, ps = 1;
+  } else if (sr == 1) {  // Aᵀ stored (K, M): pairs of rows, converted 16 rows at a time
+    convert_pairs_of_rows(A, sk, r0, rows, k0, kk, out);
+    rs = 1, ps = rows;
+  } else {  // any other strides (not used by the products here): one element at a time
+    for (int64_t i = 0; i < rows; ++i)
+      for (int64_t k = 0; k < 2 * pairs; ++k)
+        out[i * 2 * pairs + k] = k < kk ? bf16_bits(A[(r0 + i) * sr + (k0 + k) * sk]) : 0;
+    rs = pairs, ps = 1;
+  }
 }
 }  // namespace
 
 void to_bf16(const real* x, uint16_t* out, int64_t n) { convert(x, out, n); }
+
+void pack_panels(const real* W, int64_t N, int64_t K, int64_t sn, int64_t sk, uint16_t* out) {
+  const int64_t pairs = (K + 1) / 2, panel_count = (N + kPanelCols - 1) / kPanelCols;
+  auto at = [&](int64_t j, int64_t kp) {  // the pair (W[j][2kp], W[j][2kp + 1]) in its panel
+    return out + (j / kPanelCols) * pairs * 2 * kPanelCols + kp * 2 * kPanelCols + 2 * (j % kPanelCols);
+  };
+  if (sk == 1) {  // rows of W contiguous in k: convert a row, then place its pairs
+    std::vector<uint16_t> row(static_cast<size_t>(2 * pairs), 0);  // (2·pairs,)
+    for (int64_t j = 0; j < N; ++j) {
+      convert(W + j * sn, row.data(), K);
+      for (int64_t kp = 0; kp < pairs; ++kp) std::memcpy(at(j, kp), row.data() + 2 * kp, 2 * sizeof(uint16_t));
+    }
+  } else if (sn == 1) {  // k-rows contiguous in j (B (K, N) row-major): convert two, interleave
+    std::vector<uint16_t> even(static_cast<size_t>(N)), odd(static_cast<size_t>(N), 0);  // (N,) each
+    for (int64_t kp = 0; kp < pairs; ++kp) {
+      convert(W + 2 * kp * sk, even.data(), N);
+      if (2 * kp + 1 < K) convert(W + (2 * kp + 1) * sk, odd.data(), N);
+      else std::fill(odd.begin(), odd.end(), 0);
+      for (int64_t j = 0; j < N; ++j) {
+        uint16_t* pair = at(j, kp);
+        pair[0] = even[j];
+        pair[1] = odd[j];
+      }
+    }
+  } else {
+    for (int64_t j = 0; j < N; ++j)
+      for (int64_t k = 0; k < 2 * pairs; ++k) at(j, k / 2)[k % 2] = k < K ? bf16_bits(W[j * sn + k * sk]) : 0;
+  }
+  for (int64_t j = N; j < panel_count * kPanelCols; ++j)  // the last panel's padding columns
+    for (int64_t kp = 0; kp < pairs; ++kp) std::memset(at(j, kp), 0, 2 * sizeof(uint16_t));
+}
 
 void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const uint16_t* panels,
                  const real* bias, bool accumulate, real* C, int64_t ldc) {
@@ -118,13 +177,14 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
     const int64_t t0 = split_panels ? 0 : tiles * id / k, t1 = split_panels ? tiles : tiles * (id + 1) / k;
     if (p0 >= p1 || t0 >= t1) return;
     const int64_t depth = std::min(kDepthBlock, Kp);
-    std::vector<uint16_t> rows_bf16(static_cast<size_t>(kBlockTiles * kTileRows * depth));  // (block rows, kkp)
+    std::vector<uint16_t> pairs_bf16(static_cast<size_t>(kBlockTiles * kTileRows * depth));  // block rows × kkp
     for (int64_t k0 = 0; k0 < K; k0 += kDepthBlock) {
       const int64_t kk = std::min(kDepthBlock, K - k0), kkp = (kk + 1) / 2 * 2;
+      int64_t rs = 0, ps = 0;  // pair strides of the converted rows
       for (int64_t tb0 = t0; tb0 < t1; tb0 += kBlockTiles) {
         const int64_t tb1 = std::min(t1, tb0 + kBlockTiles);
         const int64_t r0 = tb0 * kTileRows, r1 = std::min(M, tb1 * kTileRows);
-        convert_rows(A, sr, sk, r0, r1 - r0, k0, kk, kkp, rows_bf16.data());
+        convert_rows(A, sr, sk, r0, r1 - r0, k0, kk, pairs_bf16.data(), rs, ps);
         for (int64_t p = p0; p < p1; ++p) {
           const int64_t j0 = p * kPanelCols;
           const int cols = static_cast<int>(std::min<int64_t>(kPanelCols, N - j0));
@@ -132,7 +192,7 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
           const real* bias_p = bias && k0 == 0 ? bias + j0 : nullptr;           // the bias enters once
           for (int64_t t = tb0; t < tb1; ++t) {
             const int64_t rt = t * kTileRows, rows = std::min<int64_t>(kTileRows, M - rt);
-            kTiles[rows - 1](kkp / 2, rows_bf16.data() + (rt - r0) * kkp, kkp, bp, bias_p, accumulate || k0 > 0,
+            kTiles[rows - 1](kkp / 2, pairs_bf16.data() + 2 * (rt - r0) * rs, rs, ps, bp, bias_p, accumulate || k0 > 0,
                              C + rt * ldc + j0, ldc, cols);
           }
         }
@@ -148,6 +208,9 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
 }
 #else   // real = double: bf16_supported() is false, nothing calls these
 void to_bf16(const real*, uint16_t*, int64_t) { DG_FAIL("bf16 conversion is built for float32 only"); }
+void pack_panels(const real*, int64_t, int64_t, int64_t, int64_t, uint16_t*) {
+  DG_FAIL("bf16 packing is built for float32 only");
+}
 void run_blocked(int64_t, int64_t, int64_t, const real*, int64_t, int64_t, const uint16_t*, const real*, bool, real*,
                  int64_t) {
   DG_FAIL("the bf16 GEMM is built for float32 only");

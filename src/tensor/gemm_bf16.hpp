@@ -33,6 +33,9 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
 
 // x (n,) -> bf16 (n,), round to nearest even, vectorised; equal to bf16_bits() element by element.
 void to_bf16(const real* x, uint16_t* out, int64_t n);
+// The (N, K) matrix with element (j, k) at W[j·sn + k·sk] -> its bf16 panels (the layout above),
+// (⌈N/kPanelCols⌉, ⌈K/2⌉, kPanelCols, 2), every padding value zero.
+void pack_panels(const real* W, int64_t N, int64_t K, int64_t sn, int64_t sk, uint16_t* out);
 }  // namespace gemm_bf16_kernel
 
 // The general product in bf16, the float32 gemm()'s interface (gemm.hpp): C (M, N) =

@@ -31,22 +31,9 @@ PackedMatrix::PackedMatrix(const real* W, int64_t N, int64_t K, int64_t sn, int6
     : n_(N), k_(K), precision_(effective_precision(precision)) {
   DG_CHECK(N > 0 && K > 0, "PackedMatrix: a (", N, ", ", K, ") weight has nothing to pack");
   if (precision_ == Precision::BF16) {
-    using gemm_bf16_kernel::kPanelCols;
-    panels_ = (N + kPanelCols - 1) / kPanelCols;
-    const int64_t pairs = (K + 1) / 2;
+    panels_ = (N + gemm_bf16_kernel::kPanelCols - 1) / gemm_bf16_kernel::kPanelCols;
     bf16_.reset(allocate_panels<uint16_t>(64, bytes()));
-    for (int64_t p = 0; p < panels_; ++p) {
-      const int64_t j0 = p * kPanelCols, nj = std::min<int64_t>(kPanelCols, N - j0);
-      uint16_t* panel = bf16_.get() + p * pairs * 2 * kPanelCols;  // (pairs, kPanelCols, 2)
-      for (int64_t kp = 0; kp < pairs; ++kp) {
-        uint16_t* row = panel + kp * 2 * kPanelCols;
-        for (int64_t j = 0; j < kPanelCols; ++j)
-          for (int64_t h = 0; h < 2; ++h) {
-            const int64_t k = 2 * kp + h;
-            row[2 * j + h] = j < nj && k < K ? bf16_bits(static_cast<float>(W[(j0 + j) * sn + k * sk])) : 0;
-          }
-      }
-    }
+    gemm_bf16_kernel::pack_panels(W, N, K, sn, sk, bf16_.get());
     return;
   }
   panels_ = (N + kPanelCols - 1) / kPanelCols;
