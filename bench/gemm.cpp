@@ -19,6 +19,7 @@
 #include "tensor/rng.hpp"
 #include "tensor/tensor.hpp"
 #include "tensor/threads.hpp"
+#include "tensor/timing.hpp"
 
 namespace {
 using namespace dg;
@@ -42,15 +43,29 @@ std::vector<GemmShape> model_shapes(int64_t B) {
   };
 }
 
-double gflops_of(const GemmShape& s, Precision precision) {
+// GFLOP/s of wall time and, when `cpu` is given, per second of process CPU time (at 1 thread:
+// the kernel's speed while it runs, far less distorted by other processes than wall time).
+double gflops_of(const GemmShape& s, Precision precision, double* cpu = nullptr) {
   Generator g(1);
   Tensor A = Tensor::empty({s.M * s.K}), B = Tensor::empty({s.K * s.N}), C = Tensor::zeros({s.M * s.N});
   g.normal(A.data(), A.numel());
   g.normal(B.data(), B.numel());
   auto product = precision == Precision::BF16 ? &gemm_bf16 : &gemm;
-  const double sec =
-      bench::time_per_call([&] { product(s.ta, s.tb, s.M, s.N, s.K, A.data(), B.data(), 0, C.data()); }, 0.4);
-  return 2.0 * s.M * s.N * s.K / sec / 1e9;
+  auto call = [&] { product(s.ta, s.tb, s.M, s.N, s.K, A.data(), B.data(), 0, C.data()); };
+  const double flop = 2.0 * s.M * s.N * s.K;
+  const double sec = bench::time_per_call(call, 0.4);
+  if (cpu) {
+    int64_t calls = 0;
+    const double c0 = process_cpu_seconds();
+    double used = 0;
+    do {
+      call();
+      ++calls;
+      used = process_cpu_seconds() - c0;
+    } while (used < 0.3);
+    *cpu = flop * calls / used / 1e9;
+  }
+  return flop / sec / 1e9;
 }
 
 // The inference products x · Wᵀ of one eval forward (rows = B·89 tokens), through the general
@@ -115,28 +130,33 @@ int run(int argc, char** argv) {
     torch_out = bench::run_reference("gemm.py", spec.str());
   }
   const bool have_torch = !torch_out.empty();
-  std::printf("%-40s %10s %10s %10s %10s %8s %10s %10s %8s\n", "shape", "ours 1t", "ours 2t", "torch 1t", "torch 2t",
-              "2t ratio", "bf16 1t", "bf16 2t", "bf16/f32");
+  std::printf("%-40s %10s %10s %10s %10s %8s %10s %10s %8s %9s %9s %8s\n", "shape", "ours 1t", "ours 2t", "torch 1t",
+              "torch 2t", "2t ratio", "bf16 1t", "bf16 2t", "bf16/f32", "f32 cpu", "bf16 cpu", "bf16/f32");
   std::string keys;  // key=value lines after the table
   for (size_t i = 0; i < shapes.size(); ++i) {
     double g[2][2] = {{NAN, NAN}, {NAN, NAN}};  // [precision][threads − 1]
+    double cpu[2] = {NAN, NAN};                  // [precision], 1 thread, per CPU second
     for (int p = 0; p < (bf16 ? 2 : 1); ++p)
       for (int nt : {1, 2}) {
         set_num_threads(nt);
-        g[p][nt - 1] = gflops_of(shapes[i], p ? Precision::BF16 : Precision::Float32);
+        g[p][nt - 1] = gflops_of(shapes[i], p ? Precision::BF16 : Precision::Float32, nt == 1 ? &cpu[p] : nullptr);
       }
     const std::string id = "gflops_" + std::to_string(i);
     const double t1 = have_torch ? bench::parse_value(torch_out, id + "_t1") : NAN;
     const double t2 = have_torch ? bench::parse_value(torch_out, id + "_t2") : NAN;
-    std::printf("%-40s %10.1f %10.1f %10.1f %10.1f %7.2fx %10.1f %10.1f %7.2fx\n", shapes[i].name.c_str(), g[0][0],
-                g[0][1], t1, t2, g[0][1] / t2, g[1][0], g[1][1], g[1][1] / g[0][1]);
-    char line[256];
-    std::snprintf(line, sizeof line, "%s_t1=%.1f\n%s_t2=%.1f\n%s_bf16_t1=%.1f\n%s_bf16_t2=%.1f\ntorch_%s_t1=%.1f\ntorch_%s_t2=%.1f\n",
+    std::printf("%-40s %10.1f %10.1f %10.1f %10.1f %7.2fx %10.1f %10.1f %7.2fx %9.1f %9.1f %7.2fx\n",
+                shapes[i].name.c_str(), g[0][0], g[0][1], t1, t2, g[0][1] / t2, g[1][0], g[1][1], g[1][1] / g[0][1],
+                cpu[0], cpu[1], cpu[1] / cpu[0]);
+    char line[512];
+    std::snprintf(line, sizeof line,
+                  "%s_t1=%.1f\n%s_t2=%.1f\n%s_bf16_t1=%.1f\n%s_bf16_t2=%.1f\ntorch_%s_t1=%.1f\ntorch_%s_t2=%.1f\n"
+                  "%s_t1_cpu=%.1f\n%s_bf16_t1_cpu=%.1f\n",
                   id.c_str(), g[0][0], id.c_str(), g[0][1], id.c_str(), g[1][0], id.c_str(), g[1][1], id.c_str(), t1,
-                  id.c_str(), t2);
+                  id.c_str(), t2, id.c_str(), cpu[0], id.c_str(), cpu[1]);
     keys += line;
   }
-  std::printf("(GFLOP/s; ratio = ours / torch at 2 threads; bf16/f32 = our bf16 / our float32 at 2 threads%s)\n",
+  std::printf("(GFLOP/s; ratio = ours / torch at 2 threads; bf16/f32 = our bf16 / our float32 at 2 threads; cpu ="
+              " 1 thread, per second of CPU time%s)\n",
               have_torch ? "" : "; PyTorch not available: install python3-torch for the reference");
   std::printf("%s", keys.c_str());
   return 0;

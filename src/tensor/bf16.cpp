@@ -38,10 +38,14 @@ Precision effective_precision(Precision requested) {
 
 std::string precision_fallback_note(Precision requested) {
   if (effective_precision(requested) == requested) return "";
+#ifdef DG_REAL_DOUBLE
+  return "bf16 requested but this is the float64 build: fell back to float64";
+#else
   const char* off = std::getenv("DG_NO_BF16");
   const bool disabled = off && *off && std::string(off) != "0";
   return std::string("bf16 requested but ") +
          (disabled ? "DG_NO_BF16 is set" : "this CPU has no AVX512-BF16 (VDPBF16PS)") + ": fell back to float32";
+#endif
 }
 
 DG_NAMESPACE_END
