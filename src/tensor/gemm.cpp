@@ -1,12 +1,11 @@
 #include "tensor/gemm.hpp"
 
-#include <omp.h>
-
 #include <Eigen/Core>
 #include <algorithm>
 #include <memory>
 #include <vector>
 
+#include "tensor/gemm_split.hpp"
 #include "tensor/gemm_tile.hpp"
 #include "tensor/packed_gemm.hpp"
 #include "tensor/threads.hpp"
@@ -56,7 +55,7 @@ void gemm_one(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, 
 //
 // Threads split the columns (panels) when there are enough of them, else the row tiles; each
 // C element is computed by one thread in a fixed order, so the result does not depend on the
-// thread count. Inside a parallel region the product runs on the calling thread.
+// thread count (gemm_split.hpp). Inside a parallel region the product runs on the calling thread.
 void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta, real* C) {
   if (M == 0 || N == 0) return;
   if (K == 0 || (beta != real(0) && beta != real(1))) {
@@ -79,16 +78,8 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
   // Depth blocks keep a strided B's slice in L1. A packed panel is contiguous and streams well
   // whole, and one pass over the depth saves re-reading C between blocks.
   const int64_t kDepthBlock = packed ? K : 256;
-  const double work = static_cast<double>(M) * N * K;
-  // A thread hand-off costs ~20 µs (PASSIVE): worth it from ~0.5 M multiply-adds, which also
-  // covers batch-1 matrix-vector products whose cost is streaming a large weight.
-  const int nt = omp_in_parallel() || work < 5e5 ? 1 : num_threads();
-  const bool split_panels = panels >= 2 * nt;
-
-  auto run = [&](int64_t id, int64_t k) {
-    const int64_t p0 = split_panels ? panels * id / k : 0, p1 = split_panels ? panels * (id + 1) / k : panels;
-    const int64_t t0 = split_panels ? 0 : tiles * id / k, t1 = split_panels ? tiles : tiles * (id + 1) / k;
-    if (p0 >= p1 || t0 >= t1) return;
+  gemm_split::over_team(panels, tiles, static_cast<double>(M) * N * K, [&](int64_t p0, int64_t p1, int64_t t0,
+                                                                         int64_t t1) {
     const Vec zero[2] = {};
     Vec bias_panel[2];
     std::vector<real> edge;  // (kDepthBlock, kPanelCols): the partial last panel of an unpacked B
@@ -125,13 +116,7 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
         }
       }
     }
-  };
-  if (nt <= 1) {
-    run(0, 1);
-    return;
-  }
-#pragma omp parallel num_threads(nt)
-  run(omp_get_thread_num(), omp_get_num_threads());
+  });
 }
 
 }  // namespace gemm_tile

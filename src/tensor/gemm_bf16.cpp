@@ -1,15 +1,14 @@
 #include "tensor/gemm_bf16.hpp"
 
 #include <immintrin.h>
-#include <omp.h>
 
 #include <algorithm>
 #include <cstring>
 #include <vector>
 
 #include "tensor/error.hpp"
+#include "tensor/gemm_split.hpp"
 #include "tensor/packed_gemm.hpp"
-#include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -167,15 +166,8 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
   if (M <= 0 || N <= 0 || K <= 0) return;
   const int64_t panel_count = (N + kPanelCols - 1) / kPanelCols, tiles = (M + kTileRows - 1) / kTileRows;
   const int64_t Kp = (K + 1) / 2 * 2;  // the panels' padded depth
-  const double work = static_cast<double>(M) * N * K;
-  // As the float32 loop (gemm.cpp): a thread hand-off is worth it from ~0.5 M multiply-adds.
-  const int nt = omp_in_parallel() || work < 5e5 ? 1 : num_threads();
-  const bool split_panels = panel_count >= 2 * nt;
-
-  auto run = [&](int64_t id, int64_t k) {
-    const int64_t p0 = split_panels ? panel_count * id / k : 0, p1 = split_panels ? panel_count * (id + 1) / k : panel_count;
-    const int64_t t0 = split_panels ? 0 : tiles * id / k, t1 = split_panels ? tiles : tiles * (id + 1) / k;
-    if (p0 >= p1 || t0 >= t1) return;
+  gemm_split::over_team(panel_count, tiles, static_cast<double>(M) * N * K, [&](int64_t p0, int64_t p1, int64_t t0,
+                                                                              int64_t t1) {
     const int64_t depth = std::min(kDepthBlock, Kp);
     std::vector<uint16_t> pairs_bf16(static_cast<size_t>(kBlockTiles * kTileRows * depth));  // block rows × kkp
     for (int64_t k0 = 0; k0 < K; k0 += kDepthBlock) {
@@ -198,13 +190,7 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
         }
       }
     }
-  };
-  if (nt <= 1) {
-    run(0, 1);
-    return;
-  }
-#pragma omp parallel num_threads(nt)
-  run(omp_get_thread_num(), omp_get_num_threads());
+  });
 }
 #else   // real = double: bf16_supported() is false, nothing calls these
 void to_bf16(const real*, uint16_t*, int64_t) { DG_FAIL("bf16 conversion is built for float32 only"); }
