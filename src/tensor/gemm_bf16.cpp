@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tensor/error.hpp"
+#include "tensor/gemm.hpp"
 #include "tensor/gemm_split.hpp"
 #include "tensor/packed_gemm.hpp"
 
@@ -219,16 +220,12 @@ void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
 
 void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,
                    real* C) {
-  for (int64_t i = 0; i < M; ++i)
-    for (int64_t j = 0; j < N; ++j) {
-      double acc = 0;
-      for (int64_t k = 0; k < K; ++k) {
-        const double a = round_to_bf16(static_cast<float>(ta ? A[k * M + i] : A[i * K + k]));
-        const double b = round_to_bf16(static_cast<float>(tb ? B[j * K + k] : B[k * N + j]));
-        acc += a * b;
-      }
-      C[i * N + j] = static_cast<real>(acc + (beta == real(0) ? 0.0 : beta * C[i * N + j]));
-    }
+  auto rounded = [](const real* x, int64_t n) {
+    std::vector<real> r(x, x + n);
+    for (real& v : r) v = round_to_bf16(static_cast<float>(v));
+    return r;
+  };
+  gemm_ref(ta, tb, M, N, K, rounded(A, M * K).data(), rounded(B, K * N).data(), beta, C);
 }
 
 DG_NAMESPACE_END
