@@ -3,9 +3,10 @@
 // Training samples/s at batch 64 (forward, loss, backward, AdamW, dropout and condition
 // masking on), eval forward latency at batch 1 and 2, and peak RSS; the same measurements of
 // tests/reference/denoiser_ref.py in a separate process (bench/reference/model.py), and ratios.
-// --precision bf16 adds the eval forward with the Linear weights packed in bf16 (the VDPBF16PS
-// kernel, tensor/gemm_bf16.hpp), timed in rounds alternating with float32 so that both see the
-// same load, and the packs' sizes.
+// --precision bf16 adds the training step with bf16 products (autograd/autocast.hpp: float32
+// master weights, AdamW and everything but the Linear products) and the eval forward with the
+// Linear weights packed in bf16 (the VDPBF16PS kernel, tensor/gemm_bf16.hpp), timed in rounds
+// alternating with float32 so that both see the same load, and the packs' sizes.
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -14,6 +15,7 @@
 #include <cxxopts.hpp>
 #include <string>
 
+#include "autograd/autocast.hpp"
 #include "autograd/ops.hpp"
 #include "bench_util.hpp"
 #include "cli.hpp"
@@ -97,22 +99,27 @@ int run(int argc, char** argv) {
   gen.normal(target.data(), target.numel());
 
   model.train();
+  const bool bf16 = precision == Precision::BF16 && bf16_supported();
+  auto train_step = [&] {
+    opt.zero_grad();
+    Var loss = x0_loss(model.forward(train_in, gen), target);
+    loss.backward();
+    opt.step();
+  };
   double step_cpu = 0;
-  const double step = median_seconds(
-      [&] {
-        opt.zero_grad();
-        Var loss = x0_loss(model.forward(train_in, gen), target);
-        loss.backward();
-        opt.step();
-      },
-      steps, &step_cpu);
+  const double step = median_seconds(train_step, steps, &step_cpu);
   const double train_sps = B / step;
+  // Mixed precision (autograd/autocast.hpp): the Linear products in bf16, the rest float32.
+  double step_cpu_bf16 = NAN, step_bf16 = NAN;
+  if (bf16) {
+    AutocastGuard autocast(Precision::BF16);
+    step_bf16 = median_seconds(train_step, steps, &step_cpu_bf16);
+  }
 
   // The eval forward as the sampler runs it: weights packed once for the inference GEMM. With
   // bf16, rounds alternate float32 and bf16 packs and each figure is the median of its rounds.
   model.eval();
   const int64_t pack_bytes = model.pack_weights();
-  const bool bf16 = precision == Precision::BF16 && bf16_supported();
   const int rounds = bf16 ? 3 : 1;
   double fwd_ms[2][3] = {}, fwd_cpu_ms[2][3] = {};  // [float32, bf16][batch]
   int64_t pack_bytes_bf16 = 0;
@@ -213,6 +220,10 @@ int run(int argc, char** argv) {
   if (precision == Precision::BF16 && !bf16)
     std::printf("%s: no bf16 figures\n", precision_fallback_note(Precision::BF16).c_str());
   if (bf16)
+    std::printf("%-36s %12.2f %12s %9.2fx  >= 1.5x\n%-36s %12.3f %12s %9.2fx\n",
+                ("training bf16 samples/s (batch " + std::to_string(B) + ")").c_str(), B / step_bf16, "(/ f32)",
+                step / step_bf16, "training bf16 CPU s per step", step_cpu_bf16, "(/ f32)", step_cpu_bf16 / step_cpu);
+  if (bf16)
     std::printf("%-36s %12.2f %12s %9.2fx  <= 0.65x\n%-36s %12.2f %12s %9.2fx\n%-36s %12.2f %12s %9.2fx\n",
                 "eval forward bf16, batch 1 (ms)", fwd_ms[1][1], "(/ f32)", fwd_ms[1][1] / fwd_ms[0][1],
                 "eval forward bf16, batch 2 (ms)", fwd_ms[1][2], "(/ f32)", fwd_ms[1][2] / fwd_ms[0][2],
@@ -225,10 +236,11 @@ int run(int argc, char** argv) {
   if (bf16)
     std::printf("forward_ms_b1_bf16=%.3f\nforward_ms_b2_bf16=%.3f\nforward_cpu_ms_b1_bf16=%.3f\nforward_cpu_ms_b2_bf16=%.3f\n"
                 "forward_cpu_ms_b2=%.3f\nforward_bf16_over_f32_b1=%.3f\nforward_bf16_over_f32_b2=%.3f\n"
-                "forward_cpu_bf16_over_f32_b1=%.3f\nweight_pack_mb_bf16=%.2f\n",
+                "forward_cpu_bf16_over_f32_b1=%.3f\nweight_pack_mb_bf16=%.2f\ntrain_samples_per_s_bf16=%.3f\n"
+                "train_cpu_s_per_step_bf16=%.3f\ntrain_bf16_over_f32=%.3f\n",
                 fwd_ms[1][1], fwd_ms[1][2], fwd_cpu_ms[1][1], fwd_cpu_ms[1][2], fwd_cpu_ms[0][2],
                 fwd_ms[1][1] / fwd_ms[0][1], fwd_ms[1][2] / fwd_ms[0][2], fwd_cpu_ms[1][1] / fwd_cpu_ms[0][1],
-                pack_bytes_bf16 / 1048576.0);
+                pack_bytes_bf16 / 1048576.0, B / step_bf16, step_cpu_bf16, step / step_bf16);
   std::printf("encoder_train_cpu_ms_composed=%.2f\nencoder_train_cpu_ms_fused=%.2f\nencoder_eval_cpu_ms_composed=%.3f\n"
               "encoder_eval_cpu_ms_fused=%.3f\nencoder_eval_cpu_ms_kernel=%.3f\n",
               enc_train_composed, enc_train_fused, enc_eval_composed, enc_eval_fused, enc_eval_kernel);

@@ -1,9 +1,11 @@
 #include "autograd/ops_fused.hpp"
 
+#include "autograd/autocast.hpp"
 #include "tensor/broadcast.hpp"
 #include "tensor/activations.hpp"
 #include "tensor/fused.hpp"
 #include "tensor/gemm.hpp"
+#include "tensor/gemm_bf16.hpp"
 #include "tensor/linear_forward.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -66,7 +68,8 @@ Var linear_dropout_add_layer_norm(const Var& x, const Var& in, const Var& weight
   const int64_t C = X.dim(-1), rows = X.numel() / C, K = I.dim(-1);
   const DropoutMask mask = DropoutMask::draw(gen, p, training);
   Tensor a = Tensor::empty(Shape{rows, C});  // (rows, C) the projection, not kept
-  linear_forward(rows, I.data(), W, bias.value().data(), a.data());
+  const Precision precision = autocast_precision();  // of this op's three products
+  linear_forward(rows, I.data(), W, bias.value().data(), a.data(), precision);
   Tensor y = Tensor::empty(X.shape(), "layer_norm");  // (rows, C)
   const ResidualNorm norm(X, a.data(), mask, ln_weight, ln_bias, eps, y.data());
   a = Tensor();
@@ -76,12 +79,12 @@ Var linear_dropout_add_layer_norm(const Var& x, const Var& in, const Var& weight
                   const ResidualNorm::Grads g = norm.backward(c.grad_output());
                   if (c.wants(1)) {
                     Tensor din = Tensor::empty(vi.shape());  // (rows, K) = da · W
-                    gemm(false, false, rows, K, C, g.df.data(), vw.data(), 0, din.data());
+                    gemm_in(precision, false, false, rows, K, C, g.df.data(), vw.data(), 0, din.data());
                     c.add(1, din);
                   }
                   if (c.wants(2)) {
                     Tensor dw = Tensor::empty(vw.shape());  // (C, K) = daᵀ · in
-                    gemm(true, false, C, K, rows, g.df.data(), vi.data(), 0, dw.data());
+                    gemm_in(precision, true, false, C, K, rows, g.df.data(), vi.data(), 0, dw.data());
                     c.add(2, dw);
                   }
                   if (c.wants(3)) c.add(3, sum_to_shape(g.df, Shape{C}));
@@ -103,7 +106,8 @@ Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const V
   Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) not kept: recomputed in the backward pass
   gelu_forward(H.data(), act.data(), rows * F, mask_in);
   Tensor f = Tensor::empty(Shape{rows, C});  // (rows, C) not kept
-  linear_forward(rows, act.data(), W, bias.value().data(), f.data());
+  const Precision precision = autocast_precision();  // of this op's three products
+  linear_forward(rows, act.data(), W, bias.value().data(), f.data(), precision);
   act = Tensor();
   Tensor y = Tensor::empty(X.shape(), "layer_norm");  // (rows, C)
   const ResidualNorm norm(X, f.data(), mask_out, ln_weight, ln_bias, eps, y.data());
@@ -120,12 +124,12 @@ Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const V
                     Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) recomputed
                     gelu_forward(vh.data(), act.data(), rows * F, mask_in);
                     Tensor dw = Tensor::empty(vw.shape());  // (C, F) = dfᵀ · act
-                    gemm(true, false, C, F, rows, g.df.data(), act.data(), 0, dw.data());
+                    gemm_in(precision, true, false, C, F, rows, g.df.data(), act.data(), 0, dw.data());
                     c.add(2, dw);
                   }
                   if (c.wants(1)) {
                     Tensor dact = Tensor::empty(Shape{rows, F});  // (rows, F) = df · W
-                    gemm(false, false, rows, F, C, g.df.data(), vw.data(), 0, dact.data());
+                    gemm_in(precision, false, false, rows, F, C, g.df.data(), vw.data(), 0, dact.data());
                     Tensor dh = Tensor::empty(vh.shape());
                     gelu_backward(vh.data(), dact.data(), dh.data(), rows * F, mask_in);
                     c.add(1, dh);

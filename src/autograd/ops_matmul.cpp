@@ -1,6 +1,8 @@
 #include "autograd/ops.hpp"
 #include "tensor/broadcast.hpp"
+#include "autograd/autocast.hpp"
 #include "tensor/gemm.hpp"
+#include "tensor/gemm_bf16.hpp"
 #include "tensor/linear_forward.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -90,7 +92,8 @@ Var linear(const Var& x, const Var& weight, const Var& bias) {
   od.back() = outf;
   Tensor out = Tensor::empty(Shape(od), W.name().empty() ? "linear" : W.name() + ".out");
   //   out (rows, out) = X (rows, in) · Wᵀ (in, out) + bias
-  linear_forward(rows, X.data(), W, has_bias ? bias.value().data() : nullptr, out.data());
+  const Precision precision = autocast_precision();  // of this op's three products
+  linear_forward(rows, X.data(), W, has_bias ? bias.value().data() : nullptr, out.data(), precision);
   Tensor vx = X, vw = W;
   std::vector<Var> inputs{x, weight};
   if (has_bias) inputs.push_back(bias);
@@ -98,12 +101,12 @@ Var linear(const Var& x, const Var& weight, const Var& bias) {
     const Tensor& g = c.grad_output();  // (rows, out)
     if (c.wants(0)) {
       Tensor dx = Tensor::empty(vx.shape());
-      gemm(false, false, rows, in, outf, g.data(), vw.data(), 0, dx.data());  // g · W
+      gemm_in(precision, false, false, rows, in, outf, g.data(), vw.data(), 0, dx.data());  // g · W
       c.add(0, dx);
     }
     if (c.wants(1)) {
       Tensor dw = Tensor::empty(vw.shape());
-      gemm(true, false, outf, in, rows, g.data(), vx.data(), 0, dw.data());  // gᵀ · X
+      gemm_in(precision, true, false, outf, in, rows, g.data(), vx.data(), 0, dw.data());  // gᵀ · X
       c.add(1, dw);
     }
     if (has_bias && c.wants(2)) c.add(2, sum_to_shape(g.reshape(Shape{rows, outf}), Shape{outf}));

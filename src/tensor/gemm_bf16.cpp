@@ -218,6 +218,12 @@ void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
                                 N);
 }
 
+void gemm_in(Precision precision, bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B,
+             real beta, real* C) {
+  if (effective_precision(precision) == Precision::BF16) gemm_bf16(ta, tb, M, N, K, A, B, beta, C);
+  else gemm(ta, tb, M, N, K, A, B, beta, C);
+}
+
 void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,
                    real* C) {
   auto rounded = [](const real* x, int64_t n) {

@@ -44,5 +44,8 @@ void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
 // Its reference: the naive triple loop in double on the bf16-rounded inputs.
 void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,
                    real* C);
+// gemm() in float32, gemm_bf16() in bf16 where the CPU has it (effective_precision()).
+void gemm_in(Precision precision, bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B,
+             real beta, real* C);
 
 DG_NAMESPACE_END

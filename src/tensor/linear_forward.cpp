@@ -6,7 +6,7 @@
 
 DG_NAMESPACE_BEGIN
 
-void linear_forward(int64_t rows, const real* X, const Tensor& W, const real* bias, real* out) {
+void linear_forward(int64_t rows, const real* X, const Tensor& W, const real* bias, real* out, Precision precision) {
   DG_CHECK(W.ndim() == 2, "linear_forward: weight must be (out, in), got ", W.describe());
   const int64_t N = W.dim(0), K = W.dim(1);
   if (rows == 0 || N == 0) return;
@@ -22,7 +22,7 @@ void linear_forward(int64_t rows, const real* X, const Tensor& W, const real* bi
     return;
   }
   // Unpacked (training): pack for this call only, as any GEMM of x · Wᵀ has to.
-  gemm_packed(rows, X, K, PackedMatrix(W.data(), N, K), bias, out, N);
+  gemm_packed(rows, X, K, PackedMatrix(W.data(), N, K, precision), bias, out, N);
 }
 
 DG_NAMESPACE_END

@@ -1,0 +1,165 @@
+// Mixed-precision products (autograd/autocast.hpp): inside AutocastGuard(BF16) the Linear
+// products — forward, dX and dW — are bf16 with float32 sums; the gradients stay close to
+// float32's, and a small model trains as well.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <vector>
+
+#include "autograd/autocast.hpp"
+#include "autograd/ops.hpp"
+#include "common/random_tensor.hpp"
+#include "common/skip_bf16.hpp"
+#include "common/tensor_compare.hpp"
+#include "common/test_configs.hpp"
+#include "diffusion/gaussian.hpp"
+#include "nn/adamw.hpp"
+#include "nn/denoiser.hpp"
+#include "tensor/gemm_bf16.hpp"
+
+using namespace dg;
+
+namespace {
+// Integers in [-3, 3]: exact in bf16; every sum of their products is exact in float32.
+Tensor small_integers(const Shape& shape, uint64_t seed) {
+  Tensor t = dgtest::random_uniform(shape, seed, -3.5, 3.5);
+  for (int64_t i = 0; i < t.numel(); ++i) t[i] = std::round(t[i]);
+  return t;
+}
+
+// ‖a − b‖ / ‖b‖
+double relative_error(const Tensor& a, const Tensor& b) {
+  REQUIRE(a.numel() == b.numel());
+  double d = 0, n = 0;
+  for (int64_t i = 0; i < a.numel(); ++i) {
+    d += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
+    n += double(b[i]) * b[i];
+  }
+  return std::sqrt(d / n);
+}
+
+struct LinearGrads {
+  Tensor y, dx, dw, db;
+};
+
+// y = linear(x, W, b), loss = Σ y·r: dy = r.
+LinearGrads linear_grads(const Tensor& x, const Tensor& w, const Tensor& b, const Tensor& r, Precision p) {
+  Var vx(x.clone(), true), vw(w.clone(), true), vb(b.clone(), true);
+  Var y;
+  {
+    AutocastGuard autocast(p);
+    y = linear(vx, vw, vb);
+  }
+  sum(y * Var(r)).backward();  // outside the scope: the op recorded its precision
+  return {y.value(), vx.grad(), vw.grad(), vb.grad()};
+}
+}  // namespace
+
+TEST_CASE("autocast bf16: linear's forward, dX and dW are the bf16 products") {
+  SKIP_WITHOUT_BF16();
+  CHECK(autocast_precision() == Precision::Float32);
+  // On integers every product is exact, so bf16 must equal the reference exactly.
+  const int64_t rows = 37, in = 70, out = 45;
+  const Tensor x = small_integers({rows, in}, 1), w = small_integers({out, in}, 2), b = small_integers({out}, 3);
+  const Tensor r = small_integers({rows, out}, 4);
+  const LinearGrads g = linear_grads(x, w, b, r, Precision::BF16);
+  CHECK(autocast_precision() == Precision::Float32);  // the guard restored it
+  Tensor y = Tensor::empty({rows, out}), dx = Tensor::empty({rows, in}), dw = Tensor::empty({out, in});
+  gemm_bf16_ref(false, true, rows, out, in, x.data(), w.data(), 0, y.data());
+  for (int64_t i = 0; i < rows; ++i)
+    for (int64_t j = 0; j < out; ++j) y[i * out + j] += b[j];
+  gemm_bf16_ref(false, false, rows, in, out, r.data(), w.data(), 0, dx.data());
+  gemm_bf16_ref(true, false, out, in, rows, r.data(), x.data(), 0, dw.data());
+  CHECK(dgtest::max_abs_diff(g.y, y) == 0);
+  CHECK(dgtest::max_abs_diff(g.dx, dx) == 0);
+  CHECK(dgtest::max_abs_diff(g.dw, dw) == 0);
+
+  // On normal values: bf16 rounding (2^-9 per input) gives relative errors near 3·10^-3;
+  // stated tolerance 1e-2, and above 1e-4 (it is not float32 arithmetic).
+  const Tensor xn = dgtest::random_normal({rows, in}, 5), wn = dgtest::random_normal({out, in}, 6);
+  const Tensor bn = dgtest::random_normal({out}, 7), rn = dgtest::random_normal({rows, out}, 8);
+  const LinearGrads f32 = linear_grads(xn, wn, bn, rn, Precision::Float32);
+  const LinearGrads b16 = linear_grads(xn, wn, bn, rn, Precision::BF16);
+  for (auto [name, a, ref] : {std::tuple{"y", &b16.y, &f32.y}, std::tuple{"dx", &b16.dx, &f32.dx},
+                              std::tuple{"dw", &b16.dw, &f32.dw}}) {
+    INFO(name);
+    CHECK(relative_error(*a, *ref) < 1e-2);
+    CHECK(relative_error(*a, *ref) > 1e-4);
+  }
+  CHECK(dgtest::max_abs_diff(b16.db, f32.db) == 0);  // a reduction of the float32 gradient
+}
+
+TEST_CASE("autocast bf16: the denoiser's loss and every parameter gradient stay near float32's") {
+  SKIP_WITHOUT_BF16();
+  const DenoiserConfig cfg = dgtest::trainable_config();
+  Generator init(11);
+  Denoiser model(cfg, init);
+  model.eval();  // no dropout: both passes see the same function
+  const DenoiserInput in = dgtest::random_input(cfg, 3, 12);
+  const Tensor target = dgtest::random_normal(Shape{3, cfg.n_poses, cfg.motion_dim}, 13);
+  auto pass = [&](Precision p) {
+    model.zero_grad();
+    Generator gen(14);
+    AutocastGuard autocast(p);
+    Var loss = x0_loss(model.forward(in, gen), target);
+    loss.backward();
+    std::vector<Tensor> grads;
+    for (const auto& [name, v] : model.named_parameters()) grads.push_back(v.grad().clone());
+    return std::pair{double(loss.value()[0]), grads};
+  };
+  const auto [loss32, g32] = pass(Precision::Float32);
+  const auto [loss16, g16] = pass(Precision::BF16);
+  CHECK(std::abs(loss16 - loss32) < 1e-2 * loss32);
+  double worst = 0, d2 = 0, n2 = 0;
+  std::string worst_name;
+  const auto params = model.named_parameters();
+  for (size_t i = 0; i < g32.size(); ++i) {
+    const double e = relative_error(g16[i], g32[i]);
+    if (e > worst) worst = e, worst_name = params[i].first;
+    for (int64_t k = 0; k < g32[i].numel(); ++k) {
+      d2 += (double(g16[i][k]) - g32[i][k]) * (double(g16[i][k]) - g32[i][k]);
+      n2 += double(g32[i][k]) * g32[i][k];
+    }
+  }
+  INFO("worst parameter " << worst_name << ": relative error " << worst << "; all: " << std::sqrt(d2 / n2));
+  // Measured: 0.005 together, 0.006 at worst (embed_text.weight); stated tolerances 4-5x that.
+  CHECK(std::sqrt(d2 / n2) < 2e-2);  // all gradients together
+  CHECK(worst < 0.03);               // any one parameter
+  CHECK(std::sqrt(d2 / n2) > 1e-4);  // bf16 products did run
+}
+
+TEST_CASE("autocast bf16: a small denoiser trains as well as in float32") {
+  SKIP_WITHOUT_BF16();
+  // 80 AdamW steps on one batch of a small model, dropout on: the loss curves stay within 2% of
+  // each other (after step 10; measured: 0.04%) and both fall below half of their start.
+  const DenoiserConfig cfg = dgtest::trainable_config();
+  const DenoiserInput in = dgtest::random_input(cfg, 4, 21);
+  const Tensor target = dgtest::random_normal(Shape{4, cfg.n_poses, cfg.motion_dim}, 22, 0.5);
+  auto curve = [&](Precision p) {
+    Generator init(23), gen(24);
+    Denoiser model(cfg, init);
+    model.train();
+    AdamWOptions o;
+    o.lr = 2e-3;
+    AdamW opt(model.named_parameters(), o);
+    std::vector<double> losses;
+    AutocastGuard autocast(p);
+    for (int step = 0; step < 80; ++step) {
+      opt.zero_grad();
+      Var loss = x0_loss(model.forward(in, gen), target);
+      loss.backward();
+      opt.step();
+      losses.push_back(loss.value()[0]);
+    }
+    return losses;
+  };
+  const std::vector<double> f32 = curve(Precision::Float32), b16 = curve(Precision::BF16);
+  double worst = 0;
+  for (size_t s = 10; s < f32.size(); ++s) worst = std::max(worst, std::abs(b16[s] - f32[s]) / f32[s]);
+  INFO("float32 " << f32.front() << " -> " << f32.back() << ", bf16 " << b16.front() << " -> " << b16.back()
+                  << ", worst relative gap " << worst);
+  CHECK(worst < 0.02);
+  CHECK(f32.back() < 0.5 * f32.front());
+  CHECK(b16.back() < 0.5 * b16.front());
+}
