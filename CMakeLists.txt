@@ -144,6 +144,24 @@ foreach(app dg-render dg-bench)
   endif()
 endforeach()
 
+# ---- data-parallel training over MPI (src/mpi; `mpirun -np N dg-train`) -----------
+# On when Open MPI is installed (scripts/setup.sh installs it); off, the programs are the same
+# single-process programs and refuse to run as several MPI processes.
+find_package(MPI COMPONENTS C QUIET)
+option(DG_MPI "Data-parallel training over MPI (dg-train and dg-bench train under mpirun)" ${MPI_C_FOUND})
+if(DG_MPI)
+  find_package(MPI REQUIRED COMPONENTS C)
+  file(GLOB DG_MPI_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/mpi/*.cpp)
+  add_library(deepgesture_mpi STATIC ${DG_MPI_SOURCES})
+  target_link_libraries(deepgesture_mpi PUBLIC deepgesture MPI::MPI_C)
+  target_compile_definitions(deepgesture_mpi PUBLIC DG_HAVE_MPI=1)
+  foreach(app dg-train dg-bench)
+    if(TARGET ${app})
+      target_link_libraries(${app} PRIVATE deepgesture_mpi)
+    endif()
+  endforeach()
+endif()
+
 # ---- tests -----------------------------------------------------------------------
 if(DG_BUILD_TESTS)
   enable_testing()

@@ -14,6 +14,8 @@ PACKAGES=(
   libcairo2-dev libavformat-dev libavcodec-dev libswscale-dev libavutil-dev
   # PyTorch .pt checkpoints are zip archives (dg-import, WavLM).
   libzip-dev
+  # Data-parallel training over several processes or machines (mpirun dg-train; DG_MPI).
+  libopenmpi-dev openmpi-bin
   # Test reference only (PyTorch parity tests and the side-by-side benchmarks).
   python3 python3-numpy python3-h5py python3-scipy python3-torch
   # PyTorch's BLAS: without it Debian's torch falls back to the reference BLAS (~5 GFLOP/s).

@@ -69,6 +69,11 @@ if(TARGET test_render)
   add_dependencies(test_render dg-render)  # its tests run the program
 endif()
 
+# dg-train under mpirun (tests/apps/test_dg_train_mpi.cpp; it skips when the build has no MPI).
+if(DG_MPI AND TARGET test_apps)
+  target_compile_definitions(test_apps PRIVATE DG_HAVE_MPI=1 DG_MPIEXEC_PATH="${MPIEXEC_EXECUTABLE}")
+endif()
+
 # Malformed inputs, full disks and killed writers (tests/robust): library readers in-process,
 # the programs as programs.
 dg_test_area(robust    dg_app_common   THREADS 2)

@@ -2,7 +2,8 @@
 # Allowed:  tensor -> (nothing) ; autograd -> tensor ; nn -> autograd, tensor ;
 #           diffusion -> nn, autograd, tensor ; data -> tensor ; eval -> data, tensor ;
 #           render -> data, tensor ;
-#           train -> diffusion, nn, autograd, tensor, data (the training run: model and data meet here).
+#           train -> diffusion, nn, autograd, tensor, data (the training run: model and data meet here) ;
+#           mpi -> train and what it uses (the only code that sees MPI).
 set(allowed_tensor    tensor)
 set(allowed_autograd  tensor autograd)
 set(allowed_nn        tensor autograd nn)
@@ -11,7 +12,8 @@ set(allowed_data      tensor data)
 set(allowed_eval      tensor data eval)
 set(allowed_render    tensor data render)
 set(allowed_train     tensor autograd nn diffusion data train)
-set(all_layers tensor autograd nn diffusion data eval render train)
+set(allowed_mpi       tensor autograd nn diffusion data train mpi)
+set(all_layers tensor autograd nn diffusion data eval render train mpi)
 set(errors "")
 foreach(layer ${all_layers})
   file(GLOB files ${SRC}/${layer}/*.hpp ${SRC}/${layer}/*.cpp)

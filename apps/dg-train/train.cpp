@@ -5,6 +5,10 @@
 // (train.output_dir/train_log.jsonl), validation every train.val_every steps, checkpoints
 // every train.checkpoint_every steps and on SIGINT/SIGTERM (keeping the last train.keep_last),
 // and an exact --resume. A run folder that holds another run is never reused silently.
+//
+// Under mpirun (or srun) with N processes it is one data-parallel run (train/distributed.hpp):
+// each rank steps its share of every batch; rank 0 alone prints, validates and writes the log
+// and the checkpoints, which are those of one process and resume at any rank count.
 #include <cxxopts.hpp>
 
 #include <chrono>
@@ -13,6 +17,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 
 #include "cli.hpp"
 #include "config.hpp"
@@ -20,6 +25,7 @@
 #include "diffusion/train_checkpoint.hpp"
 #include "diffusion/trainer.hpp"
 #include "jsonl.hpp"
+#include "mpi/world.hpp"
 #include "progress.hpp"
 #include "stop_signal.hpp"
 #include "tensor/atomic_file.hpp"
@@ -90,6 +96,8 @@ const cli::Usage kUsage{
     "and ckpt-<step>.h5. A folder that already holds a run is refused unless --resume continues it or\n"
     "--overwrite replaces it."};
 
+int train(const cxxopts::ParseResult& args, const std::vector<std::string>& overrides, Communicator& ranks);
+
 int run(int argc, char** argv) {
   std::cout << std::unitbuf;  // progress goes to stderr: keep both streams in order in a log
   const std::vector<std::string> overrides = cli::take_set_options(argc, argv);
@@ -101,9 +109,25 @@ int run(int argc, char** argv) {
       cxxopts::value<std::string>()->implicit_value(""), "CKPT")(
       "overwrite", "replace the run in train.output_dir (its checkpoints and log are deleted)")(
       "threads", "worker threads (overrides train.threads; 0 = all cores)", cxxopts::value<int>(), "N")(
-      "print-config", "print the effective configuration (every key) and exit");
+      "print-config", "print the effective configuration (every key) and exit")(
+      "collective-timeout", "under mpirun: seconds a rank waits for the others before ending the job (a rank died "
+      "or hangs); must exceed a validation and a checkpoint", cxxopts::value<double>()->default_value("600"), "S");
   opts.parse_positional({"config"});
   auto args = cli::parse(opts, argc, argv, kUsage);
+  const std::unique_ptr<Communicator> ranks = join_world(args["collective-timeout"].as<double>());
+  if (ranks->size() == 1) return train(args, overrides, *ranks);
+  try {
+    return train(args, overrides, *ranks);
+  } catch (const std::exception& e) {  // the other ranks must not wait for this one
+    std::fprintf(stderr, "dg-train: error (rank %d of %d): %s\n", ranks->rank(), ranks->size(), e.what());
+    ranks->abort(dynamic_cast<const cli::UsageError*>(&e) ? cli::kExitUsage : cli::kExitError);
+  }
+  return cli::kExitError;  // not reached: abort() ends the process
+}
+
+int train(const cxxopts::ParseResult& args, const std::vector<std::string>& overrides, Communicator& ranks) {
+  const bool root = ranks.rank() == 0;  // prints and writes the run folder
+  if (!root) std::cout.setstate(std::ios::badbit);  // the other ranks print only their errors
   DG_USAGE_CHECK(args.count("config"), "give the configuration: dg-train CONFIG.yaml (e.g. configs/quickstart.yaml)");
   DG_USAGE_CHECK(!(args.count("resume") && args.count("overwrite")), "--resume and --overwrite exclude each other");
   std::vector<std::string> all_overrides = overrides;
@@ -194,16 +218,24 @@ int run(int argc, char** argv) {
   run_options.diffusion = DiffusionSpec{config.diffusion.schedule, config.diffusion.steps};
   run_options.batch_size = tc.batch_size;
   run_options.seed = static_cast<uint64_t>(tc.seed);
-  TrainingRun run_state(mc, run_options, train_set);
+  TrainingRun run_state(mc, run_options, train_set, &ranks);
   std::cout << "model: " << run_state.model.parameter_count() << " parameters; " << num_threads() << " threads; "
             << run_state.sampler.batches_per_epoch() << " batches of " << tc.batch_size << " per epoch\n";
-
-  fs::create_directories(tc.output_dir);
-  if (args.count("overwrite") && !earlier.empty()) {
-    remove_earlier_run(tc.output_dir);
-    std::cout << "--overwrite: removed the earlier run in " << tc.output_dir << " (" << earlier << ")\n";
+  if (ranks.size() > 1) {
+    const Share share = batch_share(tc.batch_size, 0, ranks.size());
+    std::cout << ranks.size() << " ranks (MPI): shares of " << share.count << (tc.batch_size % ranks.size() ? " or " +
+              std::to_string(share.count - 1) : std::string()) << " of each batch of " << tc.batch_size << "\n";
   }
-  remove_stale_temporaries(tc.output_dir);  // of an earlier run killed mid-write
+  ranks.barrier();  // every rank has looked at the run folder before rank 0 changes it
+
+  if (root) {
+    fs::create_directories(tc.output_dir);
+    if (args.count("overwrite") && !earlier.empty()) {
+      remove_earlier_run(tc.output_dir);
+      std::cout << "--overwrite: removed the earlier run in " << tc.output_dir << " (" << earlier << ")\n";
+    }
+    remove_stale_temporaries(tc.output_dir);  // of an earlier run killed mid-write
+  }
   int64_t start = 0;
   if (!resume_from.empty()) {
     // A resumed run uses this run's hyper-parameters (e.g. a longer train.steps).
@@ -216,7 +248,7 @@ int run(int argc, char** argv) {
     std::cout << "resumed from " << resume_from << " at step " << start << "\n";
   }
   const std::string config_file = (fs::path(tc.output_dir) / "config.yaml").string();
-  write_atomically(config_file, [&](const std::string& tmp) {
+  if (root) write_atomically(config_file, [&](const std::string& tmp) {
     std::ofstream out(tmp);
     out << "# the effective configuration of this run (" << config.source << " with the command line's --set)\n"
         << to_yaml(config);
@@ -227,6 +259,9 @@ int run(int argc, char** argv) {
 
   const auto save = [&](int64_t step) {
     const std::string path = (fs::path(tc.output_dir) / checkpoint_file_name(step)).string();
+    DG_CHECK(ranks.same_on_all(parameter_checksum(run_state.optim)), "step ", step,
+             ": the ranks' weights differ (the gradient sums did not give every rank the same values)");
+    if (!root) return path;
     run_state.save(path, [&](H5File& f) { write_run_metadata(f, config, config.data.dataset); });
     prune_checkpoints(tc.output_dir, tc.keep_last, step);
     return path;
@@ -236,9 +271,12 @@ int run(int argc, char** argv) {
   const auto validate = [&] {
     return validation_loss(run_state.trainer, *valid_set, tc.batch_size, tc.val_batches, static_cast<uint64_t>(tc.seed));
   };
-  JsonlLog log((fs::path(tc.output_dir) / "train_log.jsonl").string(), !resume_from.empty() ? start : -1);
+  std::optional<JsonlLog> log;
+  if (root) log.emplace((fs::path(tc.output_dir) / "train_log.jsonl").string(), !resume_from.empty() ? start : -1);
   StopSignal stop;
-  Progress progress("train", tc.steps, start, tc.log_every);
+  bool stopping = false;  // a signal reached this rank or, under mpirun, any rank
+  std::unique_ptr<std::FILE, int (*)(std::FILE*)> quiet(root ? nullptr : std::fopen("/dev/null", "w"), std::fclose);
+  Progress progress("train", tc.steps, start, tc.log_every, root ? stderr : quiet.get());
   double loss_sum = 0, data_seconds = 0, step_seconds = 0, window_seconds = 0;
   int64_t loss_count = 0, last_saved = !resume_from.empty() ? start : -1;
   double first_loss = -1, last_mean = -1;
@@ -246,7 +284,7 @@ int run(int argc, char** argv) {
   const auto t_run = Clock::now();
   auto t_window = Clock::now();
   int64_t step = start;
-  while (step < tc.steps && !stop.requested()) {
+  while (step < tc.steps && !(stopping = ranks.any(stop.requested()))) {
     const TrainStep timed = run_state.step();
     const double loss = timed.loss;
     ++step;
@@ -266,18 +304,18 @@ int run(int argc, char** argv) {
       JsonRecord r;
       r.add("step", step).add("loss", last_mean).add("lr", tc.lr)
           .add("samples_per_s", static_cast<double>(loss_count * tc.batch_size) / window_seconds);
-      if (valid_set && tc.val_every > 0 && step % tc.val_every == 0) {
+      if (root && valid_set && tc.val_every > 0 && step % tc.val_every == 0) {
         const double v = validate();
         r.add("val_loss", v);
         progress.message("step " + std::to_string(step) + ": validation loss " + fixed(v, 4));
       }
-      log.write(r);
+      if (log) log->write(r);
       loss_sum = 0;
       loss_count = 0;
       t_window = Clock::now();
-    } else if (valid_set && tc.val_every > 0 && step % tc.val_every == 0) {
+    } else if (root && valid_set && tc.val_every > 0 && step % tc.val_every == 0) {
       const double v = validate();
-      log.write(JsonRecord().add("step", step).add("val_loss", v));
+      log->write(JsonRecord().add("step", step).add("val_loss", v));
       progress.message("step " + std::to_string(step) + ": validation loss " + fixed(v, 4));
     }
     if (step % tc.checkpoint_every == 0 && step < tc.steps) {
@@ -289,7 +327,7 @@ int run(int argc, char** argv) {
   progress.finish();
   if (step != last_saved) {
     const std::string path = save(step);
-    std::cout << (stop.requested() ? "stopped by signal; " : "") << "checkpoint " << path << " (step " << step << ")\n";
+    std::cout << (stopping || stop.requested() ? "stopped by signal; " : "") << "checkpoint " << path << " (step " << step << ")\n";
   }
   const double total = seconds_since(t_run);
   const int64_t done = step - start;
@@ -301,7 +339,7 @@ int run(int argc, char** argv) {
     if (last_mean >= 0) std::cout << "loss " << fixed(first_loss, 4) << " (first step) -> " << fixed(last_mean, 4)
                                   << " (mean of the last " << last_mean_steps << " steps)\n";
   }
-  return stop.requested() ? cli::kExitInterrupted : 0;
+  return stopping || stop.requested() ? cli::kExitInterrupted : 0;
 }
 
 cli::Register reg("", "train (the default command; see --help)", run);

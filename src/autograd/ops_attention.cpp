@@ -27,7 +27,7 @@ Var attention_op(const Var& in, const AttentionLayout& s, double p, bool trainin
   DG_CHECK(p >= 0 && p < 1, op, ": dropout probability must be in [0, 1), got ", p);
   const int64_t C = s.heads * s.head_dim;
   // The probabilities are not kept: the backward pass recomputes them (B·H·L² values saved).
-  const DropoutMask mask = DropoutMask::draw(gen, p, training);
+  const DropoutMask mask = DropoutMask::draw(gen, p, training, s.batch * s.heads * s.len * s.len);  // (B, H, L, L)
   Tensor out = Tensor::empty(Shape{s.batch, s.len, C}, op);  // (B, L, C)
   attention_forward(s, in.value().data(), mask, nullptr, out.data());
   Tensor vin = in.value();

@@ -64,7 +64,7 @@ Var linear_dropout_add_layer_norm(const Var& x, const Var& in, const Var& weight
   const Tensor& W = weight.value();
   check_residual_linear("linear_dropout_add_layer_norm", X, I, weight, bias, ln_weight, ln_bias);
   const int64_t C = X.dim(-1), rows = X.numel() / C, K = I.dim(-1);
-  const DropoutMask mask = DropoutMask::draw(gen, p, training);
+  const DropoutMask mask = DropoutMask::draw(gen, p, training, rows * C);
   Tensor a = Tensor::empty(Shape{rows, C});  // (rows, C) the projection, not kept
   linear_forward(rows, I.data(), W, bias.value().data(), a.data());
   Tensor y = Tensor::empty(X.shape(), "layer_norm");  // (rows, C)
@@ -98,8 +98,8 @@ Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const V
   const Tensor& W = weight.value();
   check_residual_linear("feed_forward_residual", X, H, weight, bias, ln_weight, ln_bias);
   const int64_t C = X.dim(-1), rows = X.numel() / C, F = H.dim(-1);
-  const DropoutMask mask_in = DropoutMask::draw(gen, p_in, training);
-  const DropoutMask mask_out = DropoutMask::draw(gen, p_out, training);
+  const DropoutMask mask_in = DropoutMask::draw(gen, p_in, training, rows * F);
+  const DropoutMask mask_out = DropoutMask::draw(gen, p_out, training, rows * C);
   Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) not kept: recomputed in the backward pass
   gelu_forward(H.data(), act.data(), rows * F, mask_in);
   Tensor f = Tensor::empty(Shape{rows, C});  // (rows, C) not kept

@@ -79,7 +79,7 @@ Var silu(const Var& x) { return pointwise(x, "silu", silu_forward, silu_backward
 Var dropout(const Var& x, double p, bool training, Generator& gen) {
   // The fused kernels' mechanism (tensor/dropout_mask): a key from `gen`, the mask regenerated
   // in the backward pass, so a composed layer and a fused one drop the same elements.
-  const DropoutMask mask = DropoutMask::draw(gen, p, training);
+  const DropoutMask mask = DropoutMask::draw(gen, p, training, x.numel());
   if (!mask.active) return x;
   const int64_t n = x.numel();
   Tensor y = Tensor::empty(x.shape(), "dropout");

@@ -1,5 +1,6 @@
 #include "diffusion/trainer.hpp"
 
+#include <algorithm>
 #include <cstring>
 
 #include "diffusion/condition_masks.hpp"
@@ -27,13 +28,34 @@ Trainer::Trainer(Denoiser& model, AdamW& optim, Generator& rng, NoiseSchedule sc
            " steps but the model's timestep table only ", model.config().max_timesteps);
 }
 
-DenoiserInput Trainer::make_input(const TrainBatch& batch, Generator& gen, bool condition_dropout) const {
-  const Tensor& x0 = batch.motion;  // (B, M, D)
+namespace {
+// Entries [first, first + n) of a (global,) tensor.
+Tensor share_of(const Tensor& all, int64_t first, int64_t n) {
+  Tensor part = Tensor::empty({n}, all.name());  // (n,)
+  std::copy(all.data() + first, all.data() + first + n, part.data());
+  return part;
+}
+}  // namespace
+
+DenoiserInput Trainer::make_input(const TrainBatch& batch, Generator& gen, bool condition_dropout,
+                                  BatchShare where) const {
+  const Tensor& x0 = batch.motion;  // (B, M, D) the share's samples
   const int64_t B = batch.batch();
+  const int64_t global = where.global > 0 ? where.global : B, first = where.first;
+  DG_CHECK(first >= 0 && first + B <= global, "make_input: samples [", first, ", ", first + B,
+           ") are not inside a batch of ", global);
   DenoiserInput in;
-  const std::vector<int64_t> t = sample_timesteps(B, schedule_.steps(), gen);
+  // The whole batch's timesteps and masks are drawn (a few values per sample) and the share's
+  // taken; its noise (most of the draws) is drawn for the share only.
+  const std::vector<int64_t> t_all = sample_timesteps(global, schedule_.steps(), gen);
+  const std::vector<int64_t> t(t_all.begin() + first, t_all.begin() + first + B);
   Tensor noise = Tensor::empty(x0.shape(), "noise");  // (B, M, D)
-  gen.normal(noise.data(), noise.numel());
+  if (global == B) {
+    gen.normal(noise.data(), noise.numel());
+  } else {
+    const int64_t per_sample = x0.numel() / B;
+    gen.normal_slice(noise.data(), first * per_sample, noise.numel(), global * per_sample);
+  }
   in.x_t = q_sample(schedule_, x0, t, noise);
   in.t.resize(t.size());
   for (size_t b = 0; b < t.size(); ++b) in.t[b] = schedule_.timestep_map[static_cast<size_t>(t[b])];
@@ -42,20 +64,29 @@ DenoiserInput Trainer::make_input(const TrainBatch& batch, Generator& gen, bool 
   in.audio = batch.audio;
   in.text = batch.text;
   if (condition_dropout) {
-    ConditionMasks masks = sample_condition_masks(B, options_.p_drop_style, options_.p_drop_seed, gen);
-    in.style_keep = masks.style_keep;
-    in.seed_keep = masks.seed_keep;
+    ConditionMasks masks = sample_condition_masks(global, options_.p_drop_style, options_.p_drop_seed, gen);
+    in.style_keep = global == B ? masks.style_keep : share_of(masks.style_keep, first, B);
+    in.seed_keep = global == B ? masks.seed_keep : share_of(masks.seed_keep, first, B);
   }
   return in;
 }
 
-double Trainer::step(const TrainBatch& batch) {
+double Trainer::step(const TrainBatch& batch) { return step_share(batch, {}, {}); }
+
+double Trainer::step_share(const TrainBatch& share, BatchShare where,
+                           const std::function<double(double)>& reduce_gradients) {
   model_.train();
-  const DenoiserInput in = make_input(batch, rng_, true);
+  const DenoiserInput in = make_input(share, rng_, true, where);
   optim_.zero_grad();
-  Var loss = x0_loss(model_.forward(in, rng_), batch.motion);
-  const double value = loss.item();
+  // The dropout masks of the forward pass index the whole batch (tensor/rng.hpp); the backward
+  // pass regenerates them from the masks it recorded.
+  rng_.set_batch_share({where.first, where.global > 0 ? share.batch() : 0});
+  Var x0_hat = model_.forward(in, rng_);
+  rng_.set_batch_share({});
+  Var loss = x0_loss(x0_hat, share.motion);
+  double value = loss.item();
   loss.backward();
+  if (reduce_gradients) value = reduce_gradients(value);
   optim_.step();
   return value;
 }

@@ -8,6 +8,7 @@
 // resumed run continue bit for bit.
 #pragma once
 #include <cstdint>
+#include <functional>
 
 #include "diffusion/schedule.hpp"
 #include "nn/adamw.hpp"
@@ -38,6 +39,14 @@ uint64_t derive_seed(uint64_t seed, SeedStream stream);
 // The first n frames of each window.  motion (B, M, D) -> (B, n, D)
 Tensor seed_frames(const Tensor& motion, int64_t n);
 
+// Data-parallel training (src/train/distributed.hpp): a process's batch holds the samples
+// [first, first + B) of a global batch of `global` samples. Every random draw of a sample (its
+// timestep, noise, condition masks and dropout) is then the one it gets in the whole batch, so
+// N processes draw what one does. global = 0: the batch is the whole batch.
+struct BatchShare {
+  int64_t first = 0, global = 0;
+};
+
 class Trainer {
  public:
   // The model, optimizer and generator are the caller's (they go into checkpoints).
@@ -47,6 +56,12 @@ class Trainer {
   // mode, smooth-L1(x̂0, x0), backward, AdamW. Returns the loss.
   double step(const TrainBatch& batch);
 
+  // One process's part of a data-parallel step: make_input for its share, forward, backward;
+  // then `reduce_gradients(loss of the share)` turns the share's gradients and loss into the
+  // whole batch's (summing over the processes) and returns the whole batch's loss; then AdamW.
+  // step(batch) is step_share(batch, {}, {}).
+  double step_share(const TrainBatch& share, BatchShare where, const std::function<double(double)>& reduce_gradients);
+
   // The same loss in eval mode (no dropout, every condition kept, no gradients), with t and ε
   // drawn from `gen` instead of the training generator, so validating never changes training.
   double evaluate(const TrainBatch& batch, Generator& gen);
@@ -55,7 +70,9 @@ class Trainer {
   // with condition_dropout the style and seed keep-masks (B each, condition_masks.hpp). The
   // target is batch.motion. step() uses it with the training generator; benchmarks use it to
   // build a fixed batch.
-  DenoiserInput make_input(const TrainBatch& batch, Generator& gen, bool condition_dropout) const;
+  // With a share, `batch` is the samples [where.first, …) of the global batch and gets their
+  // draws; `gen` advances as for the whole batch.
+  DenoiserInput make_input(const TrainBatch& batch, Generator& gen, bool condition_dropout, BatchShare where = {}) const;
 
   const NoiseSchedule& schedule() const { return schedule_; }
   int64_t step_count() const { return optim_.step_count(); }

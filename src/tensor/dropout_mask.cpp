@@ -7,7 +7,7 @@
 
 DG_NAMESPACE_BEGIN
 
-DropoutMask DropoutMask::draw(Generator& gen, double p, bool training) {
+DropoutMask DropoutMask::draw(Generator& gen, double p, bool training, int64_t numel) {
   DG_CHECK(p >= 0 && p < 1, "dropout probability must be in [0, 1), got ", p);
   DropoutMask m;
   if (!training || p == 0) return m;
@@ -16,12 +16,18 @@ DropoutMask DropoutMask::draw(Generator& gen, double p, bool training) {
   m.threshold = static_cast<uint32_t>(std::llround((1.0 - p) * 4294967296.0 > 4294967295.0 ? 4294967295.0
                                                                                             : (1.0 - p) * 4294967296.0));
   m.scale = static_cast<real>(1.0 / (1.0 - p));
+  const Generator::BatchShare share = gen.batch_share();
+  if (share.count > 0) {
+    DG_CHECK(numel >= 0 && numel % share.count == 0, "dropout: ", numel, " elements do not split into ", share.count, " samples");
+    m.first = share.first * (numel / share.count);
+  }
   return m;
 }
 
 bool DropoutMask::keep(int64_t i) const {
   if (!active) return true;
-  return philox4x32(static_cast<uint64_t>(i) / 4, key)[i % 4] < threshold;
+  const int64_t g = first + i;
+  return philox4x32(static_cast<uint64_t>(g) / 4, key)[g % 4] < threshold;
 }
 
 namespace {
@@ -71,7 +77,8 @@ void DropoutMask::fill(int64_t begin, int64_t n, real* out) const {
     for (int64_t k = 0; k < n; ++k) out[k] = 1;
     return;
   }
-  // Element i is word i % 4 of Philox call i / 4.
+  // Element i is word i % 4 of Philox call i / 4 (whole-batch indices).
+  begin += first;  // out[k] is element begin + k
   const int64_t end = begin + n;
   uint32_t words[kBlockElems];
   for (int64_t base = (begin / kBlockElems) * kBlockElems; base < end; base += kBlockElems) {

@@ -3,6 +3,7 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <vector>
 
 #include "tensor/error.hpp"
 #include "tensor/threads.hpp"
@@ -53,10 +54,14 @@ void Generator::uniform(real* out, int64_t n) {
 // Blocks of pairs go through Eigen's vectorised log, sin and cos; the angle is computed in
 // `real`, which is all the precision the float output keeps. 6× faster than one scalar
 // normal per counter, which mattered: 1000-step DDPM draws 100 k normals per step.
+namespace {
+constexpr int64_t kNormalBlock = 256;  // pairs per vectorised block of Generator::normal
+}  // namespace
+
 void Generator::normal(real* out, int64_t n) {
   const int64_t pairs = (n + 1) / 2;
   const uint64_t base = take(pairs), key = seed_;
-  constexpr int64_t kBlock = 256;  // pairs per vectorised block
+  constexpr int64_t kBlock = kNormalBlock;
   parallel_for((pairs + kBlock - 1) / kBlock, 60 * kBlock, [&](int64_t b0, int64_t b1) {
     Eigen::Array<double, kBlock, 1> u1, radius;
     Eigen::Array<real, kBlock, 1> angle, sin, cos;
@@ -88,6 +93,23 @@ void Generator::bernoulli(real* out, int64_t n, double p) {
       out[i] = to_unit(r[0], r[1]) < p ? real(1) : real(0);
     }
   });
+}
+
+void Generator::normal_slice(real* out, int64_t begin, int64_t n, int64_t total) {
+  DG_CHECK(begin >= 0 && n >= 0 && begin + n <= total, "normal_slice: [", begin, ", ", begin + n,
+           ") is not inside ", total, " draws");
+  const int64_t pairs = (total + 1) / 2;
+  const uint64_t base = take(pairs);
+  // Vectorised and scalar sin/cos/log may differ in the last bit, so the slice is drawn in the
+  // whole call's blocks: from the block holding its first pair to the end of its last pair's.
+  const int64_t p0 = begin / 2, p1 = (begin + n + 1) / 2;  // the pairs [p0, p1) hold the slice
+  const int64_t a = p0 / kNormalBlock * kNormalBlock;
+  const int64_t b = std::min(pairs, (p1 + kNormalBlock - 1) / kNormalBlock * kNormalBlock);
+  Generator blocks(seed_);
+  blocks.offset_ = base + static_cast<uint64_t>(a);
+  std::vector<real> drawn(static_cast<size_t>(std::min(total, 2 * b) - 2 * a));  // the blocks' normals
+  blocks.normal(drawn.data(), static_cast<int64_t>(drawn.size()));
+  for (int64_t k = 0; k < n; ++k) out[k] = drawn[static_cast<size_t>(begin - 2 * a + k)];
 }
 
 double Generator::next_uniform() {

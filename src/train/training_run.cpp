@@ -6,7 +6,8 @@
 
 DG_NAMESPACE_BEGIN
 
-TrainingRun::TrainingRun(const DenoiserConfig& config, const TrainingRunOptions& o, const WindowDataset& train)
+TrainingRun::TrainingRun(const DenoiserConfig& config, const TrainingRunOptions& o, const WindowDataset& train,
+                         Communicator* ranks)
     : options(o),
       init(derive_seed(o.seed, SeedStream::Init)),
       rng(derive_seed(o.seed, SeedStream::Train)),
@@ -15,16 +16,39 @@ TrainingRun::TrainingRun(const DenoiserConfig& config, const TrainingRunOptions&
       sampler(train.size(), o.batch_size, derive_seed(o.seed, SeedStream::DataOrder)),
       trainer(model, optim, rng, o.diffusion.make(), o.conditions),
       train_(train),
-      order_seed_(derive_seed(o.seed, SeedStream::DataOrder)) {}
+      order_seed_(derive_seed(o.seed, SeedStream::DataOrder)),
+      ranks_(ranks && ranks->size() > 1 ? ranks : nullptr) {
+  if (ranks_) {
+    batch_share(o.batch_size, ranks_->rank(), ranks_->size());  // checks that every rank gets a sample
+    gradient_sum_ = std::make_unique<GradientSum>(optim, *ranks_);
+  }
+}
 
 TrainStep TrainingRun::step() {
   TrainStep s;
   const auto t0 = std::chrono::steady_clock::now();
-  const TrainBatch batch = train_.batch(sampler.next_batch());
+  std::vector<int64_t> ids = sampler.next_batch();  // (B,) the global batch, the same on every rank
+  if (!ranks_) {
+    const TrainBatch batch = train_.batch(ids);
+    s.data_seconds = seconds_since(t0);
+    const auto t1 = std::chrono::steady_clock::now();
+    s.loss = trainer.step(batch);
+    s.step_seconds = seconds_since(t1);
+    return s;
+  }
+  const int64_t B = static_cast<int64_t>(ids.size());
+  const Share share = batch_share(B, ranks_->rank(), ranks_->size());
+  const std::vector<int64_t> mine(ids.begin() + share.first, ids.begin() + share.first + share.count);
+  const TrainBatch batch = train_.batch(mine);  // only this rank's windows are read
   s.data_seconds = seconds_since(t0);
   const auto t1 = std::chrono::steady_clock::now();
-  s.loss = trainer.step(batch);
+  GradientSum& sum = *gradient_sum_;
+  const double wait0 = sum.wait_seconds, reduce0 = sum.allreduce_seconds;
+  const double fraction = static_cast<double>(share.count) / static_cast<double>(B);
+  s.loss = trainer.step_share(batch, {share.first, B}, [&](double loss) { return sum(loss, fraction); });
   s.step_seconds = seconds_since(t1);
+  s.wait_seconds = sum.wait_seconds - wait0;
+  s.allreduce_seconds = sum.allreduce_seconds - reduce0;
   return s;
 }
 

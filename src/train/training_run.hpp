@@ -5,11 +5,13 @@
 #pragma once
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 
 #include "diffusion/train_checkpoint.hpp"
 #include "diffusion/trainer.hpp"
 #include "diffusion/window_sampler.hpp"
+#include "train/distributed.hpp"
 #include "train/window_dataset.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -26,12 +28,19 @@ struct TrainStep {
   double loss = 0;
   double data_seconds = 0;  // gathering the batch from the dataset
   double step_seconds = 0;  // Trainer::step: noising, masks, forward, backward, AdamW
+  // Data-parallel runs only, parts of step_seconds (train/distributed.hpp GradientSum):
+  double wait_seconds = 0;       // waiting for the slowest rank
+  double allreduce_seconds = 0;  // summing the gradients
 };
 
 class TrainingRun {
  public:
-  // `train` must outlive the run and hold at least batch_size windows.
-  TrainingRun(const DenoiserConfig& model, const TrainingRunOptions& options, const WindowDataset& train);
+  // `train` must outlive the run and hold at least batch_size windows. With a communicator of
+  // more than one rank (it must outlive the run) the run is this rank's part of a data-parallel
+  // run: every rank makes the same model (same seed) and steps its share of each batch
+  // (train/distributed.hpp); it reads only its share's windows.
+  TrainingRun(const DenoiserConfig& model, const TrainingRunOptions& options, const WindowDataset& train,
+              Communicator* ranks = nullptr);
 
   TrainStep step();  // the next batch of the data order, one trainer step
 
@@ -51,6 +60,8 @@ class TrainingRun {
  private:
   const WindowDataset& train_;
   uint64_t order_seed_;
+  Communicator* ranks_;
+  std::unique_ptr<GradientSum> gradient_sum_;  // with more than one rank
 };
 
 // The mean loss over the first `batches` batches of `valid` (batch_size windows each, fewer

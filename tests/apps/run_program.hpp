@@ -12,8 +12,9 @@ struct ProgramResult {
   std::string output;  // stdout and stderr, interleaved
 };
 
-inline ProgramResult run_program(const std::string& program, const std::string& args) {
-  const std::string cmd = std::string(DG_BINARY_DIR) + "/" + program + " " + args + " 2>&1";
+// A shell command line (e.g. mpirun with a program), its stderr into the output.
+inline ProgramResult run_command(const std::string& command) {
+  const std::string cmd = command + " 2>&1";
   ProgramResult r;
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return r;
@@ -23,6 +24,10 @@ inline ProgramResult run_program(const std::string& program, const std::string& 
   const int status = pclose(p);
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
+}
+
+inline ProgramResult run_program(const std::string& program, const std::string& args) {
+  return run_command(std::string(DG_BINARY_DIR) + "/" + program + " " + args);
 }
 
 }  // namespace dgtest
