@@ -3,6 +3,7 @@
 // pre-built batch (forward, loss, backward, AdamW only). The difference is the trainer's cost.
 //
 //   dg-bench train [--config configs/quickstart.yaml] [--set k=v ...] [--steps 20]
+//   mpirun -np N dg-bench train --mpi [--threads T] [--allreduce-mb 36]   (bench/train_mpi.cpp)
 #include <cxxopts.hpp>
 
 #include <algorithm>
@@ -19,6 +20,7 @@
 #include "diffusion/window_sampler.hpp"
 #include "tensor/threads.hpp"
 #include "train/training_run.hpp"
+#include "train_mpi.hpp"
 #include "tensor/timing.hpp"
 
 namespace {
@@ -37,7 +39,12 @@ int run(int argc, char** argv) {
       "set", "override a configuration key (repeatable)")(
       "steps", "timed steps per mode (medians are reported)", cxxopts::value<int>()->default_value("20"))(
       "rounds", "multiplies --steps", cxxopts::value<int>()->default_value("1"))(
-      "threads", "threads (0 = all cores)", cxxopts::value<int>()->default_value("0"))("h,help", "help");
+      "threads", "threads (0 = all cores; per rank with --mpi)", cxxopts::value<int>()->default_value("0"))(
+      "mpi", "under mpirun: the data-parallel step (compute / wait / allreduce) against one process")(
+      "allreduce-mb", "with --mpi: also time the allreduce of a gradient of this many MB (DSG: 36)",
+      cxxopts::value<double>()->default_value("36"))(
+      "collective-timeout", "with --mpi: seconds before a rank gives up on the others",
+      cxxopts::value<double>()->default_value("3600"))("h,help", "help");
   auto args = opts.parse(argc, argv);
   if (args.count("help")) {
     std::cout << opts.help() << "\n";
@@ -59,6 +66,9 @@ int run(int argc, char** argv) {
   run_options.conditions = dg::TrainerOptions{tc.p_style_mask, tc.p_seed_mask};
   run_options.diffusion = dg::DiffusionSpec{config.diffusion.schedule, config.diffusion.steps};
   run_options.batch_size = tc.batch_size;
+  if (args.count("mpi"))
+    return dg::bench::train_mpi(config, run_options, data, args["steps"].as<int>() * args["rounds"].as<int>(),
+                                args["allreduce-mb"].as<double>(), args["collective-timeout"].as<double>());
   dg::TrainingRun run_state(mc, run_options, data);
   dg::Denoiser& model = run_state.model;
   dg::AdamW& optim = run_state.optim;
