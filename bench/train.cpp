@@ -57,8 +57,6 @@ int run(int argc, char** argv) {
   const dg::WindowDataset data(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text(),
                                dg::parse_data_loading(config.data.load),
                                dg::parse_audio_normalization(config.data.audio_normalization));
-  std::cout << "train split: " << data.size() << " windows, " << data.clip_bytes() / 1048576 << " MiB of clips, "
-            << (data.streaming() ? "streamed per batch" : "in memory") << " (data.load: " << config.data.load << ")\n";
 
   // The run as dg-train makes it (train/training_run), seed 0.
   dg::TrainingRunOptions run_options;
@@ -70,6 +68,8 @@ int run(int argc, char** argv) {
     return dg::bench::train_mpi(config, run_options, data, args["steps"].as<int>() * args["rounds"].as<int>(),
                                 args["allreduce-mb"].as<double>(), args["collective-timeout"].as<double>());
   dg::TrainingRun run_state(mc, run_options, data);
+  std::cout << "train split: " << data.size() << " windows, " << data.clip_bytes() / 1048576 << " MiB of clips, "
+            << (data.streaming() ? "streamed per batch" : "in memory") << " (data.load: " << config.data.load << ")\n";
   dg::Denoiser& model = run_state.model;
   dg::AdamW& optim = run_state.optim;
 

@@ -22,20 +22,26 @@ double median(std::vector<double> v) {
   return v.empty() ? 0 : v[v.size() / 2];
 }
 
-// Median seconds per step of `steps` single-process steps at `threads` threads.
-double one_process_step(const DenoiserConfig& mc, const TrainingRunOptions& o, const WindowDataset& data, int steps,
-                        int threads) {
+struct StepTimes {
+  double wall = 0, cpu = 0;  // median seconds per step: wall clock, this process's CPU (all threads)
+};
+
+// `steps` single-process steps at `threads` threads.
+StepTimes one_process_step(const DenoiserConfig& mc, const TrainingRunOptions& o, const WindowDataset& data, int steps,
+                           int threads) {
   const int before = num_threads();
   set_num_threads(threads);
   TrainingRun run(mc, o, data);
   run.step();  // warm-up
-  std::vector<double> t;
+  std::vector<double> t, cpu;
   for (int i = 0; i < steps; ++i) {
+    const double c0 = process_cpu_seconds();
     const TrainStep s = run.step();
+    cpu.push_back(process_cpu_seconds() - c0);
     t.push_back(s.data_seconds + s.step_seconds);
   }
   set_num_threads(before);
-  return median(t);
+  return {median(t), median(cpu)};
 }
 
 }  // namespace
@@ -51,9 +57,11 @@ int train_mpi(const Config& config, const TrainingRunOptions& options, const Win
   // ---- N ranks: the same run as `mpirun -np N dg-train` ----
   TrainingRun run(mc, options, data, ranks.get());
   run.step();  // warm-up
-  std::vector<double> step, compute, wait, reduce;  // seconds per step, rank 0's
+  std::vector<double> step, compute, wait, reduce, cpu;  // seconds per step, rank 0's
   for (int i = 0; i < steps; ++i) {
+    const double c0 = process_cpu_seconds();
     const TrainStep s = run.step();
+    cpu.push_back(process_cpu_seconds() - c0);
     step.push_back(s.data_seconds + s.step_seconds);
     wait.push_back(s.wait_seconds);
     reduce.push_back(s.allreduce_seconds);
@@ -81,11 +89,12 @@ int train_mpi(const Config& config, const TrainingRunOptions& options, const Win
   }
 
   // ---- one process alone on the same global batch (the other ranks wait, asleep) ----
-  double one_rank = 0, one_process = 0;
+  StepTimes one_rank_times, one_process_times;
   if (root) {
-    one_rank = one_process_step(mc, options, data, steps, T);
-    one_process = N * T == T ? one_rank : one_process_step(mc, options, data, steps, N * T);
+    one_rank_times = one_process_step(mc, options, data, steps, T);
+    one_process_times = N == 1 ? one_rank_times : one_process_step(mc, options, data, steps, N * T);
   }
+  const double one_rank = one_rank_times.wall, one_process = one_process_times.wall;
   ranks->barrier();
   if (!root) return 0;
 
@@ -102,6 +111,8 @@ int train_mpi(const Config& config, const TrainingRunOptions& options, const Win
               B / one_rank);
   std::printf("%-44s %10.1f %12.1f\n", ("1 rank x " + std::to_string(N * T) + " threads (the same cores)").c_str(),
               1e3 * one_process, B / one_process);
+  std::printf("CPU per step: %.1f ms on rank 0 (x %d ranks = %.1f), %.1f ms for 1 rank alone\n", 1e3 * median(cpu), N,
+              1e3 * N * median(cpu), 1e3 * one_rank_times.cpu);
   std::printf("allreduce of %.1f MB: %.1f ms (%.2f GB/s of gradient)\n", allreduce_mb, 1e3 * median(allreduce),
               1e-3 * allreduce_mb / median(allreduce));
   std::printf("ranks=%d\nthreads_per_rank=%d\nbatch=%lld\nparameters=%lld\n", N, T,
@@ -112,6 +123,10 @@ int train_mpi(const Config& config, const TrainingRunOptions& options, const Win
   std::printf("one_process_all_threads_step_ms=%.2f\none_process_all_threads_samples_per_s=%.2f\n", 1e3 * one_process,
               B / one_process);
   std::printf("scaling_efficiency=%.3f\n", one_rank / (N * mpi_step));
+  // CPU time is less sensitive to other load on the machine: one rank's CPU per step against
+  // the N ranks' (rank 0's times N) for the same global batch.
+  std::printf("mpi_cpu_ms_per_rank=%.2f\none_rank_cpu_ms=%.2f\ncpu_scaling_efficiency=%.3f\n", 1e3 * median(cpu),
+              1e3 * one_rank_times.cpu, one_rank_times.cpu / (N * median(cpu)));
   std::printf("ratio_vs_one_process_same_cores=%.3f\n", one_process / mpi_step);
   std::printf("allreduce_mb=%.1f\nallreduce_ms=%.2f\n", allreduce_mb, 1e3 * median(allreduce));
   return 0;
