@@ -127,6 +127,8 @@ int train_mpi(const Config& config, const TrainingRunOptions& options, const Win
   // the N ranks' (rank 0's times N) for the same global batch.
   std::printf("mpi_cpu_ms_per_rank=%.2f\none_rank_cpu_ms=%.2f\ncpu_scaling_efficiency=%.3f\n", 1e3 * median(cpu),
               1e3 * one_rank_times.cpu, one_rank_times.cpu / (N * median(cpu)));
+  std::printf("one_process_all_threads_cpu_ms=%.2f\ncpu_ratio_vs_one_process_same_cores=%.3f\n",
+              1e3 * one_process_times.cpu, one_process_times.cpu / (N * median(cpu)));
   std::printf("ratio_vs_one_process_same_cores=%.3f\n", one_process / mpi_step);
   std::printf("allreduce_mb=%.1f\nallreduce_ms=%.2f\n", allreduce_mb, 1e3 * median(allreduce));
   return 0;

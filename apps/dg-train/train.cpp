@@ -191,7 +191,7 @@ int train(const cxxopts::ParseResult& args, const std::vector<std::string>& over
   const AudioNormalization audio_norm = parse_audio_normalization(config.data.audio_normalization);
   const WindowDataset train_set(config.data.dataset, "train", mc.styles, mc.n_poses, mc.has_text(), loading, audio_norm);
   std::unique_ptr<WindowDataset> valid_set;
-  if (tc.val_every > 0)
+  if (tc.val_every > 0 && root)  // rank 0 alone validates
     valid_set = std::make_unique<WindowDataset>(config.data.dataset, "valid", mc.styles, mc.n_poses, mc.has_text(),
                                                 loading, audio_norm);
   std::cout << "dataset " << config.data.dataset << ": " << train_set.size() << " train windows"
