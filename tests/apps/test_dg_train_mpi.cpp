@@ -16,6 +16,7 @@
 using namespace dg;
 namespace fs = std::filesystem;
 
+#ifdef DG_HAVE_MPI
 namespace {
 
 // Batch 7: shares 4 + 3 at -np 2 and 3 + 2 + 2 at -np 3; dropout 0.1 and both condition masks on.
@@ -65,8 +66,9 @@ std::pair<double, double> weight_difference(const std::string& a, const std::str
 }
 
 }  // namespace
+#endif
 
-TEST_CASE("dg-train: mpirun -np 2 and -np 3 train the weights of one process; resume at another rank count",
+TEST_CASE("dg-train: mpirun -np 2 and -np 3 train the weights of one process, and resume at another rank count",
           "[dg-train][mpi]") {
 #ifndef DG_HAVE_MPI
   WARN("skipped: this build has no MPI (DG_MPI is off: install libopenmpi-dev and openmpi-bin, then reconfigure)");
