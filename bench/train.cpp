@@ -3,6 +3,7 @@
 // pre-built batch (forward, loss, backward, AdamW only). The difference is the trainer's cost.
 //
 //   dg-bench train [--config configs/quickstart.yaml] [--set k=v ...] [--steps 20]
+//   mpirun -np N dg-bench train --mpi [--threads T] [--allreduce-mb 36]   (bench/train_mpi.cpp)
 #include <cxxopts.hpp>
 
 #include <algorithm>
@@ -19,6 +20,7 @@
 #include "diffusion/window_sampler.hpp"
 #include "tensor/threads.hpp"
 #include "train/training_run.hpp"
+#include "train_mpi.hpp"
 #include "tensor/timing.hpp"
 
 namespace {
@@ -36,9 +38,15 @@ int run(int argc, char** argv) {
   opts.add_options()("config", "run configuration", cxxopts::value<std::string>()->default_value("configs/quickstart.yaml"))(
       "set", "override a configuration key (repeatable)")(
       "steps", "timed steps per mode (medians are reported)", cxxopts::value<int>()->default_value("20"))(
-      "rounds", "multiplies --steps", cxxopts::value<int>()->default_value("1"));
-  dg::cli::add_threads_option(opts, "", "0");
-  const auto args = dg::cli::parse(opts, argc, argv, {"[options]", {"dg-bench train --config configs/quickstart.yaml --steps 20"}, ""});
+      "rounds", "multiplies --steps", cxxopts::value<int>()->default_value("1"))(
+      "mpi", "under mpirun: the data-parallel step (compute / wait / allreduce) against one process")(
+      "allreduce-mb", "with --mpi: also time the allreduce of a gradient of this many MB (DSG: 36)",
+      cxxopts::value<double>()->default_value("36"))(
+      "collective-timeout", "with --mpi: seconds before a rank gives up on the others",
+      cxxopts::value<double>()->default_value("3600"));
+  dg::cli::add_threads_option(opts, "", "0");  // per rank with --mpi
+  const auto args = dg::cli::parse(opts, argc, argv, {"[options]", {"dg-bench train --config configs/quickstart.yaml --steps 20",
+                                                                    "mpirun -np 2 dg-bench train --mpi --threads 1"}, ""});
   const dg::Config config = dg::load_config(args["config"].as<std::string>(), sets);
   dg::cli::apply_threads_option(args);
   const dg::TrainConfig& tc = config.train;
@@ -53,9 +61,12 @@ int run(int argc, char** argv) {
   run_options.conditions = dg::TrainerOptions{tc.p_style_mask, tc.p_seed_mask};
   run_options.diffusion = dg::DiffusionSpec{config.diffusion.schedule, config.diffusion.steps};
   run_options.batch_size = tc.batch_size;
+  if (args.count("mpi"))
+    return dg::bench::train_mpi(config, run_options, data, args["steps"].as<int>() * args["rounds"].as<int>(),
+                                args["allreduce-mb"].as<double>(), args["collective-timeout"].as<double>());
+  dg::TrainingRun run_state(mc, run_options, data);
   std::cout << "train split: " << data.size() << " windows, " << data.clip_bytes() / 1048576 << " MiB of clips, "
             << (data.streaming() ? "streamed per batch" : "in memory") << " (data.load: " << config.data.load << ")\n";
-  dg::TrainingRun run_state(mc, run_options, data);
   dg::Denoiser& model = run_state.model;
   dg::AdamW& optim = run_state.optim;
 
