@@ -6,7 +6,9 @@
 # chosen by measurement (dg-eval learning on the synthetic set, same data, 50-step DDIM):
 #   latent 64, 3000 steps, seed dropped 10 %:  speech r 0.14 (control 0.06), FD 71.9
 #   latent 128, 2000 steps, seed dropped 50 %: speech r 0.31 (control 0.06), FD 39.7
-# Emotion accuracy stays near 0.28 (chance 0.17) in both: see docs/eval.md.
+# (emotion accuracy near 0.28 in both, chance 0.17). On the synthetic set whose voice no longer
+# names the emotion, with dg-sample's emotion seed, the 2000-step model gives speech r 0.13
+# (control -0.03), emotion accuracy 0.47 (posture 0.92), FD 109: see README.md.
 model:
   motion_dim: 1141
   n_poses: 88

@@ -151,7 +151,7 @@ TEST_CASE("sequence sampler: any length, also shorter than one clip, and determi
   }
 }
 
-TEST_CASE("sequence sampler: a given first seed conditions clip 0; zeros are the reference", "[sampler][stitch]") {
+TEST_CASE("sequence sampler: a given first seed conditions clip 0, zeros are the reference", "[sampler][stitch]") {
   Generator init(9), g(10);
   Denoiser model(small_config(), init);
   model.eval();
