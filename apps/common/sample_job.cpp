@@ -1,4 +1,6 @@
 #include "sample_job.hpp"
+
+#include "diffusion/gaussian.hpp"
 #include "wavlm_speech.hpp"
 
 #include <algorithm>
@@ -218,13 +220,8 @@ Tensor first_seed(const SamplingModel& m, const SampleJob& job, const SampleSett
   const auto seed_of = [&](const std::string& emotion) {
     return m.emotion_seeds.rows(m.emotion_index(emotion), 1).reshape(Shape{N, D});  // (N, D)
   };
-  Tensor seed = seed_of(job.emotion).clone("seed");
-  if (!job.emotion2.empty()) {
-    const Tensor other = seed_of(job.emotion2);
-    for (int64_t i = 0; i < seed.numel(); ++i)
-      seed.data()[i] = static_cast<real>(job.mix * seed.data()[i] + (1 - job.mix) * other.data()[i]);
-  }
-  return seed;
+  if (job.emotion2.empty()) return seed_of(job.emotion).clone("seed");
+  return guide(seed_of(job.emotion), seed_of(job.emotion2), job.mix);  // the outputs' own mixing rule
 }
 
 Tensor style_vector(const SamplingModel& m, const std::string& emotion, double intensity) {

@@ -81,16 +81,19 @@ Trained& trained() {
   return t;
 }
 
-Tensor sample_frames(const Denoiser& model, int64_t frames, Crossfade fade, uint64_t seed) {
+// `first_seed` undefined: clip 0 starts from zeros (the reference).
+Tensor sample_frames(const Denoiser& model, int64_t frames, Crossfade fade, uint64_t seed, int64_t steps = 10,
+                     const Tensor& first_seed = {}) {
   const DenoiserConfig& c = model.config();
   const Recording rec(c, frames, 0);
   SequenceCondition cond;
   cond.audio = Tensor::from(Shape{frames, c.audio_dim}, rec.audio);
   cond.style = Tensor::zeros(Shape{2});
   cond.style[0] = 1;
+  cond.first_seed = first_seed;
   SequenceOptions o;
   o.sampler.kind = SamplerKind::Ddim;
-  o.sampler.steps = 10;
+  o.sampler.steps = steps;
   o.crossfade = fade;
   Generator g(seed);
   return sample_sequence(model, cosine_schedule(1000), cond, frames, o, g);
@@ -157,19 +160,8 @@ TEST_CASE("sequence sampler: a given first seed conditions clip 0, zeros are the
   model.eval();
   const DenoiserConfig& c = model.config();
   const int64_t frames = 120;  // 2 clips
-  const Recording rec(c, frames, 0);
-  SequenceCondition cond;
-  cond.audio = Tensor::from(Shape{frames, c.audio_dim}, rec.audio);
-  cond.style = Tensor::zeros(Shape{2});
-  cond.style[1] = 1;
-  SequenceOptions o;
-  o.sampler.kind = SamplerKind::Ddim;
-  o.sampler.steps = 5;
   const auto sample = [&](const Tensor& first_seed) {
-    SequenceCondition cc = cond;
-    cc.first_seed = first_seed;
-    Generator gen(7);
-    return sample_sequence(model, cosine_schedule(1000), cc, frames, o, gen).to_vector();
+    return sample_frames(model, frames, Crossfade::Linear, 7, 5, first_seed).to_vector();
   };
   const std::vector<real> reference = sample(Tensor());
   CHECK(sample(Tensor::zeros(Shape{c.n_seed, c.motion_dim})) == reference);  // zeros = no first seed
