@@ -124,11 +124,14 @@ bool parse_number(const std::string& text, double& value) {
   return used == text.size() && used > 0;
 }
 
-void add_threads_option(cxxopts::Options& opts, const std::string& group, const std::string& default_value) {
+void add_threads_option(cxxopts::Options& opts, const std::string& group, const std::string& default_value,
+                        const std::string& help) {
   if (default_value.empty())
-    opts.add_options(group)("threads", "threads (default: DG_THREADS, else all cores)", cxxopts::value<int>(), "N");
+    opts.add_options(group)("threads", help.empty() ? "threads (default: DG_THREADS, else all cores)" : help,
+                            cxxopts::value<int>(), "N");
   else
-    opts.add_options(group)("threads", "threads (0 = all cores)", cxxopts::value<int>()->default_value(default_value), "N");
+    opts.add_options(group)("threads", help.empty() ? "threads (0 = all cores)" : help,
+                            cxxopts::value<int>()->default_value(default_value), "N");
 }
 
 void add_seed_option(cxxopts::Options& opts, const std::string& help, const std::string& default_value,

@@ -58,8 +58,10 @@ std::string help_text(cxxopts::Options& opts, const Usage& usage, const std::vec
 
 // Declares --threads N in `group`, read back by apply_threads_option: the one name and help
 // text of the option. `default_value` "" leaves it unset (DG_THREADS, else every core); the
-// benchmarks fix theirs ("2") so that runs on different machines compare.
-void add_threads_option(cxxopts::Options& opts, const std::string& group = "", const std::string& default_value = "");
+// benchmarks fix theirs ("2") so that runs on different machines compare. `help` replaces the
+// help text where an unset option means something else (dg-train: the configuration's threads).
+void add_threads_option(cxxopts::Options& opts, const std::string& group = "", const std::string& default_value = "",
+                        const std::string& help = "");
 // Declares --seed S (an unsigned 64-bit integer, so every program parses and names a bad one
 // alike); what it seeds differs from program to program, so the caller says it in `help`.
 void add_seed_option(cxxopts::Options& opts, const std::string& help, const std::string& default_value,

@@ -109,10 +109,10 @@ int run(int argc, char** argv) {
       "resume", "continue exactly from the newest checkpoint in train.output_dir, or from --resume=CKPT",
       cxxopts::value<std::string>()->implicit_value(""), "CKPT")(
       "overwrite", "replace the run in train.output_dir (its checkpoints and log are deleted)")(
-      "threads", "worker threads (overrides train.threads; 0 = all cores)", cxxopts::value<int>(), "N")(
       "print-config", "print the effective configuration (every key) and exit")(
       "collective-timeout", "under mpirun: seconds a rank waits for the others before ending the job (a rank died "
       "or hangs); must exceed a validation and a checkpoint", cxxopts::value<double>()->default_value("600"), "S");
+  cli::add_threads_option(opts, "", "", "worker threads (overrides train.threads; 0 = all cores)");
   opts.parse_positional({"config"});
   auto args = cli::parse(opts, argc, argv, kUsage);
   const std::unique_ptr<Communicator> ranks = join_world(args["collective-timeout"].as<double>());
