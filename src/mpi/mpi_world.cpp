@@ -4,6 +4,7 @@
 #define MPICH_SKIP_MPICXX 1
 #include <mpi.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <exception>
@@ -75,7 +76,10 @@ class MpiWorld final : public Communicator {
  private:
   // Polls until every request completed (polling is what makes MPI progress); after the first
   // millisecond it sleeps between polls, so that a rank waiting for a slow one leaves the core
-  // to it. Past the deadline the job ends.
+  // to it. The sleep grows with the wait (a twentieth of it, 50 us to 2 ms): a wait of seconds
+  // (a validation, a checkpoint, dg-bench's one-process baseline) wakes 500 times a second
+  // instead of 20,000, whose wake-ups stalled the other process's thread team by 40 %, and no
+  // wait is lengthened by more than about 5 %. Past the deadline the job ends.
   void wait(std::vector<MPI_Request>& requests, const char* what) {
     const auto t0 = std::chrono::steady_clock::now();
     for (;;) {
@@ -90,7 +94,8 @@ class MpiWorld final : public Communicator {
                      rank_, size_, what, timeout_);
         abort(3);
       }
-      if (waited > 1e-3) std::this_thread::sleep_for(std::chrono::microseconds(50));
+      if (waited > 1e-3)
+        std::this_thread::sleep_for(std::chrono::duration<double>(std::clamp(waited / 20, 50e-6, 2e-3)));
     }
   }
 
