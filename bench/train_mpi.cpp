@@ -57,15 +57,21 @@ int train_mpi(const Config& config, const TrainingRunOptions& options, const Win
   // ---- N ranks: the same run as `mpirun -np N dg-train` ----
   TrainingRun run(mc, options, data, ranks.get());
   run.step();  // warm-up
-  std::vector<double> step, compute, wait, reduce, cpu;  // seconds per step, rank 0's
+  std::vector<double> step, compute, wait, reduce, cpu, overlapped;  // per step, rank 0's (seconds)
   for (int i = 0; i < steps; ++i) {
     const double c0 = process_cpu_seconds();
     const TrainStep s = run.step();
     cpu.push_back(process_cpu_seconds() - c0);
     step.push_back(s.data_seconds + s.step_seconds);
-    wait.push_back(s.wait_seconds);
-    reduce.push_back(s.allreduce_seconds);
-    compute.push_back(step.back() - s.wait_seconds - s.allreduce_seconds);
+    overlapped.push_back(s.overlapped);
+    compute.push_back(step.back() - s.exchange_seconds);
+    // After the backward pass a rank first waits for the slowest one (the longest compute), then
+    // for the part of the allreduce the backward pass did not hide.
+    std::vector<double> computes(static_cast<size_t>(N), 0.0);  // (ranks,) this step's compute
+    computes[static_cast<size_t>(ranks->rank())] = compute.back();
+    ranks->sum(computes.data(), N);
+    wait.push_back(*std::max_element(computes.begin(), computes.end()) - compute.back());
+    reduce.push_back(std::max(0.0, s.exchange_seconds - wait.back()));
   }
   int64_t parameters = 0;
   for (const AdamW::Slot& s : run.optim.slots()) parameters += s.param.value().numel();
@@ -106,7 +112,8 @@ int train_mpi(const Config& config, const TrainingRunOptions& options, const Win
   std::printf("%-44s %10.1f %12.1f\n", "N ranks (compute + wait + allreduce)", 1e3 * mpi_step, B / mpi_step);
   std::printf("%-44s %10.1f\n", "  compute (data, forward, backward, AdamW)", 1e3 * median(compute));
   std::printf("%-44s %10.1f\n", "  waiting for the slowest rank", 1e3 * median(wait));
-  std::printf("%-44s %10.1f\n", "  gradient allreduce", 1e3 * median(reduce));
+  std::printf("%-44s %10.1f   (%.0f%% of the gradient started during the backward pass)\n",
+              "  gradient allreduce after the backward pass", 1e3 * median(reduce), 100 * median(overlapped));
   std::printf("%-44s %10.1f %12.1f\n", ("1 rank x " + std::to_string(T) + " threads").c_str(), 1e3 * one_rank,
               B / one_rank);
   std::printf("%-44s %10.1f %12.1f\n", ("1 rank x " + std::to_string(N * T) + " threads (the same cores)").c_str(),
@@ -119,6 +126,7 @@ int train_mpi(const Config& config, const TrainingRunOptions& options, const Win
               static_cast<long long>(options.batch_size), static_cast<long long>(parameters));
   std::printf("mpi_step_ms=%.2f\nmpi_compute_ms=%.2f\nmpi_wait_ms=%.2f\nmpi_allreduce_ms=%.2f\nmpi_samples_per_s=%.2f\n",
               1e3 * mpi_step, 1e3 * median(compute), 1e3 * median(wait), 1e3 * median(reduce), B / mpi_step);
+  std::printf("mpi_overlapped_fraction=%.3f\n", median(overlapped));
   std::printf("one_rank_step_ms=%.2f\none_rank_samples_per_s=%.2f\n", 1e3 * one_rank, B / one_rank);
   std::printf("one_process_all_threads_step_ms=%.2f\none_process_all_threads_samples_per_s=%.2f\n", 1e3 * one_process,
               B / one_process);

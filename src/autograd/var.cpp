@@ -5,6 +5,7 @@
 #include <cstdlib>
 #include <iomanip>
 #include <iostream>
+#include <unordered_map>
 #include <unordered_set>
 
 #include "tensor/broadcast.hpp"
@@ -69,6 +70,38 @@ std::vector<std::shared_ptr<VarImpl>> post_order(const std::shared_ptr<VarImpl>&
   }
   return order;
 }
+
+// [k] = the leaves whose last consumer is node k of `run` (backward's order), each list in the
+// order of the graph, so that the announcements are the same on every rank.
+std::vector<std::vector<VarImpl*>> leaves_completed_after(const std::vector<VarImpl*>& run) {
+  std::unordered_map<VarImpl*, size_t> last;  // leaf -> index of its last consumer in run
+  for (size_t k = 0; k < run.size(); ++k)
+    if (const Node* node = run[k]->grad_fn.get())
+      for (const auto& in : node->inputs)
+        if (in->requires_grad && !in->grad_fn) last[in.get()] = k;
+  std::vector<std::vector<VarImpl*>> completed(run.size());
+  for (size_t k = 0; k < run.size(); ++k)
+    if (const Node* node = run[k]->grad_fn.get())
+      for (const auto& in : node->inputs) {
+        auto found = last.find(in.get());
+        if (found != last.end() && found->second == k) {
+          completed[k].push_back(in.get());
+          last.erase(found);  // an input listed twice is announced once
+        }
+      }
+  return completed;
+}
+
+void run_node(const VarImpl& v, const Node& node) {
+  BackwardContext ctx(v.grad, node);
+  try {
+    node.backward(ctx);
+  } catch (const Error& e) {
+    const std::string what = e.what();
+    if (what.rfind("backward of ", 0) == 0) throw;  // already names its op
+    DG_FAIL("backward of ", node.op, " (output ", v.value.describe(), "): ", what);
+  }
+}
 }  // namespace
 
 Var::Var(Tensor value, bool requires_grad) : impl_(std::make_shared<VarImpl>()) {
@@ -82,13 +115,17 @@ void Var::zero_grad() {
   if (impl_) impl_->grad = Tensor();
 }
 
-void Var::backward() const {
+void Var::backward() const { backward(LeavesReady()); }
+
+void Var::backward(const LeavesReady& ready) const {
   DG_CHECK(defined() && numel() == 1, "backward() without an argument needs a one-element output, got ",
            value().describe(), "; pass grad_output");
-  backward(Tensor::full(shape(), 1, name() + ".grad"));
+  backward(Tensor::full(shape(), 1, name() + ".grad"), ready);
 }
 
-void Var::backward(const Tensor& grad_output) const {
+void Var::backward(const Tensor& grad_output) const { backward(grad_output, LeavesReady()); }
+
+void Var::backward(const Tensor& grad_output, const LeavesReady& ready) const {
   DG_CHECK(defined(), "backward() on an undefined Var");
   DG_CHECK(grad_output.shape() == shape(), "backward(): grad_output ", grad_output.describe(), " does not match ",
            value().describe());
@@ -100,22 +137,24 @@ void Var::backward(const Tensor& grad_output) const {
   if (print && !printed.exchange(true)) print_graph(*this, std::cerr);
 
   std::vector<std::shared_ptr<VarImpl>> order = post_order(impl_);
+  std::vector<std::vector<VarImpl*>> completed;  // (nodes,) with `ready`: leaves done after node k
+  if (ready) {
+    std::vector<VarImpl*> run;  // the order below
+    for (auto it = order.rbegin(); it != order.rend(); ++it) run.push_back(it->get());
+    completed = leaves_completed_after(run);
+  }
   accumulate(*impl_, grad_output, "backward() (its grad_output)");
-  for (auto it = order.rbegin(); it != order.rend(); ++it) {
+  size_t k = 0;
+  for (auto it = order.rbegin(); it != order.rend(); ++it, ++k) {
     VarImpl* v = it->get();
     std::shared_ptr<Node> node = std::move(v->grad_fn);  // releases the graph as we go
-    if (!node) continue;                                 // a leaf: keep its gradient
-    if (v->grad.defined() && node->backward) {
-      BackwardContext ctx(v->grad, *node);
-      try {
-        node->backward(ctx);
-      } catch (const Error& e) {
-        const std::string what = e.what();
-        if (what.rfind("backward of ", 0) == 0) throw;  // already names its op
-        DG_FAIL("backward of ", node->op, " (output ", v->value.describe(), "): ", what);
-      }
+    if (!node) {  // a leaf: keep its gradient
+      if (ready && v == impl_.get()) ready({v});  // the root itself: no node adds to it
+      continue;
     }
+    if (v->grad.defined() && node->backward) run_node(*v, *node);
     v->grad = Tensor();  // an intermediate: its gradient is no longer needed
+    if (ready) ready(completed[k]);
   }
 }
 

@@ -58,6 +58,16 @@ class Var {
   // of its shape. Gradients of leaves accumulate across calls until zero_grad().
   void backward() const;
   void backward(const Tensor& grad_output) const;
+  // The same, announcing each leaf as soon as its gradient is complete (after the last node
+  // that adds to it) so that a caller can start using it while the pass goes on: data-parallel
+  // training sends a gradient bucket to the other ranks during the rest of the backward pass.
+  // `ready` is called after every node, with the leaves that node completed (often none; the
+  // call is also a chance to make progress on communication), in an order that depends only on
+  // the graph; leaves that no node reached (a root that is a leaf) are announced last. A leaf
+  // whose consumers all skipped it is announced with its gradient undefined.
+  using LeavesReady = std::function<void(const std::vector<VarImpl*>& leaves)>;
+  void backward(const Tensor& grad_output, const LeavesReady& ready) const;
+  void backward(const LeavesReady& ready) const;
   void zero_grad();
 
   // A Var sharing this value but cut off from the graph.

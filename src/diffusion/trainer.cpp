@@ -71,10 +71,9 @@ DenoiserInput Trainer::make_input(const TrainBatch& batch, Generator& gen, bool 
   return in;
 }
 
-double Trainer::step(const TrainBatch& batch) { return step_share(batch, {}, {}); }
+double Trainer::step(const TrainBatch& batch) { return step_share(batch, {}, nullptr); }
 
-double Trainer::step_share(const TrainBatch& share, BatchShare where,
-                           const std::function<double(double)>& reduce_gradients) {
+double Trainer::step_share(const TrainBatch& share, BatchShare where, GradientExchange* exchange) {
   model_.train();
   const DenoiserInput in = make_input(share, rng_, true, where);
   optim_.zero_grad();
@@ -85,8 +84,12 @@ double Trainer::step_share(const TrainBatch& share, BatchShare where,
   rng_.set_batch_share({});
   Var loss = x0_loss(x0_hat, share.motion);
   double value = loss.item();
-  loss.backward();
-  if (reduce_gradients) value = reduce_gradients(value);
+  if (exchange) {
+    loss.backward([exchange](const std::vector<VarImpl*>& done) { exchange->ready(done); });
+    value = exchange->finish(value);
+  } else {
+    loss.backward();
+  }
   optim_.step();
   return value;
 }

@@ -8,7 +8,7 @@
 // resumed run continue bit for bit.
 #pragma once
 #include <cstdint>
-#include <functional>
+#include <vector>
 
 #include "diffusion/schedule.hpp"
 #include "nn/adamw.hpp"
@@ -47,6 +47,19 @@ struct BatchShare {
   int64_t first = 0, global = 0;
 };
 
+// What a data-parallel step does with a share's gradients (src/train/distributed.hpp's
+// GradientSum sums them over the processes).
+class GradientExchange {
+ public:
+  virtual ~GradientExchange() = default;
+  // During the backward pass, after each node: these parameters' gradients are complete (often
+  // none; Var::backward's `ready`).
+  virtual void ready(const std::vector<VarImpl*>& parameters) = 0;
+  // After it: turns the share's gradients into the whole batch's and returns the whole batch's
+  // loss, given the share's.
+  virtual double finish(double share_loss) = 0;
+};
+
 class Trainer {
  public:
   // The model, optimizer and generator are the caller's (they go into checkpoints).
@@ -56,11 +69,11 @@ class Trainer {
   // mode, smooth-L1(x̂0, x0), backward, AdamW. Returns the loss.
   double step(const TrainBatch& batch);
 
-  // One process's part of a data-parallel step: make_input for its share, forward, backward;
-  // then `reduce_gradients(loss of the share)` turns the share's gradients and loss into the
-  // whole batch's (summing over the processes) and returns the whole batch's loss; then AdamW.
-  // step(batch) is step_share(batch, {}, {}).
-  double step_share(const TrainBatch& share, BatchShare where, const std::function<double(double)>& reduce_gradients);
+  // One process's part of a data-parallel step: make_input for its share, forward, backward
+  // (telling `exchange` of each completed gradient), then `exchange->finish(loss of the share)`
+  // makes the gradients and the loss the whole batch's; then AdamW. Returns the whole batch's
+  // loss. step(batch) is step_share(batch, {}, nullptr).
+  double step_share(const TrainBatch& share, BatchShare where, GradientExchange* exchange);
 
   // The same loss in eval mode (no dropout, every condition kept, no gradients), with t and ε
   // drawn from `gen` instead of the training generator, so validating never changes training.

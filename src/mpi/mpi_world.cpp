@@ -41,13 +41,19 @@ class MpiWorld final : public Communicator {
   int rank() const override { return rank_; }
   int size() const override { return size_; }
 
-  void sum(const std::vector<float*>& buffers, const std::vector<int64_t>& sizes) override {
-    std::vector<MPI_Request> requests(buffers.size());
-    for (size_t i = 0; i < buffers.size(); ++i) {
-      DG_CHECK(sizes[i] <= int64_t{1} << 30, "a gradient bucket of ", sizes[i], " values is too large for MPI");
-      MPI_Iallreduce(MPI_IN_PLACE, buffers[i], static_cast<int>(sizes[i]), MPI_FLOAT, MPI_SUM, comm_, &requests[i]);
-    }
-    wait(requests, "summing the gradients (MPI_Iallreduce)");
+  void start_sum(float* buffer, int64_t n) override {
+    DG_CHECK(n <= int64_t{1} << 30, "a gradient bucket of ", n, " values is too large for MPI");
+    pending_.emplace_back();
+    MPI_Iallreduce(MPI_IN_PLACE, buffer, static_cast<int>(n), MPI_FLOAT, MPI_SUM, comm_, &pending_.back());
+  }
+  void progress() override {
+    if (pending_.empty()) return;
+    int done = 0;
+    MPI_Testall(static_cast<int>(pending_.size()), pending_.data(), &done, MPI_STATUSES_IGNORE);
+  }
+  void finish_sums() override {
+    wait(pending_, "summing the gradients (MPI_Iallreduce)");
+    pending_.clear();
   }
   void sum(double* values, int64_t n) override {
     std::vector<MPI_Request> requests(1);
@@ -100,6 +106,7 @@ class MpiWorld final : public Communicator {
   }
 
   MPI_Comm comm_ = MPI_COMM_NULL;
+  std::vector<MPI_Request> pending_;  // the started sums (start_sum), completed by finish_sums
   int rank_ = 0, size_ = 1;
   double timeout_;
 };

@@ -43,12 +43,15 @@ TrainStep TrainingRun::step() {
   s.data_seconds = seconds_since(t0);
   const auto t1 = std::chrono::steady_clock::now();
   GradientSum& sum = *gradient_sum_;
-  const double wait0 = sum.wait_seconds, reduce0 = sum.allreduce_seconds;
+  const double exchange0 = sum.exchange_seconds;
+  const int64_t summed0 = sum.values_summed, overlapped0 = sum.values_overlapped;
   const double fraction = static_cast<double>(share.count) / static_cast<double>(B);
-  s.loss = trainer.step_share(batch, {share.first, B}, [&](double loss) { return sum(loss, fraction); });
+  sum.begin(fraction);
+  s.loss = trainer.step_share(batch, {share.first, B}, &sum);
   s.step_seconds = seconds_since(t1);
-  s.wait_seconds = sum.wait_seconds - wait0;
-  s.allreduce_seconds = sum.allreduce_seconds - reduce0;
+  s.exchange_seconds = sum.exchange_seconds - exchange0;
+  s.overlapped = static_cast<double>(sum.values_overlapped - overlapped0) /
+                 static_cast<double>(std::max<int64_t>(1, sum.values_summed - summed0));
   return s;
 }
 

@@ -29,8 +29,8 @@ struct TrainStep {
   double data_seconds = 0;  // gathering the batch from the dataset
   double step_seconds = 0;  // Trainer::step: noising, masks, forward, backward, AdamW
   // Data-parallel runs only, parts of step_seconds (train/distributed.hpp GradientSum):
-  double wait_seconds = 0;       // waiting for the slowest rank
-  double allreduce_seconds = 0;  // summing the gradients
+  double exchange_seconds = 0;  // after the backward pass: waiting for the slowest rank and the sums
+  double overlapped = 0;        // the share of the gradient whose sum started during the backward pass
 };
 
 class TrainingRun {

@@ -6,8 +6,10 @@
 
 #include "autograd/ops.hpp"
 #include "common/gradcheck.hpp"
+#include "common/tensor_compare.hpp"
 
 using namespace dg;
+using dgtest::max_abs_diff;
 using dgtest::random_uniform;
 
 TEST_CASE("graph: leaf gradients accumulate across backward calls until zero_grad") {
@@ -164,4 +166,49 @@ TEST_CASE("graph: with gradient checks on, a non-finite gradient names its op") 
   CHECK_THROWS_WITH(sum(a / b).backward(), Catch::Contains("backward of div: non-finite gradient") &&
                                                Catch::Contains("element 1") && Catch::Contains("a(2,)"));
   set_gradient_checks(false);
+}
+
+TEST_CASE("graph: backward announces each leaf once, as soon as its gradient is complete") {
+  // w1 is used at both ends of the graph (first matmul and the loss), so it is complete only
+  // at the end; w2 (second matmul) long before; `unused` takes no part and is never announced.
+  const Tensor x = random_uniform({3, 4}, 140);
+  Var w1 = Var::parameter(random_uniform({4, 5}, 141)), w2 = Var::parameter(random_uniform({5, 2}, 142));
+  Var unused = Var::parameter(random_uniform({2}, 143));
+  auto loss_of = [&]() { return sum(gelu(matmul(gelu(matmul(Var(x), w1)), w2))) + sum(w1 * w1); };
+
+  Var loss = loss_of();
+  int64_t nodes = 0;
+  for_each_node(loss, [&](const VarImpl&, const Node&) { ++nodes; });
+  std::vector<std::pair<VarImpl*, int64_t>> announced;  // (leaf, calls before it)
+  std::vector<Tensor> at_announcement;
+  int64_t calls = 0;
+  loss.backward([&](const std::vector<VarImpl*>& leaves) {
+    for (VarImpl* leaf : leaves) {
+      announced.push_back({leaf, calls});
+      at_announcement.push_back(leaf->grad.clone());
+    }
+    ++calls;
+  });
+  CHECK(calls == nodes);  // once after every node
+  REQUIRE(announced.size() == 2);
+  CHECK(announced[0].first == w2.impl());
+  CHECK(announced[1].first == w1.impl());
+  CHECK(announced[0].second < announced[1].second);
+  CHECK(announced[0].second < nodes - 1);  // before the pass ended: there is something to overlap
+  CHECK_FALSE(unused.grad().defined());
+  // What was announced is the final gradient, equal to a plain backward's bit for bit.
+  const Tensor g1 = w1.grad().clone(), g2 = w2.grad().clone();
+  CHECK(max_abs_diff(at_announcement[0], g2) == 0);
+  CHECK(max_abs_diff(at_announcement[1], g1) == 0);
+  w1.zero_grad();
+  w2.zero_grad();
+  loss_of().backward();
+  CHECK(max_abs_diff(w1.grad(), g1) == 0);
+  CHECK(max_abs_diff(w2.grad(), g2) == 0);
+
+  // A root that is itself a leaf has no node after which to announce it: it comes last.
+  Var scalar = Var::parameter(Tensor::from({1}, {2}, "scalar"));
+  std::vector<VarImpl*> got;
+  scalar.backward([&](const std::vector<VarImpl*>& leaves) { got.insert(got.end(), leaves.begin(), leaves.end()); });
+  CHECK(got == std::vector<VarImpl*>{scalar.impl()});
 }
