@@ -15,6 +15,7 @@
 #include "bench_util.hpp"
 #include "cli.hpp"
 #include "config.hpp"
+#include "run_options.hpp"
 #include "diffusion/gaussian.hpp"
 #include "diffusion/trainer.hpp"
 #include "diffusion/window_sampler.hpp"
@@ -56,11 +57,8 @@ int run(int argc, char** argv) {
                                dg::parse_audio_normalization(config.data.audio_normalization));
 
   // The run as dg-train makes it (train/training_run), seed 0.
-  dg::TrainingRunOptions run_options;
-  run_options.optim = dg::AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay};
-  run_options.conditions = dg::TrainerOptions{tc.p_style_mask, tc.p_seed_mask};
-  run_options.diffusion = dg::DiffusionSpec{config.diffusion.schedule, config.diffusion.steps};
-  run_options.batch_size = tc.batch_size;
+  dg::TrainingRunOptions run_options = dg::training_run_options(config);
+  run_options.seed = 0;
   if (args.count("mpi"))
     return dg::bench::train_mpi(config, run_options, data, args["steps"].as<int>() * args["rounds"].as<int>(),
                                 args["allreduce-mb"].as<double>(), args["collective-timeout"].as<double>());

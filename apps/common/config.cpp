@@ -154,6 +154,7 @@ std::vector<Section> schema(Config& c) {
         real_field("beta2", t.beta2, 0.0, 1.0, false, true), real_field("eps", t.eps, 0.0, 1.0, true),
         int_field("steps", t.steps, 1), real_field("p_style_mask", t.p_style_mask, 0.0, 1.0),
         real_field("p_seed_mask", t.p_seed_mask, 0.0, 1.0), int_field("seed", t.seed, 0),
+        string_field("precision", t.precision, {"float32", "bf16"}),
         int_field("threads", t.threads, 0, 1024), int_field("log_every", t.log_every, 1),
         int_field("val_every", t.val_every, 0), int_field("val_batches", t.val_batches, 1),
         int_field("checkpoint_every", t.checkpoint_every, 1), int_field("keep_last", t.keep_last, 1),

@@ -43,6 +43,10 @@ struct TrainConfig {
   double p_style_mask = 0.1;  // Bernoulli probability of dropping the style, per sample
   double p_seed_mask = 0.1;   // ... and, independently, the seed
   int64_t seed = 0;           // data order, timesteps, noise, masks, dropout, initialisation
+  // "bf16": mixed precision, the Linear products with bf16 inputs and float32 sums (float32
+  // master weights, AdamW moments, LayerNorm, softmax, losses); float32 where the CPU lacks
+  // AVX512-BF16. Validation runs in float32 either way.
+  std::string precision = "float32";
   int64_t threads = 0;        // 0 = DG_THREADS or all cores
   int64_t log_every = 100;    // plain progress lines / JSONL records
   int64_t val_every = 5000;   // validation loss (0 = never)

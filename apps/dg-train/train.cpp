@@ -29,6 +29,7 @@
 #include "progress.hpp"
 #include "stop_signal.hpp"
 #include "tensor/atomic_file.hpp"
+#include "run_options.hpp"
 #include "tensor/threads.hpp"
 #include "train/emotion_seeds.hpp"
 #include "train/training_run.hpp"
@@ -213,15 +214,13 @@ int train(const cxxopts::ParseResult& args, const std::vector<std::string>& over
   }
 
   // ---- model, optimizer, generators, data order (train/training_run) ----
-  TrainingRunOptions run_options;
-  run_options.optim = AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay};
-  run_options.conditions = TrainerOptions{tc.p_style_mask, tc.p_seed_mask};
-  run_options.diffusion = DiffusionSpec{config.diffusion.schedule, config.diffusion.steps};
-  run_options.batch_size = tc.batch_size;
-  run_options.seed = static_cast<uint64_t>(tc.seed);
+  const TrainingRunOptions run_options = training_run_options(config);
   TrainingRun run_state(mc, run_options, train_set, &ranks);
   std::cout << "model: " << run_state.model.parameter_count() << " parameters; " << num_threads() << " threads; "
-            << run_state.sampler.batches_per_epoch() << " batches of " << tc.batch_size << " per epoch\n";
+            << run_state.sampler.batches_per_epoch() << " batches of " << tc.batch_size << " per epoch; products in "
+            << precision_name(effective_precision(run_options.precision)) << "\n";
+  if (const std::string note = precision_fallback_note(run_options.precision); !note.empty())
+    std::cout << "train.precision: " << note << "\n";
 
   // Each emotion's mean seed travels in every checkpoint: dg-sample starts clip 0 from it.
   // Only rank 0 writes checkpoints, so only rank 0 reads every window for them.

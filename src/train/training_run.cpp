@@ -25,6 +25,7 @@ TrainingRun::TrainingRun(const DenoiserConfig& config, const TrainingRunOptions&
 }
 
 TrainStep TrainingRun::step() {
+  const AutocastGuard autocast(options.precision);  // the ops record it; their backward passes follow
   TrainStep s;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<int64_t> ids = sampler.next_batch();  // (B,) the global batch, the same on every rank

@@ -8,6 +8,7 @@
 #include <memory>
 #include <string>
 
+#include "autograd/autocast.hpp"
 #include "diffusion/train_checkpoint.hpp"
 #include "diffusion/trainer.hpp"
 #include "diffusion/window_sampler.hpp"
@@ -22,6 +23,7 @@ struct TrainingRunOptions {
   DiffusionSpec diffusion;
   int64_t batch_size = 300;
   uint64_t seed = 0;  // split by derive_seed into initialisation, training draws and data order
+  Precision precision = Precision::Float32;  // of the training step's Linear products (autograd/autocast.hpp)
 };
 
 struct TrainStep {

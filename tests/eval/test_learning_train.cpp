@@ -11,51 +11,108 @@
 // not asserted here; the quick start's larger budget is where they show (README).
 #include <catch2/catch.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <string>
+#include <vector>
 
 #include "../apps/run_program.hpp"
+#include "common/skip_bf16.hpp"
 #include "learning_eval.hpp"
 #include "learning_fixture.hpp"
 #include "sampling_model.hpp"
 
 namespace fs = std::filesystem;
 
-TEST_CASE("a small model trained on the synthetic set follows the speech and the emotion", "[eval][learning]") {
-  const std::string dir = dgtest::scratch_dir("learning_train_" + std::to_string(getpid()));
-  const std::string dataset = dgtest::write_learning_dataset(dir, 16, 4);  // 4 train takes of 16 s per emotion
-  // The quick start's model at latent width 128, windows of 44 frames, batch 16.
+namespace {
+
+// The quick start's model at latent width 128, windows of 44 frames, batch 16, trained by
+// dg-train for `steps` in `precision`; returns the run folder.
+std::string train_small(const std::string& dir, const std::string& dataset, const std::string& name, int steps,
+                        const std::string& precision) {
+  const std::string out = dir + "/" + name, n = std::to_string(steps);
   const dgtest::ProgramResult train = dgtest::run_program(
       "dg-train", "--config " + std::string(DG_SOURCE_DIR) + "/configs/quickstart.yaml --set data.dataset=" + dataset +
-                      " --set train.output_dir=" + dir + "/run --set train.steps=1500 --set train.val_every=0"
-                      " --set train.checkpoint_every=1500 --set train.batch_size=16 --set model.n_poses=44"
+                      " --set train.output_dir=" + out + " --set train.steps=" + n + " --set train.val_every=0"
+                      " --set train.checkpoint_every=" + n + " --set train.batch_size=16 --set model.n_poses=44"
                       " --set model.latent_dim=128 --set model.style_latent=32 --set model.audio_latent=64"
-                      " --set model.ff_size=512 --set model.local_heads=4 --set train.p_seed_mask=0.5");
+                      " --set model.ff_size=512 --set model.local_heads=4 --set train.p_seed_mask=0.5"
+                      " --set train.log_every=50 --set train.precision=" + precision);
   INFO(train.output);
   REQUIRE(train.exit_code == 0);
-  const std::string checkpoint = dir + "/run/ckpt-00001500.h5";
-  REQUIRE(fs::exists(checkpoint));
+  return out;
+}
 
+// The logged losses (train_log.jsonl: the mean of each log_every window).
+std::vector<double> logged_losses(const std::string& run) {
+  std::ifstream in(run + "/train_log.jsonl");
+  std::vector<double> losses;
+  for (std::string line; std::getline(in, line);) {
+    const size_t at = line.find("\"loss\": ");
+    if (at != std::string::npos) losses.push_back(std::stod(line.substr(at + 8)));
+  }
+  return losses;
+}
+
+// The learning figures every trained model of this test must reach (dg-sample's defaults).
+// Measured for float32 (deterministic for this code and seed): height 0.17 against the data's
+// 0.44, control 0.10; posture 0.69, all groups 0.50; the classifier gives 0.83 on the recordings.
+// An untrained model gives the height near its control and the emotions at chance (1/6).
+void check_learned(const std::string& checkpoint, const std::string& dataset) {
+  REQUIRE(fs::exists(checkpoint));
   const dg::SamplingModel model = dg::load_sampling_model(checkpoint);
   dg::LearningRunOptions o;  // dg-sample's defaults: DDIM 50 steps, smoothing on
   o.settings.progress = false;
   const dg::LearningReport r = dg::run_learning_eval(model, dataset, o);
+  std::cout << checkpoint << ":\n" << dg::format_learning_report(r) << std::flush;  // kept in the ctest log
   INFO(dg::format_learning_report(r));
   // The data itself: speed and height both follow the loudness.
   REQUIRE(r.get("speech_r_truth") > 0.5);
   const double truth_h = r.get("speech_r_height_truth");
   REQUIRE(std::abs(truth_h) > 0.3);
   // The samples: height with the data's sign, clear of the control (another clip's speech).
-  // Measured (deterministic for this code and seed): height 0.17 against the data's 0.44, control
-  // 0.10. An untrained model gives it near its control.
   const double h = r.get("speech_r_height") * (truth_h > 0 ? 1 : -1);
   const double h_control = r.get("speech_r_height_control") * (truth_h > 0 ? 1 : -1);
   CHECK(h >= 0.3 * std::abs(truth_h));
   CHECK(h - h_control >= 0.04);
-  // Emotion: the posture classifier names the emotion asked for well above chance (1/6).
-  // Measured: posture 0.69, all groups 0.50; the classifier gives 0.83 on the recordings.
+  // Emotion: the posture classifier names the emotion asked for well above chance.
   CHECK(r.get("emotion_accuracy_truth") >= 0.75);
   CHECK(r.get("emotion_accuracy_posture") >= 0.45);
   CHECK(r.get("emotion_accuracy") >= 0.3);
+}
+
+}  // namespace
+
+TEST_CASE("a small model trained on the synthetic set follows the speech and the emotion", "[eval][learning]") {
+  const std::string dir = dgtest::scratch_dir("learning_train_" + std::to_string(getpid()));
+  const std::string dataset = dgtest::write_learning_dataset(dir, 16, 4);  // 4 train takes of 16 s per emotion
+  const std::string run = train_small(dir, dataset, "run", 1500, "float32");
+  check_learned(run + "/ckpt-00001500.h5", dataset);
+  fs::remove_all(dir);
+}
+
+TEST_CASE("bf16 training (train.precision: bf16) follows float32's loss curve and learns as well",
+          "[eval][learning][bf16]") {
+  SKIP_WITHOUT_BF16();
+  const std::string dir = dgtest::scratch_dir("learning_train_bf16_" + std::to_string(getpid()));
+  const std::string dataset = dgtest::write_learning_dataset(dir, 16, 4);
+  // The same run in both precisions (same seed: the same batches, draws and initial weights),
+  // first 300 steps: each 50-step mean loss of bf16 within 5 % of float32's.
+  const std::vector<double> f32 = logged_losses(train_small(dir, dataset, "f32", 300, "float32"));
+  const std::string run = train_small(dir, dataset, "bf16", 1500, "bf16");
+  const std::vector<double> b16 = logged_losses(run);
+  REQUIRE(f32.size() == 6);
+  REQUIRE(b16.size() == 30);
+  double worst = 0;
+  for (size_t i = 0; i < f32.size(); ++i) worst = std::max(worst, std::abs(b16[i] - f32[i]) / f32[i]);
+  std::cout << "bf16 vs float32, 50-step mean losses over 300 steps: worst relative gap " << worst << "\n";
+  INFO("worst relative gap of the 50-step mean losses over 300 steps: " << worst);
+  CHECK(worst < 0.05);
+  CHECK(worst > 0);  // bf16 products did run: the curves are not the same bit for bit
+  // And the bf16 model learns what the float32 one does.
+  check_learned(run + "/ckpt-00001500.h5", dataset);
   fs::remove_all(dir);
 }

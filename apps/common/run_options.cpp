@@ -1,0 +1,17 @@
+#include "run_options.hpp"
+
+DG_NAMESPACE_BEGIN
+
+TrainingRunOptions training_run_options(const Config& config) {
+  const TrainConfig& tc = config.train;
+  TrainingRunOptions o;
+  o.optim = AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay};
+  o.conditions = TrainerOptions{tc.p_style_mask, tc.p_seed_mask};
+  o.diffusion = DiffusionSpec{config.diffusion.schedule, config.diffusion.steps};
+  o.batch_size = tc.batch_size;
+  o.seed = static_cast<uint64_t>(tc.seed);
+  o.precision = parse_precision(tc.precision, config.source + ": train.precision");
+  return o;
+}
+
+DG_NAMESPACE_END
