@@ -4,20 +4,12 @@
 #include <catch2/catch.hpp>
 
 #include "common/test_configs.hpp"
+#include "random_train_batch.hpp"
 #include "diffusion/trainer.hpp"
 
 using namespace dg;
 
 namespace {
-
-TrainBatch random_batch(const DenoiserConfig& c, int64_t B) {
-  TrainBatch b;
-  b.motion = dgtest::random_normal(Shape{B, c.n_poses, c.motion_dim}, 11);
-  b.audio = dgtest::random_normal(Shape{B, c.n_poses, c.audio_dim}, 12);
-  b.style = Tensor::zeros(Shape{B, c.style_dim()});
-  for (int64_t i = 0; i < B; ++i) b.style[i * c.style_dim() + i % c.style_dim()] = 1;
-  return b;
-}
 
 // Rows [first, first + n) of a batch-first tensor.
 Tensor rows_of(const Tensor& t, int64_t first, int64_t n) {
@@ -47,7 +39,7 @@ TEST_CASE("trainer: a batch share draws the whole batch's values for its samples
   Generator rng(9);
   const Trainer trainer(model, optim, rng, cosine_schedule(1000), TrainerOptions{0.4, 0.4});
   model.train();
-  const TrainBatch whole = random_batch(c, B);
+  const TrainBatch whole = dgtest::random_train_batch(c, B, 11);
 
   Generator g_whole(21);
   g_whole.set_state(21, 5);  // an odd offset: shares start inside a normal pair

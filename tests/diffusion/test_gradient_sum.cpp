@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include "common/test_configs.hpp"
+#include "random_train_batch.hpp"
 #include "diffusion/trainer.hpp"
 #include "train/distributed.hpp"
 
@@ -63,21 +64,12 @@ class Watched final : public GradientExchange {
   IdenticalRanks& ranks_;
 };
 
-TrainBatch random_batch(const DenoiserConfig& c, int64_t B) {
-  TrainBatch b;
-  b.motion = dgtest::random_normal(Shape{B, c.n_poses, c.motion_dim}, 31);
-  b.audio = dgtest::random_normal(Shape{B, c.n_poses, c.audio_dim}, 32);
-  b.style = Tensor::zeros(Shape{B, c.style_dim()});
-  for (int64_t i = 0; i < B; ++i) b.style[i * c.style_dim() + i % c.style_dim()] = 1;
-  return b;
-}
-
 }  // namespace
 
 TEST_CASE("data-parallel: gradient buckets are summed during the backward pass, last first, into one process's step",
           "[diffusion]") {
   const DenoiserConfig c = dgtest::trainable_config();
-  const TrainBatch batch = random_batch(c, 4);
+  const TrainBatch batch = dgtest::random_train_batch(c, 4, 31);
 
   // One process, the whole batch.
   Generator init_a(3), rng_a(9);
