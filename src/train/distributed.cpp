@@ -71,7 +71,7 @@ GradientSum::GradientSum(AdamW& optim, Communicator& comm, int64_t bucket_bytes)
 }
 
 void GradientSum::begin(double fraction) {
-  fraction_ = static_cast<float>(fraction);
+  fraction_ = fraction;
   std::fill(has_gradient_.begin(), has_gradient_.end(), 0);
   std::fill(copied_.begin(), copied_.end(), 0);
   for (Bucket& b : buckets_) b.waiting = b.parameters;
@@ -84,7 +84,8 @@ void GradientSum::copy_in(size_t slot) {
   float* out = flat_.data() + offset_[slot];  // (n,)
   if (p.grad().defined()) {
     const float* g = p.grad().data();  // (n,) the share's mean-loss gradient
-    for (int64_t k = 0; k < n; ++k) out[k] = fraction_ * g[k];
+    const float f = static_cast<float>(fraction_);
+    for (int64_t k = 0; k < n; ++k) out[k] = f * g[k];
     has_gradient_[slot] = 1;
   } else {
     std::memset(out, 0, sizeof(float) * static_cast<size_t>(n));

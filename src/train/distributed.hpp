@@ -112,7 +112,7 @@ class GradientSum final : public GradientExchange {
   std::vector<char> has_gradient_;                 // (slots,) in this step
   std::vector<char> copied_;                       // (slots,) in this step
   int next_bucket_ = 0;                            // buckets below it are still to start (last first)
-  float fraction_ = 1;
+  double fraction_ = 1;
 };
 
 DG_NAMESPACE_END
