@@ -30,9 +30,19 @@ std::string mpi_config(const std::string& dataset) {
 }
 
 // mpirun as root (CI runs as root) needs Open MPI's explicit consent.
+// Under AddressSanitizer the ranks run without leak checks: Open MPI 4.1 loses about 20 kB in
+// MPI_Finalize, in components it has already unloaded, which no suppression can match
+// (tests/sanitizer/lsan.supp). The same code runs with leak checks in the one-process runs.
 dgtest::ProgramResult mpirun(int ranks, const std::string& args) {
   setenv("OMPI_ALLOW_RUN_AS_ROOT", "1", 1);
   setenv("OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1", 1);
+#if defined(__SANITIZE_ADDRESS__)
+  static const std::string asan_options = [] {
+    const char* set = std::getenv("ASAN_OPTIONS");
+    return (set && *set ? std::string(set) + ":" : std::string()) + "detect_leaks=0";
+  }();
+  setenv("ASAN_OPTIONS", asan_options.c_str(), 1);  // mpirun's ranks on this machine inherit it
+#endif
   return dgtest::run_command(std::string(DG_MPIEXEC_PATH) + " --oversubscribe -np " + std::to_string(ranks) + " " +
                              DG_BINARY_DIR + "/dg-train " + args);
 }
