@@ -108,3 +108,7 @@ add_test(NAME test_discovery COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY
 # Layering: nothing includes a layer above its own.
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/src
          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
+
+# The fuzz run's classifier of libhdf5-internal findings, on reports in libFuzzer's real layout
+# (runs without the clang fuzz build).
+add_test(NAME fuzz_classifier COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_fuzz_classifier.cmake)

@@ -112,8 +112,19 @@ NpyArray parse_npy(std::istream& in, uint64_t file_size, const std::string& path
 
   // The data must be in the file: this also bounds what a corrupt shape can make us allocate.
   const uint64_t elem = descr == "<f4" ? 4 : 8;
-  uint64_t n = 1;
-  for (int64_t d : dims) n = d == 0 ? 0 : (n > UINT64_MAX / static_cast<uint64_t>(d) ? UINT64_MAX : n * d);
+  uint64_t n = 1, nonzero = 1;  // the element count; the product of the non-zero entries
+  for (int64_t d : dims) {
+    if (d == 0) {
+      n = 0;
+      continue;
+    }
+    const uint64_t u = static_cast<uint64_t>(d);
+    n = n > UINT64_MAX / u ? UINT64_MAX : n * u;
+    nonzero = nonzero > UINT64_MAX / u ? UINT64_MAX : nonzero * u;
+  }
+  // An empty array may still have huge entries; their product must fit a shape's element count.
+  DG_CHECK(nonzero <= static_cast<uint64_t>(INT64_MAX), path, ": shape ", Shape(dims).str(),
+           " in the .npy header is too large");
   const uint64_t have = file_size - preamble - header_len;
   DG_CHECK(n != UINT64_MAX && n <= have / elem, path, ": truncated data: shape ", Shape(dims).str(), " needs ",
            (n == UINT64_MAX ? std::string("more than 2^64") : std::to_string(n)), " ", (elem == 4 ? "float32" : "float64"),

@@ -63,7 +63,11 @@ TEST_CASE("npy: malformed headers and shapes are errors naming the file", "[robu
   write_npy_raw(p, npy_dict("1000000000000, 1141"), 64);  // 1e12 rows, 64 bytes of data
   expect_error([&] { dg::read_npy(p); }, {p, "truncated"});
   write_npy_raw(p, npy_dict("4294967296, 4294967296, 4294967296"), 64);  // the product overflows 64 bits
-  expect_error([&] { dg::read_npy(p); }, {p, "truncated"});
+  expect_error([&] { dg::read_npy(p); }, {p, "too large"});
+  // An empty array whose other entries overflow an element count (found by fuzz_npy: the shape's
+  // numel() overflowed, undefined behaviour).
+  write_npy_raw(p, npy_dict("11616000014734896, 9563, 0"), 0);
+  expect_error([&] { dg::read_npy(p); }, {p, "too large"});
   write_npy_raw(p, npy_dict("3, 4"), 16, 2, 0xFFFFFFFFu);  // v2 header length 0xFFFFFFFF
   expect_error([&] { dg::read_npy(p); }, {p, "header"});
   write_npy_raw(p, npy_dict("3, x"), 48);
