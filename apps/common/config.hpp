@@ -42,6 +42,7 @@ struct TrainConfig {
   int64_t steps = 450000;
   double p_style_mask = 0.1;  // Bernoulli probability of dropping the style, per sample
   double p_seed_mask = 0.1;   // ... and, independently, the seed
+  double velocity_loss = 0;   // weight of the frame-difference term of the loss (0 = the reference's x0 loss)
   int64_t seed = 0;           // data order, timesteps, noise, masks, dropout, initialisation
   // "bf16": mixed precision, the Linear products with bf16 inputs and float32 sums (float32
   // master weights, AdamW moments, LayerNorm, softmax, losses); float32 where the CPU lacks

@@ -6,7 +6,7 @@ TrainingRunOptions training_run_options(const Config& config) {
   const TrainConfig& tc = config.train;
   TrainingRunOptions o;
   o.optim = AdamWOptions{tc.lr, tc.beta1, tc.beta2, tc.eps, tc.weight_decay};
-  o.conditions = TrainerOptions{tc.p_style_mask, tc.p_seed_mask};
+  o.conditions = TrainerOptions{tc.p_style_mask, tc.p_seed_mask, tc.velocity_loss};
   o.diffusion = DiffusionSpec{config.diffusion.schedule, config.diffusion.steps};
   o.batch_size = tc.batch_size;
   o.seed = static_cast<uint64_t>(tc.seed);

@@ -144,4 +144,19 @@ Tensor guide(const Tensor& a, const Tensor& b, double gamma) {
 
 Var x0_loss(const Var& x0_hat, const Tensor& x0) { return smooth_l1_loss(x0_hat, x0, 1.0); }
 
+Var velocity_loss(const Var& x0_hat, const Tensor& x0) {
+  check_same_shape(x0_hat.value(), x0, "velocity_loss");
+  DG_CHECK(x0.ndim() == 3 && x0.dim(1) >= 2, "velocity_loss: needs (B, M >= 2, D), got ", x0.shape().str());
+  const int64_t B = x0.dim(0), M = x0.dim(1), D = x0.dim(2);
+  Tensor target = Tensor::empty({B, M - 1, D}, "x0_velocity");  // (B, M-1, D)
+  const real* px = x0.data();
+  real* pt = target.data();
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t m = 0; m + 1 < M; ++m)
+      for (int64_t d = 0; d < D; ++d)
+        pt[(b * (M - 1) + m) * D + d] = px[(b * M + m + 1) * D + d] - px[(b * M + m) * D + d];
+  const Var velocity = sub(narrow(x0_hat, 1, 1, M - 1), narrow(x0_hat, 1, 0, M - 1));  // (B, M-1, D)
+  return smooth_l1_loss(velocity, target, 1.0);
+}
+
 DG_NAMESPACE_END

@@ -48,4 +48,10 @@ Tensor guide(const Tensor& a, const Tensor& b, double gamma);
 // The training loss: smooth L1 (δ = 1) between x̂0 and x0, mean over every element.
 Var x0_loss(const Var& x0_hat, const Tensor& x0);
 
+// The same loss on frame-to-frame differences, x̂0[:, m+1] − x̂0[:, m] against x0's (as MDM's
+// velocity loss, in smooth L1). x0_loss weighs an error by its size alone, so an error that
+// flips sign from one frame to the next (jitter) costs no more than a slow offset; this term
+// charges it roughly twice per frame.  x0_hat, x0 (B, M, D), M ≥ 2.
+Var velocity_loss(const Var& x0_hat, const Tensor& x0);
+
 DG_NAMESPACE_END

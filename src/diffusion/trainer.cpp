@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstring>
 
+#include "autograd/ops.hpp"
 #include "diffusion/condition_masks.hpp"
 #include "diffusion/gaussian.hpp"
 
@@ -73,6 +74,13 @@ DenoiserInput Trainer::make_input(const TrainBatch& batch, Generator& gen, bool 
 
 double Trainer::step(const TrainBatch& batch) { return step_share(batch, {}, nullptr); }
 
+Var Trainer::training_loss(const Var& x0_hat, const Tensor& x0) const {
+  Var loss = x0_loss(x0_hat, x0);
+  if (options_.velocity_weight > 0)
+    loss = add(loss, mul(velocity_loss(x0_hat, x0), static_cast<real>(options_.velocity_weight)));
+  return loss;
+}
+
 double Trainer::step_share(const TrainBatch& share, BatchShare where, GradientExchange* exchange) {
   model_.train();
   const DenoiserInput in = make_input(share, rng_, true, where);
@@ -82,7 +90,7 @@ double Trainer::step_share(const TrainBatch& share, BatchShare where, GradientEx
   rng_.set_batch_share({where.first, where.global > 0 ? share.batch() : 0});
   Var x0_hat = model_.forward(in, rng_);
   rng_.set_batch_share({});
-  Var loss = x0_loss(x0_hat, share.motion);
+  Var loss = training_loss(x0_hat, share.motion);
   double value = loss.item();
   if (exchange) {
     loss.backward([exchange](const std::vector<VarImpl*>& done) { exchange->ready(done); });
@@ -99,7 +107,7 @@ double Trainer::evaluate(const TrainBatch& batch, Generator& gen) {
   model_.eval();
   NoGradGuard no_grad;
   const DenoiserInput in = make_input(batch, gen, false);
-  const double value = x0_loss(model_.forward(in, gen), batch.motion).item();
+  const double value = training_loss(model_.forward(in, gen), batch.motion).item();
   model_.train(was_training);
   return value;
 }

@@ -29,6 +29,9 @@ struct TrainBatch {
 struct TrainerOptions {
   double p_drop_style = 0.1;  // independent Bernoulli rates, per sample
   double p_drop_seed = 0.1;
+  // The loss: x0_loss + velocity_weight·velocity_loss (diffusion/gaussian.hpp); 0 = x0_loss alone,
+  // as the reference trains.
+  double velocity_weight = 0;
 };
 
 // One configured seed gives independent generators for each purpose, so that, e.g., changing
@@ -86,6 +89,10 @@ class Trainer {
   // With a share, `batch` is the samples [where.first, …) of the global batch and gets their
   // draws; `gen` advances as for the whole batch.
   DenoiserInput make_input(const TrainBatch& batch, Generator& gen, bool condition_dropout, BatchShare where = {}) const;
+
+  // The loss step() minimises and evaluate() reports: x0_loss, plus options.velocity_weight ×
+  // velocity_loss when that is set.  x0_hat, x0 (B, M, D)
+  Var training_loss(const Var& x0_hat, const Tensor& x0) const;
 
   const NoiseSchedule& schedule() const { return schedule_; }
   int64_t step_count() const { return optim_.step_count(); }

@@ -51,6 +51,9 @@ TEST_CASE("config: errors name the key and the file (with the line)", "[config]"
   CHECK_THROWS_WITH(parse_config("data:\n  load: lazy\n", "a.yaml"), Contains("data.load") && Contains("stream"));
   CHECK_THROWS_WITH(parse_config("train:\n  precision: fp16\n", "a.yaml"),
                     Contains("train.precision") && Contains("float32, bf16"));
+  CHECK_THROWS_WITH(parse_config("train:\n  velocity_loss: -1\n", "a.yaml"),
+                    Contains("train.velocity_loss") && Contains("out of range"));
+  CHECK(parse_config("train:\n  velocity_loss: 2.5\n", "a.yaml").train.velocity_loss == 2.5);
   CHECK(parse_config("data:\n  load: stream\n", "a.yaml").data.load == "stream");
   CHECK_THROWS_WITH(parse_config("model:\n  styles: Happy\n", "a.yaml"), Contains("model.styles") && Contains("list"));
   CHECK_THROWS_WITH(parse_config("model:\n  styles: [A, A]\n", "a.yaml"), Contains("model.styles") && Contains("twice"));

@@ -103,3 +103,25 @@ TEST_CASE("x0 loss is smooth L1 with delta 1, mean over all elements", "[diffusi
   CHECK(pred.grad()[1] == Approx(1.0 / 4));
   CHECK(pred.grad()[2] == Approx(-1.0 / 4));
 }
+
+TEST_CASE("velocity loss is smooth L1 between frame differences, mean over B·(M−1)·D", "[diffusion]") {
+  // (B=1, M=3, D=2): predicted differences (1, -1), (2.5, 1); target differences (0, 0), (0.5, 3).
+  Var pred = Var::parameter(Tensor::from({1, 3, 2}, {0.0f, 1.0f, 1.0f, 0.0f, 3.5f, 1.0f}));
+  const Tensor target = Tensor::from({1, 3, 2}, {0.0f, 0.0f, 0.0f, 0.0f, 0.5f, 3.0f});
+  Var loss = velocity_loss(pred, target);
+  // errors 1, −1, 2, −2: 0.5, 0.5, 1.5, 1.5.
+  CHECK(loss.item() == Approx((0.5 + 0.5 + 1.5 + 1.5) / 4).epsilon(1e-6));
+  loss.backward();
+  // d/d pred[m] = g(m−1) − g(m) with g the smooth-L1 slope of difference m, over 4 elements.
+  const float g[2][2] = {{1.0f, -1.0f}, {1.0f, -1.0f}};  // (differences, D): slopes of 1, −1, 2, −2
+  for (int d = 0; d < 2; ++d) {
+    CHECK(pred.grad()[0 * 2 + d] == Approx(-g[0][d] / 4));
+    CHECK(pred.grad()[1 * 2 + d] == Approx((g[0][d] - g[1][d]) / 4));
+    CHECK(pred.grad()[2 * 2 + d] == Approx(g[1][d] / 4));
+  }
+  // A constant offset costs nothing: only the frame-to-frame changes count.
+  Var shifted = Var::parameter(Tensor::from({1, 3, 2}, {5.0f, 5.0f, 5.0f, 5.0f, 5.0f, 5.0f}));
+  CHECK(velocity_loss(shifted, Tensor::zeros({1, 3, 2})).item() == 0.0);
+  CHECK_THROWS_WITH(velocity_loss(Var::parameter(Tensor::zeros({1, 1, 2})), Tensor::zeros({1, 1, 2})),
+                    Catch::Contains("M >= 2"));
+}

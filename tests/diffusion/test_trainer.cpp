@@ -3,6 +3,8 @@
 #include <cmath>
 #include <filesystem>
 
+#include "common/random_tensor.hpp"
+#include "diffusion/gaussian.hpp"
 #include "diffusion/train_checkpoint.hpp"
 #include "diffusion/trainer.hpp"
 #include "diffusion/window_sampler.hpp"
@@ -201,4 +203,24 @@ TEST_CASE("trainer: condition dropout is drawn once, by make_input, at the train
   Generator g1(3), g2(3);
   CHECK(m2.forward(plain, g1).value().to_vector() == m2.forward(ones, g2).value().to_vector());
   CHECK(g1.offset() == g2.offset());
+}
+
+TEST_CASE("trainer: train.velocity_loss adds the weighted frame-difference term to the loss it reports", "[diffusion]") {
+  const DenoiserConfig c = dgtest::trainable_config();
+  const ToyData data(c, 8);
+  const TrainBatch batch = data.batch({0, 1, 2, 3, 4, 5, 6, 7});
+  Generator init(1), rng(2);
+  Denoiser model(c, init);
+  AdamW optim(model.named_parameters(), AdamWOptions{});
+  Trainer plain(model, optim, rng, cosine_schedule(1000), TrainerOptions{0.1, 0.1, 0.0});
+  Trainer weighted(model, optim, rng, cosine_schedule(1000), TrainerOptions{0.1, 0.1, 3.0});
+  Var x0_hat = Var::parameter(dgtest::random_normal(batch.motion.shape(), 5));  // any prediction
+  const double x0 = x0_loss(x0_hat, batch.motion).item();
+  const double velocity = velocity_loss(x0_hat, batch.motion).item();
+  REQUIRE(velocity > 0.01);
+  CHECK(plain.training_loss(x0_hat, batch.motion).item() == Approx(x0).epsilon(1e-6));
+  CHECK(weighted.training_loss(x0_hat, batch.motion).item() == Approx(x0 + 3.0 * velocity).epsilon(1e-6));
+  // evaluate() reports the same objective: the weighted one is larger on an untrained model.
+  Generator v1(9), v2(9);
+  CHECK(weighted.evaluate(batch, v1) > plain.evaluate(batch, v2));
 }
