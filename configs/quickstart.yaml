@@ -1,14 +1,17 @@
 # The quick start (scripts/quickstart.sh): the same code as the paper's model at a smaller size,
 # trained on the synthetic dataset of `dg-prepare --synthetic` (built-in 81-d speech feature, no
 # text) with a higher learning rate, so that it learns visibly in about ten minutes on 2 cores.
-# Two settings differ from DSG's (configs/zeroeggs.yaml keeps DSG's): the speech feature is
-# z-scored, and the cross-local attention keeps a residual path. Width and seed dropout were
-# chosen by measurement (dg-eval learning on the synthetic set, same data, 50-step DDIM):
-#   latent 64, 3000 steps, seed dropped 10 %:  speech r 0.14 (control 0.06), FD 71.9
-#   latent 128, 2000 steps, seed dropped 50 %: speech r 0.31 (control 0.06), FD 39.7
-# (emotion accuracy near 0.28 in both, chance 0.17). On the synthetic set whose voice no longer
-# names the emotion, with dg-sample's emotion seed, the 2000-step model gives speech r 0.13
-# (control -0.03), emotion accuracy 0.47 (posture 0.92), FD 109: see README.md.
+# Settings that differ from DSG's (configs/zeroeggs.yaml keeps DSG's): the speech feature is
+# z-scored, the cross-local attention keeps a residual path, the seed is dropped half the time,
+# the loss has a frame-difference term, and the model is sampled with noise (η = 1), guidance
+# against silence and lighter smoothing (the sample section, recorded in the checkpoint).
+# Each was chosen by measurement (dg-eval learning on the synthetic set, 6 held-out speeches ×
+# 6 emotions, 2000 steps; README.md has the table):
+#   without velocity_loss, sampled η 0, SG 15: speech r 0.13, emotion 47 %, FD 109
+#     (unsmoothed it follows the speech, r 0.52, but jitters: root jerk 10× the data's)
+#   velocity_loss 10, same sampling:           speech r 0.16, emotion 31 %, FD 53 (jitter gone)
+#   + η 1, SG 7:                               speech r 0.40, emotion 75 %, FD 24
+#   + guidance 1.5 against silence:            speech r 0.48, emotion 89 %, FD 31
 model:
   motion_dim: 1141
   n_poses: 88
@@ -41,6 +44,7 @@ train:
   steps: 2000
   p_style_mask: 0.1
   p_seed_mask: 0.5  # the style is learned only from seed-dropped windows (DSG: 0.1)
+  velocity_loss: 10  # charge frame-to-frame error: without it the raw output jitters (DSG: 0)
   seed: 0
   threads: 0
   log_every: 50
@@ -49,3 +53,9 @@ train:
   checkpoint_every: 1000
   keep_last: 2
   output_dir: runs/quickstart
+sample:  # dg-sample's and dg-eval's defaults for this model (the checkpoint records them)
+  eta: 1  # DDIM with the ancestral noise level: η 0 gives gestures 0.7x the data's size
+  guidance: 1.5
+  guide_against: silence  # strengthen what the speech adds; γ 2 starts to lose the posture
+  smooth_window: 7  # SG 15 at 20 fps removes half of the beats
+  smooth_order: 2

@@ -133,6 +133,7 @@ std::vector<Section> schema(Config& c) {
   DiffusionConfig& d = c.diffusion;
   DataConfig& a = c.data;
   TrainConfig& t = c.train;
+  SampleConfig& s = c.sample;
   return {
       {"model",
        {int_field("motion_dim", m.motion_dim, 1), int_field("n_poses", m.n_poses, 1), int_field("n_seed", m.n_seed, 1),
@@ -160,6 +161,10 @@ std::vector<Section> schema(Config& c) {
         int_field("val_every", t.val_every, 0), int_field("val_batches", t.val_batches, 1),
         int_field("checkpoint_every", t.checkpoint_every, 1), int_field("keep_last", t.keep_last, 1),
         string_field("output_dir", t.output_dir)}},
+      {"sample",
+       {real_field("eta", s.eta, 0.0, 10.0), real_field("guidance", s.guidance, -100.0, 100.0),
+        string_field("guide_against", s.guide_against, {"style+seed", "style", "silence"}),
+        int_field("smooth_window", s.smooth_window, 0, 201), int_field("smooth_order", s.smooth_order, 0, 200)}},
   };
 }
 
@@ -173,6 +178,14 @@ std::string known_keys(const std::vector<Field>& fields) {
 void validate(Config& c) {
   const std::string& src = c.source;
   const DenoiserConfig& m = c.model;
+  const SampleConfig& s = c.sample;
+  DG_CHECK(s.guide_against != "silence" || s.guidance == 1.0 || c.data.audio_feature == "zeggs-logmel81", src,
+           ": sample.guide_against: silence finds the pauses by the built-in feature's energy, but data.audio_feature is '",
+           c.data.audio_feature, "' (set sample.guidance: 1 or another sample.guide_against)");
+  DG_CHECK(s.smooth_window == 0 || (s.smooth_window >= 3 && s.smooth_window % 2 == 1), src,
+           ": sample.smooth_window must be 0 (no smoothing) or an odd number of frames >= 3, got ", s.smooth_window);
+  DG_CHECK(s.smooth_window == 0 || s.smooth_order < s.smooth_window, src, ": sample.smooth_order (", s.smooth_order,
+           ") must be less than sample.smooth_window (", s.smooth_window, ")");
   DG_CHECK(c.diffusion.steps <= m.max_timesteps, src, ": diffusion.steps (", c.diffusion.steps,
            ") exceeds model.max_timesteps (", m.max_timesteps, "), the rows of the timestep table");
   // The model's input widths follow the data.
@@ -197,7 +210,7 @@ void read_field(Config& c, const std::string& section, const std::string& key, c
       }
     DG_FAIL(at, ": unknown key '", section, ".", key, "' (", section, " has: ", known_keys(s.fields), ")");
   }
-  DG_FAIL(at, ": unknown section '", section, "' (sections: model, diffusion, data, train)");
+  DG_FAIL(at, ": unknown section '", section, "' (sections: model, diffusion, data, train, sample)");
 }
 
 // A section or key name: YAML allows any node as a key ("? [a, b]: 1"), the schema only names.
@@ -215,7 +228,7 @@ void read_document(Config& c, const YAML::Node& root) {
     // Unknown sections are reported even when empty.
     bool known = false;
     for (const auto& s : schema(c)) known |= s.name == section;
-    DG_CHECK(known, where(c.source, sec.first), ": unknown section '", section, "' (sections: model, diffusion, data, train)");
+    DG_CHECK(known, where(c.source, sec.first), ": unknown section '", section, "' (sections: model, diffusion, data, train, sample)");
     if (body.IsNull()) continue;
     DG_CHECK(body.IsMap(), where(c.source, sec.first), ": section '", section, "' must be a mapping of keys");
     for (const auto& kv : body)
@@ -227,7 +240,9 @@ void read_document(Config& c, const YAML::Node& root) {
 
 DenoiserConfig Config::denoiser() const { return model; }
 
-void apply_override(Config& c, const std::string& assignment) {
+namespace {
+// One override read into `c`, unchecked against the other keys (validate() does that).
+void read_override(Config& c, const std::string& assignment) {
   const std::string at = "--set " + assignment;
   const auto eq = assignment.find('=');
   DG_CHECK(eq != std::string::npos, at, ": expected section.key=value");
@@ -242,6 +257,11 @@ void apply_override(Config& c, const std::string& assignment) {
   }
   if (!value || value.IsNull()) value = YAML::Node(text);  // "" and "~" stay strings
   read_field(c, path.substr(0, dot), path.substr(dot + 1), value, at);
+}
+}  // namespace
+
+void apply_override(Config& c, const std::string& assignment) {
+  read_override(c, assignment);
   validate(c);
 }
 
@@ -262,7 +282,10 @@ Config parse_config(const std::string& yaml_text, const std::string& source, con
     DG_FAIL(source, e.mark.is_null() ? std::string() : ":" + std::to_string(e.mark.line + 1), ": ", e.msg);
   }
   validate(c);
-  for (const auto& o : overrides) apply_override(c, o);
+  // The relations between keys hold after all overrides: "--set a=.. --set b=.." may change
+  // two related keys one after the other.
+  for (const auto& o : overrides) read_override(c, o);
+  if (!overrides.empty()) validate(c);
   return c;
 }
 

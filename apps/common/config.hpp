@@ -57,11 +57,23 @@ struct TrainConfig {
   std::string output_dir = "runs/zeroeggs";
 };
 
+// How this model is best sampled: dg-train records these in every checkpoint, and dg-sample and
+// dg-eval use them wherever their command line does not set the option. The defaults are the
+// programs' own (the reference's sampler).
+struct SampleConfig {
+  double eta = 0;                         // DDIM η (0 = deterministic, 1 = ancestral noise level)
+  double guidance = 1;                    // γ of --guidance (1 = one conditional pass)
+  std::string guide_against = "style+seed";  // style+seed | style | silence
+  int64_t smooth_window = 15;             // Savitzky–Golay window in 20 fps frames (odd), 0 = no smoothing
+  int64_t smooth_order = 2;               // its polynomial order
+};
+
 struct Config {
   DenoiserConfig model;
   DiffusionConfig diffusion;
   DataConfig data;
   TrainConfig train;
+  SampleConfig sample;
   std::string source;  // where it was read from, for messages
 
   // The model configuration with the input widths that the data section implies.

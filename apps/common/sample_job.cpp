@@ -183,6 +183,21 @@ Speech read_model_speech(const SamplingModel& m, const std::string& path, const 
   return sp;
 }
 
+// What --guide-against silence contrasts with: the speech feature of this recording's quietest
+// frame (least energy, the built-in feature's last channel), i.e. its own pauses, as the model
+// heard pauses in training. (A feature of digital silence would be far outside what it heard.)
+Tensor quietest_frame(const SamplingModel& m, const Speech& speech, const std::string& path) {
+  DG_CHECK(m.speech == SpeechSource::BuiltIn && !speech.wavlm, "--guide-against silence needs a model on the built-in "
+           "speech feature (it finds the pauses by their energy); ", m.path, " takes '", m.audio_feature, "' features");
+  const FeatureMatrix& f = speech.features;  // (frames, 81), the energy last
+  DG_CHECK(f.rows() >= 1, path, ": no speech frames");
+  Eigen::Index quietest = 0;
+  f.col(f.cols() - 1).minCoeff(&quietest);
+  Tensor row = Tensor::empty(Shape{f.cols()}, "silence");  // (A)
+  for (Eigen::Index c = 0; c < f.cols(); ++c) row[c] = static_cast<real>(f(quietest, c));
+  return row;
+}
+
 // Word vectors on the frame grid, or undefined for models without text.
 Tensor read_text(const SamplingModel& m, const SampleJob& job, const SampleSettings& s, double seconds,
                  int64_t frames) {
@@ -238,6 +253,37 @@ bool is_feature_file(const std::string& path) {
 }
 
 SampleSettings resolve_settings(const SamplingModel& m, SampleSettings s) {
+  // The checkpoint's recommendations for what the command line left unset.
+  const RecommendedSampling& r = m.recommended;
+  std::string applied;
+  const auto note = [&applied](const std::string& what) { applied += (applied.empty() ? "" : ", ") + what; };
+  char buf[96];
+  if (!s.given.eta && r.eta && s.sampler.kind == SamplerKind::Ddim && *r.eta != s.sampler.eta) {
+    s.sampler.eta = *r.eta;
+    std::snprintf(buf, sizeof buf, "--eta %g", s.sampler.eta), note(buf);
+  }
+  if (!s.given.guidance && r.guidance && *r.guidance != s.guidance) {
+    s.guidance = *r.guidance;
+    std::snprintf(buf, sizeof buf, "--guidance %g", s.guidance), note(buf);
+  }
+  if (!s.given.guide_against && r.guide_against) {
+    const GuideAgainst g = *r.guide_against == "style" ? GuideAgainst::Style
+                           : *r.guide_against == "silence" ? GuideAgainst::Silence : GuideAgainst::StyleSeed;
+    if (g != s.guide_against && s.guidance != 1.0) note("--guide-against " + *r.guide_against);
+    s.guide_against = g;
+  }
+  if (!s.given.smoothing && r.smooth_window) {
+    const bool smooth = *r.smooth_window > 0;
+    const int window = smooth ? static_cast<int>(*r.smooth_window) : s.smooth_window;
+    const int order = r.smooth_order && smooth ? static_cast<int>(*r.smooth_order) : s.smooth_order;
+    if (smooth != s.smooth || window != s.smooth_window || order != s.smooth_order)
+      note(smooth ? "--smooth-window " + std::to_string(window) + " --smooth-order " + std::to_string(order)
+                  : std::string("--no-smooth"));
+    s.smooth = smooth, s.smooth_window = window, s.smooth_order = order;
+  }
+  if (!applied.empty())
+    std::fprintf(stderr, "note: sampling with %s, as %s recommends (its training configuration's sample section; "
+                 "give the options to override)\n", applied.c_str(), m.path.c_str());
   if (s.sampler.steps == 0) s.sampler.steps = s.sampler.kind == SamplerKind::Ddim ? std::min<int64_t>(50, m.diffusion.steps)
                                                                                   : m.diffusion.steps;
   DG_CHECK(s.sampler.steps <= m.diffusion.steps, "--steps ", s.sampler.steps, ": ", m.path, " was trained for a ",
@@ -302,10 +348,12 @@ JobResult run_sample_job(const SamplingModel& m, const SampleJob& job, const Sam
   } else if (s.guidance != 1.0) {
     opts.guidance.mode = TwoPass::Guidance;
     opts.guidance.gamma = s.guidance;
-    opts.guidance.keep_seed = s.guide_style_only;
+    opts.guidance.keep_seed = s.guide_against == GuideAgainst::Style;
   }
 
   Speech speech = read_model_speech(m, job.audio, s);
+  if (opts.guidance.mode == TwoPass::Guidance && s.guide_against == GuideAgainst::Silence)
+    opts.guidance.silence = quietest_frame(m, speech, job.audio);
   JobResult r;
   r.speech_seconds = speech.seconds;
   // S seconds give round(60·S) output frames; sample enough 20 fps frames to cover them (the

@@ -23,10 +23,20 @@ struct SampleJob {
   std::string features_out; // "" = none; else (frames, D) normalised 20 fps features, .npy or .csv
 };
 
+// The second pass of --guidance: the condition with style and seed dropped (the reference), with
+// the style dropped, or with silence in place of the speech.
+enum class GuideAgainst { StyleSeed, Style, Silence };
+
+// Which of the settings below the command line set; the others take the checkpoint's recorded
+// recommendation (SamplingModel::recommended) in resolve_settings, where it has one.
+struct SettingsGiven {
+  bool eta = false, guidance = false, guide_against = false, smoothing = false;
+};
+
 struct SampleSettings {
   SamplerOptions sampler{SamplerKind::Ddim, 0, 0.0};  // ddpm/ddim, steps (0 = the default, see resolve_settings), η
   double guidance = 1.0;       // γ against the masked condition; 1 = one conditional pass
-  bool guide_style_only = false;  // the masked condition drops the style only (else style and seed)
+  GuideAgainst guide_against = GuideAgainst::StyleSeed;  // what --guidance's second pass changes
   Crossfade crossfade = Crossfade::Linear;
   bool smooth = true;          // Savitzky–Golay (smooth_window, smooth_order) before decoding
   int smooth_window = 15;      // frames at 20 fps, odd
@@ -38,6 +48,7 @@ struct SampleSettings {
   bool emotion_seed = true;    // clip 0 starts from the emotion's mean seed when the checkpoint has them; false: zeros
   bool progress = true;
   Precision precision = Precision::Float32;  // --precision: the denoiser's Linear products
+  SettingsGiven given;         // what the command line set (the rest may come from the checkpoint)
 };
 
 struct JobResult {

@@ -38,6 +38,42 @@ int64_t SamplingModel::emotion_index(const std::string& name) const {
   DG_FAIL("unknown emotion '", name, "'; ", path, " knows: ", known);
 }
 
+namespace {
+
+// The sample_* root attributes (dg-train's record of the config's sample section), checked as
+// the command-line options are.
+RecommendedSampling read_recommended_sampling(const H5File& f, const std::string& checkpoint) {
+  RecommendedSampling r;
+  if (f.has_attr("/", "sample_eta")) {
+    r.eta = f.attr_double("/", "sample_eta");
+    DG_CHECK(std::isfinite(*r.eta) && *r.eta >= 0, checkpoint, ": attribute sample_eta is ", *r.eta, ", not >= 0");
+  }
+  if (f.has_attr("/", "sample_guidance")) {
+    r.guidance = f.attr_double("/", "sample_guidance");
+    DG_CHECK(std::isfinite(*r.guidance), checkpoint, ": attribute sample_guidance is not a finite number");
+  }
+  if (f.has_attr("/", "sample_guide_against")) {
+    r.guide_against = f.attr_string("/", "sample_guide_against");
+    DG_CHECK(*r.guide_against == "style+seed" || *r.guide_against == "style" || *r.guide_against == "silence",
+             checkpoint, ": attribute sample_guide_against is '", *r.guide_against,
+             "', not style+seed, style or silence");
+  }
+  if (f.has_attr("/", "sample_smooth_window")) {
+    r.smooth_window = f.attr_int("/", "sample_smooth_window");
+    const int64_t w = *r.smooth_window;
+    DG_CHECK(w == 0 || (w >= 3 && w <= 201 && w % 2 == 1), checkpoint, ": attribute sample_smooth_window is ", w,
+             ", not 0 or an odd number in [3, 201]");
+  }
+  if (f.has_attr("/", "sample_smooth_order")) {
+    r.smooth_order = f.attr_int("/", "sample_smooth_order");
+    DG_CHECK(*r.smooth_order >= 0 && (!r.smooth_window || *r.smooth_window == 0 || *r.smooth_order < *r.smooth_window),
+             checkpoint, ": attribute sample_smooth_order ", *r.smooth_order, " does not fit its smoothing window");
+  }
+  return r;
+}
+
+}  // namespace
+
 SamplingModel load_sampling_model(const std::string& checkpoint) {
   SamplingModel m;
   m.path = checkpoint;
@@ -105,6 +141,7 @@ SamplingModel load_sampling_model(const std::string& checkpoint) {
     for (int64_t i = 0; i < m.emotion_seeds.numel(); ++i)
       DG_CHECK(std::isfinite(m.emotion_seeds.data()[i]), checkpoint, ":", kEmotionSeedsPath, " holds a non-finite value");
   }
+  m.recommended = read_recommended_sampling(f, checkpoint);
   if (m.speech == SpeechSource::BuiltIn)
     DG_CHECK(cfg.audio_dim == 81, checkpoint, ": audio_feature '", m.audio_feature, "' is the built-in 81-d feature, "
              "but the model takes ", cfg.audio_dim, "-d speech input");

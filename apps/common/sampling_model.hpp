@@ -17,8 +17,13 @@
 //                                     /stats/audio/{mean,std}; "none" or absent: fed as computed
 //   /sampling/emotion_seeds (S, N, D) each emotion's mean normalised seed over its training
 //                                     windows (dg-train writes it); absent: clip 0 starts from zeros
+//   root attrs sample_eta, sample_guidance, sample_guide_against, sample_smooth_window,
+//              sample_smooth_order    how to sample the model (its training config's `sample`
+//                                     section): the defaults of the options the command line
+//                                     does not set; absent (imported models): the programs' own
 #pragma once
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "data/norm_stats.hpp"
@@ -32,6 +37,14 @@ namespace dg {
 enum class SpeechSource {
   BuiltIn,      // the 81-d ZeroEGGS log-mel + energy, computed here from the speech file
   Precomputed,  // features computed elsewhere (WavLM, ...), given as .npy / .h5
+};
+
+// A checkpoint's recorded sampler settings; each is unset where the checkpoint has none.
+struct RecommendedSampling {
+  std::optional<double> eta, guidance;
+  std::optional<std::string> guide_against;  // style+seed | style | silence
+  std::optional<int64_t> smooth_window;      // 0 = no smoothing
+  std::optional<int64_t> smooth_order;
 };
 
 struct SamplingModel {
@@ -50,6 +63,7 @@ struct SamplingModel {
   double audio_fps = 0;             // frame rate of the training set's precomputed speech features (0 = unknown)
   std::string word_vectors;         // the word-vector file the training set was built with ("" = unknown/none)
   Tensor emotion_seeds;             // (S, N, D) normalised, or undefined when the checkpoint has none
+  RecommendedSampling recommended;  // the sample_* root attributes
 
   const DenoiserConfig& config() const { return model->config(); }
   // Trained on WavLM features: recorded by dg-prepare --wavlm (through dg-train) or by dg-import.

@@ -10,22 +10,26 @@
 namespace dg {
 
 void add_settings_flags(cxxopts::Options& opts) {
+  // "*": where the checkpoint records another value (its training configuration's `sample`
+  // section), that is the default instead (resolve_settings).
   opts.add_options("model")
     ("checkpoint", "checkpoint (HDF5) with weights, statistics, skeleton and diffusion schedule", cxxopts::value<std::string>(), "CK.h5")
     ("sampler", "ddim (the recommended setting) | ddpm (ancestral; the reference walks all 1000 steps)",
      cxxopts::value<std::string>()->default_value("ddim"))
     ("steps", "sampling steps (default: 50 for ddim, all T of the model's diffusion for ddpm); fewer than T "
               "respace the schedule", cxxopts::value<int64_t>(), "N")
-    ("eta", "DDIM eta (0 = deterministic, 1 = ancestral noise level)", cxxopts::value<double>()->default_value("0"))
-    ("guidance", "gamma against the masked condition (1 = one conditional pass)", cxxopts::value<double>()->default_value("1"))
-    ("guide-against", "what --guidance's masked condition drops: style+seed (the reference) | style (the emotion "
-                      "alone; the seed stays)", cxxopts::value<std::string>()->default_value("style+seed"))
+    ("eta", "DDIM eta (0 = deterministic, 1 = ancestral noise level) *", cxxopts::value<double>()->default_value("0"))
+    ("guidance", "gamma against the masked condition (1 = one conditional pass) *", cxxopts::value<double>()->default_value("1"))
+    ("guide-against", "what --guidance contrasts with: style+seed (the condition without them, the reference) | "
+                      "style (without the emotion; the seed stays) | silence (the same emotion and seed hearing "
+                      "silence: strengthens the gestures the speech drives) *",
+     cxxopts::value<std::string>()->default_value("style+seed"))
     ("crossfade", "clip joins: linear (8 frames) | dsg (the released loop)", cxxopts::value<std::string>()->default_value("linear"))
     ("first-seed", "the first clip's seed: emotion (the emotion's mean seed from training, where the checkpoint "
                    "has them) | zeros (the data mean, as the reference)", cxxopts::value<std::string>()->default_value("emotion"))
-    ("no-smooth", "skip the Savitzky-Golay smoothing before decoding")
-    ("smooth-window", "Savitzky-Golay window in 20 fps frames (odd)", cxxopts::value<int>()->default_value("15"), "N")
-    ("smooth-order", "Savitzky-Golay polynomial order (< the window)", cxxopts::value<int>()->default_value("2"), "K")
+    ("no-smooth", "skip the Savitzky-Golay smoothing before decoding *")
+    ("smooth-window", "Savitzky-Golay window in 20 fps frames (odd) *", cxxopts::value<int>()->default_value("15"), "N")
+    ("smooth-order", "Savitzky-Golay polynomial order (< the window) *", cxxopts::value<int>()->default_value("2"), "K")
     ("upsample", "20 -> 60 fps: slerp | linear | repeat (the reference: each pose held 3 frames)",
      cxxopts::value<std::string>()->default_value("slerp"))
     ("audio-fps", "frame rate of precomputed speech features (default: the rate recorded in the checkpoint; "
@@ -50,15 +54,18 @@ SampleSettings read_settings_flags(const cxxopts::ParseResult& args) {
   s.sampler.kind = parse_sampler_kind(kind);
   s.sampler.steps = args.count("steps") ? args["steps"].as<int64_t>() : 0;
   DG_USAGE_CHECK(!args.count("steps") || s.sampler.steps >= 1, "--steps must be >= 1, got ", s.sampler.steps);
+  s.given = {args.count("eta") > 0, args.count("guidance") > 0, args.count("guide-against") > 0,
+             args.count("no-smooth") + args.count("smooth-window") + args.count("smooth-order") > 0};
   s.sampler.eta = args["eta"].as<double>();
   DG_USAGE_CHECK(s.sampler.eta >= 0 && std::isfinite(s.sampler.eta), "--eta must be >= 0, got ", s.sampler.eta);
   DG_USAGE_CHECK(s.sampler.kind == SamplerKind::Ddim || s.sampler.eta == 0, "--eta applies to --sampler ddim only");
   s.guidance = args["guidance"].as<double>();
   DG_USAGE_CHECK(std::isfinite(s.guidance), "--guidance must be a number");
   const std::string against = args["guide-against"].as<std::string>();
-  DG_USAGE_CHECK(against == "style+seed" || against == "style", "--guide-against must be style+seed or style, got '",
-                 against, "'");
-  s.guide_style_only = against == "style";
+  DG_USAGE_CHECK(against == "style+seed" || against == "style" || against == "silence",
+                 "--guide-against must be style+seed, style or silence, got '", against, "'");
+  s.guide_against = against == "style" ? GuideAgainst::Style : against == "silence" ? GuideAgainst::Silence
+                                                                                     : GuideAgainst::StyleSeed;
   const std::string cf = args["crossfade"].as<std::string>();
   DG_USAGE_CHECK(cf == "linear" || cf == "dsg", "--crossfade must be linear or dsg, got '", cf, "'");
   s.crossfade = cf == "linear" ? Crossfade::Linear : Crossfade::Dsg;

@@ -7,6 +7,7 @@
 
 #include "cli.hpp"
 #include "held_out_flags.hpp"
+#include "settings_flags.hpp"
 #include "learning_eval.hpp"
 #include "tensor/error.hpp"
 #include "text_output.hpp"
@@ -19,7 +20,8 @@ const cli::Usage kUsage{
     {"dg-eval learning --checkpoint runs/quickstart/ckpt-000800.h5 --dataset data/synthetic/dataset.h5 \\\n"
      "    --sampler ddim --steps 50 --json runs/quickstart/learning.json"},
     "The emotion classifier is fitted on the dataset's train clips.\n"
-    "Prints key=value lines (speech_r, emotion_accuracy, fd, jerk_*_ratio, ...); docs/eval.md explains them."};
+    "Prints key=value lines (speech_r, emotion_accuracy, fd, jerk_*_ratio, ...); docs/eval.md explains them.\n" +
+        std::string(kRecommendedSettingsNote)};
 
 // Alike in shape to sample-and-score's prologue (usage text, then the options); what they share is add_held_out_flags.
 int run(int argc, char** argv) {

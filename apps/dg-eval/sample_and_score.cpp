@@ -10,6 +10,7 @@
 #include "eval_dataset.hpp"
 #include "gesture_encoder.hpp"
 #include "held_out_flags.hpp"
+#include "settings_flags.hpp"
 #include "score_output.hpp"
 #include "tensor/error.hpp"
 #include "text_output.hpp"
@@ -22,7 +23,8 @@ const cli::Usage kUsage{
     kHeldOutSynopsis,
     {"dg-eval sample-and-score --checkpoint runs/quickstart/ckpt-000800.h5 \\\n"
      "    --dataset data/synthetic/dataset.h5 --sampler ddim --steps 50 --json score.json"},
-    "MSE and fgd_features are in the space normalised with the checkpoint's statistics."};
+    "MSE and fgd_features are in the space normalised with the checkpoint's statistics.\n" +
+        std::string(kRecommendedSettingsNote)};
 
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-eval sample-and-score",

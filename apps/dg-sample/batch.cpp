@@ -33,7 +33,8 @@ const cli::Usage kUsage{
     "  audio,emotion,out,seed\n"
     "  speech/a.wav,Happy,out/a_happy.bvh,1\n"
     "  speech/a.wav,Sad,out/a_sad.bvh,1\n"
-    "Every row is checked before the first job runs."};
+    "Every row is checked before the first job runs.\n" +
+        std::string(kRecommendedSettingsNote)};
 
 // Alike in shape to dg-sample's own prologue (usage text, then the options); the shared options are settings_flags.
 int run(int argc, char** argv) {

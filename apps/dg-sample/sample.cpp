@@ -18,7 +18,8 @@ const cli::Usage kUsage{
      "dg-sample --checkpoint ck.h5 --audio speech_wavlm.npy --emotion Sad --emotion2 Happy --mix 0.3 --out mixed.bvh"},
     "The default sampler is 50-step DDIM; --sampler ddpm walks the model's whole diffusion (T steps, 20x slower).\n"
     "Every input, output folder, emotion and option is checked before the first sampling step.\n"
-    "Many files with one model load: dg-sample batch JOBS.csv (see dg-sample batch --help)."};
+    "Many files with one model load: dg-sample batch JOBS.csv (see dg-sample batch --help).\n" +
+        std::string(kRecommendedSettingsNote)};
 
 int run(int argc, char** argv) {
   cxxopts::Options opts("dg-sample", "speech (+ transcript) + emotion -> a BVH of any length");

@@ -54,6 +54,13 @@ void write_run_metadata(H5File& ck, const Config& config, const std::string& dat
   ck.set_attr("/", "run_config", to_yaml(config));
   ck.set_attr("/", "audio_feature", config.data.audio_feature);
   ck.set_attr("/", "audio_normalization", config.data.audio_normalization);
+  // How to sample this model (the config's sample section): dg-sample's defaults for it.
+  const SampleConfig& s = config.sample;
+  ck.set_attr("/", "sample_eta", s.eta);
+  ck.set_attr("/", "sample_guidance", s.guidance);
+  ck.set_attr("/", "sample_guide_against", s.guide_against);
+  ck.set_attr("/", "sample_smooth_window", s.smooth_window);
+  ck.set_attr("/", "sample_smooth_order", s.smooth_order);
   H5File data(dataset_path, H5File::Mode::Read);
   for (const char* group : {"/stats", "/skeleton"})
     if (data.exists(group)) ck.copy_from(data, group, group);

@@ -35,7 +35,13 @@ GuidedDenoiser::GuidedDenoiser(const Denoiser& model, const ClipCondition& c, co
   if (c.text.defined()) input_.text = stack_copies(c.text, B, "text");         // (B, M, V)
   input_.style_keep = Tensor::full(Shape{B}, 1, "style_keep");                 // (B,)
   input_.seed_keep = Tensor::full(Shape{B}, 1, "seed_keep");                   // (B,)
-  if (g.mode == TwoPass::Guidance) {
+  if (g.mode == TwoPass::Guidance && g.silence.defined()) {
+    DG_CHECK(g.silence.numel() == cfg.audio_dim, "guidance against silence: the silent speech feature has ",
+             g.silence.numel(), " values, the model takes ", cfg.audio_dim);
+    real* row1 = input_.audio.data() + cfg.n_poses * cfg.audio_dim;  // (M, A) of row 1
+    for (int64_t m = 0; m < cfg.n_poses; ++m)
+      std::memcpy(row1 + m * cfg.audio_dim, g.silence.data(), sizeof(real) * cfg.audio_dim);
+  } else if (g.mode == TwoPass::Guidance) {
     input_.style_keep[1] = 0;
     input_.seed_keep[1] = g.keep_seed ? 1 : 0;
   } else if (g.mode == TwoPass::Interpolation) {

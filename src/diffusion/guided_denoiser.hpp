@@ -7,6 +7,10 @@
 //                   [ours] With keep_seed, c' drops the style only: γ > 1 then strengthens the
 //                   emotion alone, while the seed (the continuity between clips) stays a plain
 //                   condition.
+//                   [ours] With `silence`, c' keeps style and seed and hears silence instead of
+//                   the speech: γ > 1 then strengthens what the speech adds to the motion (the
+//                   gestures), and nothing where the speech is silent anyway. Silence is a
+//                   condition the model has seen (every pause), unlike a zeroed feature.
 //   Interpolation:  c' = c with the second emotion; γ = 1 gives the first, γ = 0 the second.
 // The condition tensors are assembled once per clip and reused at every step; the forward runs
 // in eval mode without building a graph.
@@ -32,6 +36,7 @@ struct GuidanceOptions {
   TwoPass mode = TwoPass::None;
   double gamma = 1.0;
   bool keep_seed = false;  // Guidance only: c' keeps the seed and drops the style alone
+  Tensor silence;          // (A) Guidance only: when defined, c' is c with this speech feature in every frame
   Tensor style2;  // (S) the second emotion, Interpolation only
 };
 

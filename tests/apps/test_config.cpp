@@ -54,6 +54,21 @@ TEST_CASE("config: errors name the key and the file (with the line)", "[config]"
   CHECK_THROWS_WITH(parse_config("train:\n  velocity_loss: -1\n", "a.yaml"),
                     Contains("train.velocity_loss") && Contains("out of range"));
   CHECK(parse_config("train:\n  velocity_loss: 2.5\n", "a.yaml").train.velocity_loss == 2.5);
+  // The sample section: how the model is best sampled (recorded in its checkpoints).
+  const Config s = parse_config("data:\n  audio_feature: zeggs-logmel81\n  audio_dim: 81\nsample:\n  eta: 1\n  guidance: 1.5\n  guide_against: silence\n  smooth_window: 7\n", "a.yaml");
+  CHECK(s.sample.eta == 1.0);
+  CHECK(s.sample.guidance == 1.5);
+  CHECK(s.sample.guide_against == "silence");
+  CHECK(s.sample.smooth_window == 7);
+  CHECK(parse_config("", "a.yaml").sample.smooth_window == 15);  // the programs' own defaults
+  CHECK(parse_config("sample:\n  smooth_window: 0\n", "a.yaml").sample.smooth_window == 0);  // no smoothing
+  CHECK_THROWS_WITH(parse_config("sample:\n  smooth_window: 8\n", "a.yaml"), Contains("sample.smooth_window") && Contains("odd"));
+  CHECK_THROWS_WITH(parse_config("sample:\n  smooth_window: 5\n  smooth_order: 5\n", "a.yaml"), Contains("sample.smooth_order"));
+  CHECK_THROWS_WITH(parse_config("sample:\n  guide_against: audio\n", "a.yaml"),
+                    Contains("sample.guide_against") && Contains("silence"));
+  CHECK_THROWS_WITH(parse_config("sample:\n  eta: -1\n", "a.yaml"), Contains("sample.eta") && Contains("out of range"));
+  CHECK_THROWS_WITH(parse_config("data:\n  audio_feature: precomputed\nsample:\n  guidance: 2\n  guide_against: silence\n", "a.yaml"),
+                    Contains("sample.guide_against: silence") && Contains("data.audio_feature is 'precomputed'"));
   CHECK(parse_config("data:\n  load: stream\n", "a.yaml").data.load == "stream");
   CHECK_THROWS_WITH(parse_config("model:\n  styles: Happy\n", "a.yaml"), Contains("model.styles") && Contains("list"));
   CHECK_THROWS_WITH(parse_config("model:\n  styles: [A, A]\n", "a.yaml"), Contains("model.styles") && Contains("twice"));

@@ -243,6 +243,11 @@ TEST_CASE("dg-train -> dg-sample: a 100-step model is sampled with its own sched
     H5File f(ck, H5File::Mode::Read);
     CHECK(f.attr_int("/diffusion", "steps") == 100);
     CHECK(f.attr_string("/diffusion", "schedule") == "cosine");
+    // The quick start's sample section, recorded for the sampler.
+    CHECK(f.attr_double("/", "sample_eta") == 1.0);
+    CHECK(f.attr_double("/", "sample_guidance") == 1.5);
+    CHECK(f.attr_string("/", "sample_guide_against") == "silence");
+    CHECK(f.attr_int("/", "sample_smooth_window") == 7);
   }
   const std::string speech = dir / "takes/valid/042_Neutral_1.wav";
   const std::string common = "--checkpoint " + ck + " --audio " + speech + " --emotion Neutral --seed 3 --threads 2 --no-progress";
@@ -250,6 +255,9 @@ TEST_CASE("dg-train -> dg-sample: a 100-step model is sampled with its own sched
   INFO(a.output);
   REQUIRE(a.exit_code == 0);
   CHECK_THAT(a.output, Catch::Contains("x 100 ddpm steps"));  // ddpm walks the model's whole T = 100
+  // The checkpoint's recommendations, said once (η is DDIM's: not applied to ddpm).
+  CHECK_THAT(a.output, Catch::Contains("sampling with --guidance 1.5, --guide-against silence, --smooth-window 7") &&
+                           Catch::Contains("recommends"));
   const auto too_many = dgtest::run_program("dg-sample", common + " --sampler ddpm --steps 101 --out " + (dir / "x.bvh"));
   CHECK(too_many.exit_code == 1);
   CHECK_THAT(too_many.output, Catch::Contains("trained for a 100-step diffusion; use at most 100 steps"));
@@ -269,6 +277,11 @@ TEST_CASE("dg-train -> dg-sample: a 100-step model is sampled with its own sched
   SampleSettings settings;
   settings.sampler = {SamplerKind::Ddpm, 100, 0.0};
   settings.progress = false;
+  settings = resolve_settings(m, settings);  // what dg-sample does: the recommendations where unset
+  CHECK(settings.guidance == 1.5);
+  CHECK(settings.guide_against == GuideAgainst::Silence);
+  CHECK(settings.sampler.eta == 0.0);
+  CHECK((settings.smooth && settings.smooth_window == 7 && settings.smooth_order == 2));
   run_sample_job(m, job, settings);
   const auto bytes = [](const std::string& p) {
     std::ifstream in(p, std::ios::binary);
@@ -280,6 +293,14 @@ TEST_CASE("dg-train -> dg-sample: a 100-step model is sampled with its own sched
   job.out = dir / "c.bvh";
   run_sample_job(m, job, settings);
   CHECK(bytes(dir / "c.bvh") != bytes(dir / "a.bvh"));
+  // What the command line gives wins over the recommendation.
+  SampleSettings given;
+  given.given.guidance = given.given.smoothing = true;
+  given.smooth = false;
+  const SampleSettings kept = resolve_settings(m, given);
+  CHECK(kept.guidance == 1.0);
+  CHECK(!kept.smooth);
+  CHECK(kept.sampler.eta == 1.0);  // DDIM (the default sampler) takes the recommended η
 }
 
 TEST_CASE("dg-train: a batch larger than the train split is refused with the key to change", "[dg-train]") {

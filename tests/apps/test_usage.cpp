@@ -80,7 +80,7 @@ TEST_CASE("usage errors exit 2 and name the option or the argument", "[usage]") 
       {"dg-sample", "--checkpoint c.h5 --audio a.wav --emotion Happy --out o.bvh --threads 100000", "--threads 100000"},
       {"dg-sample", "batch jobs.csv --checkpoint c.h5 --intensity 2", "intensity"},
       {"dg-sample", "--checkpoint c.h5 --audio a.wav --emotion Happy --out o.bvh --first-seed mean", "--first-seed must be emotion or zeros"},
-      {"dg-sample", "--checkpoint c.h5 --audio a.wav --emotion Happy --out o.bvh --guide-against seed", "--guide-against must be style+seed or style"},
+      {"dg-sample", "--checkpoint c.h5 --audio a.wav --emotion Happy --out o.bvh --guide-against seed", "--guide-against must be style+seed, style or silence"},
       {"dg-sample", "--checkpoint c.h5 --audio a.wav --emotion Happy --out o.bvh --smooth-window 8", "--smooth-window must be an odd number"},
       {"dg-sample", "--checkpoint c.h5 --audio a.wav --emotion Happy --out o.bvh --smooth-window 5 --smooth-order 5", "--smooth-order must be in [0, 4]"},
       {"dg-forward", "--init x.h5 stray", "unexpected argument 'stray'"},

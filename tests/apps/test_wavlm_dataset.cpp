@@ -163,7 +163,7 @@ TEST_CASE("dg-train on a WavLM dataset records the features and dg-sample --wavl
     const std::string dataset = mode == "whole" ? x.whole_set : x.windows_set;
     const auto train = dgtest::run_program(
         "dg-train", std::string(DG_SOURCE_DIR) + "/configs/quickstart.yaml --set data.dataset=" + dataset +
-                        " --set data.audio_feature=precomputed --set data.audio_dim=32 --set train.output_dir=" + run +
+                        " --set data.audio_feature=precomputed --set data.audio_dim=32 --set sample.guidance=1 --set train.output_dir=" + run +
                         " --set train.steps=2 --set train.batch_size=3 --set train.val_every=0 --set train.log_every=1"
                         " --set train.checkpoint_every=2 --threads 2");
     INFO(train.output);

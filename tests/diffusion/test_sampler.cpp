@@ -228,6 +228,38 @@ TEST_CASE("sampler: style guidance drops the style alone and keeps the seed", "[
   CHECK(worst < 1e-4);
 }
 
+TEST_CASE("sampler: guidance against silence keeps style and seed and plays silence in every frame", "[sampler][guidance]") {
+  Generator init(41), g(42);
+  Denoiser model(dgtest::trainable_config(), init);
+  model.eval();
+  const DenoiserConfig& c = model.config();
+  const ClipCondition cond = random_condition(c, g);
+  const Tensor x = dgtest::random_normal(Shape{1, c.n_poses, c.motion_dim}, g);
+  const Tensor silence = dgtest::random_normal(Shape{c.audio_dim}, g);  // any one frame's feature
+  ClipCondition silent = cond;  // the same condition hearing `silence` in every frame
+  silent.audio = Tensor::empty(Shape{c.n_poses, c.audio_dim});
+  for (int64_t m = 0; m < c.n_poses; ++m)
+    for (int64_t a = 0; a < c.audio_dim; ++a) silent.audio[m * c.audio_dim + a] = silence[a];
+  const Tensor speech = single_pass(model, cond, x, 300, true);
+  const Tensor quiet = single_pass(model, silent, x, 300, true);
+  REQUIRE(max_abs_diff(speech, quiet) > 1e-3);  // the speech matters to this model
+  GuidanceOptions go;
+  go.mode = TwoPass::Guidance;
+  go.silence = silence;
+  go.gamma = 0.0;  // the second row alone: style and seed kept, the speech replaced
+  CHECK(max_abs_diff(GuidedDenoiser(model, cond, go)(x, 300), quiet) < 1e-5);
+  go.gamma = 1.5;
+  const Tensor guided = GuidedDenoiser(model, cond, go)(x, 300);
+  double worst = 0;
+  for (int64_t i = 0; i < speech.numel(); ++i)
+    worst = std::max(worst, std::fabs(double(guided[i]) - (1.5 * speech[i] - 0.5 * quiet[i])));
+  CHECK(worst < 1e-4);
+  // Speech that is silence throughout gains nothing from the guidance.
+  CHECK(max_abs_diff(GuidedDenoiser(model, silent, go)(x, 300), quiet) < 1e-5);
+  go.silence = Tensor::zeros(Shape{c.audio_dim + 1});
+  CHECK_THROWS_WITH(GuidedDenoiser(model, cond, go), Catch::Contains("silent speech feature has"));
+}
+
 TEST_CASE("sampler: emotion interpolation is gamma·G(e1) + (1 − gamma)·G(e2)", "[sampler][guidance]") {
   Generator init(21), g(22);
   Denoiser model(dgtest::trainable_config(), init);
