@@ -6,6 +6,7 @@
 #include "tensor/fused.hpp"
 #include "tensor/gemm.hpp"
 #include "tensor/gemm_bf16.hpp"
+#include "tensor/linear_bf16.hpp"
 #include "tensor/linear_forward.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -69,20 +70,32 @@ Var linear_dropout_add_layer_norm(const Var& x, const Var& in, const Var& weight
   const DropoutMask mask = DropoutMask::draw(gen, p, training, rows * C);
   Tensor a = Tensor::empty(Shape{rows, C});  // (rows, C) the projection, not kept
   const Precision precision = autocast_precision();  // of this op's three products
-  linear_forward(rows, I.data(), W, bias.value().data(), a.data(), precision);
+  // bf16 (autocast): the weight rounded once per step, the gradient once for both products.
+  const bool rounded_once = linear_bf16_applies(precision, W, rows);
+  if (rounded_once) linear_bf16_forward(rows, I.data(), W, bias.value().data(), a.data());
+  else linear_forward(rows, I.data(), W, bias.value().data(), a.data(), precision);
   Tensor y = Tensor::empty(X.shape(), "layer_norm");  // (rows, C)
   const ResidualNorm norm(X, a.data(), mask, ln_weight, ln_bias, eps, y.data());
   a = Tensor();
+  const Shape in_shape = I.shape();
   Tensor vi = I, vw = W;
   return record(y, "linear_dropout_add_layer_norm", {&x, &in, &weight, &bias, &ln_weight, &ln_bias},
                 [=](const BackwardContext& c) {
                   const ResidualNorm::Grads g = norm.backward(c.grad_output());
-                  if (c.wants(1)) {
-                    Tensor din = Tensor::empty(vi.shape());  // (rows, K) = da · W
+                  if (rounded_once) {
+                    Tensor din = c.wants(1) ? Tensor::empty(in_shape) : Tensor();  // (rows, K) = da · W
+                    Tensor dw = c.wants(2) ? Tensor::empty(vw.shape()) : Tensor();  // (C, K) = daᵀ · in
+                    linear_bf16_backward(rows, g.df.data(), vw, vi.data(), c.wants(1) ? din.data() : nullptr,
+                                         c.wants(2) ? dw.data() : nullptr);
+                    if (c.wants(1)) c.add(1, din);
+                    if (c.wants(2)) c.add(2, dw);
+                  }
+                  if (!rounded_once && c.wants(1)) {
+                    Tensor din = Tensor::empty(in_shape);  // (rows, K) = da · W
                     gemm_in(precision, false, false, rows, K, C, g.df.data(), vw.data(), 0, din.data());
                     c.add(1, din);
                   }
-                  if (c.wants(2)) {
+                  if (!rounded_once && c.wants(2)) {
                     Tensor dw = Tensor::empty(vw.shape());  // (C, K) = daᵀ · in
                     gemm_in(precision, true, false, C, K, rows, g.df.data(), vi.data(), 0, dw.data());
                     c.add(2, dw);
@@ -108,7 +121,10 @@ Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const V
   gelu_forward(H.data(), act.data(), rows * F, mask_in);
   Tensor f = Tensor::empty(Shape{rows, C});  // (rows, C) not kept
   const Precision precision = autocast_precision();  // of this op's three products
-  linear_forward(rows, act.data(), W, bias.value().data(), f.data(), precision);
+  // bf16 (autocast): the weight rounded once per step, the gradient once for both products.
+  const bool rounded_once = linear_bf16_applies(precision, W, rows);
+  if (rounded_once) linear_bf16_forward(rows, act.data(), W, bias.value().data(), f.data());
+  else linear_forward(rows, act.data(), W, bias.value().data(), f.data(), precision);
   act = Tensor();
   Tensor y = Tensor::empty(X.shape(), "layer_norm");  // (rows, C)
   const ResidualNorm norm(X, f.data(), mask_out, ln_weight, ln_bias, eps, y.data());
@@ -121,14 +137,29 @@ Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const V
                   if (c.wants(4)) c.add(4, g.dln_weight);
                   if (c.wants(5)) c.add(5, g.dln_bias);
                   if (c.wants(3)) c.add(3, sum_to_shape(g.df, Shape{C}));
-                  if (c.wants(2)) {
+                  if (rounded_once && (c.wants(1) || c.wants(2))) {
+                    Tensor act = c.wants(2) ? Tensor::empty(Shape{rows, F}) : Tensor();  // (rows, F) recomputed
+                    if (c.wants(2)) gelu_forward(vh.data(), act.data(), rows * F, mask_in);
+                    Tensor dw = c.wants(2) ? Tensor::empty(vw.shape()) : Tensor();  // (C, F) = dfᵀ · act
+                    Tensor dact = c.wants(1) ? Tensor::empty(Shape{rows, F}) : Tensor();  // (rows, F) = df · W
+                    linear_bf16_backward(rows, g.df.data(), vw, c.wants(2) ? act.data() : nullptr,
+                                         c.wants(1) ? dact.data() : nullptr, c.wants(2) ? dw.data() : nullptr);
+                    act = Tensor();
+                    if (c.wants(2)) c.add(2, dw);
+                    if (c.wants(1)) {
+                      Tensor dh = Tensor::empty(vh.shape());
+                      gelu_backward(vh.data(), dact.data(), dh.data(), rows * F, mask_in);
+                      c.add(1, dh);
+                    }
+                  }
+                  if (!rounded_once && c.wants(2)) {
                     Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) recomputed
                     gelu_forward(vh.data(), act.data(), rows * F, mask_in);
                     Tensor dw = Tensor::empty(vw.shape());  // (C, F) = dfᵀ · act
                     gemm_in(precision, true, false, C, F, rows, g.df.data(), act.data(), 0, dw.data());
                     c.add(2, dw);
                   }
-                  if (c.wants(1)) {
+                  if (!rounded_once && c.wants(1)) {
                     Tensor dact = Tensor::empty(Shape{rows, F});  // (rows, F) = df · W
                     gemm_in(precision, false, false, rows, F, C, g.df.data(), vw.data(), 0, dact.data());
                     Tensor dh = Tensor::empty(vh.shape());

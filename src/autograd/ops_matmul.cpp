@@ -3,6 +3,7 @@
 #include "autograd/autocast.hpp"
 #include "tensor/gemm.hpp"
 #include "tensor/gemm_bf16.hpp"
+#include "tensor/linear_bf16.hpp"
 #include "tensor/linear_forward.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -93,18 +94,30 @@ Var linear(const Var& x, const Var& weight, const Var& bias) {
   Tensor out = Tensor::empty(Shape(od), W.name().empty() ? "linear" : W.name() + ".out");
   //   out (rows, out) = X (rows, in) · Wᵀ (in, out) + bias
   const Precision precision = autocast_precision();  // of this op's three products
-  linear_forward(rows, X.data(), W, has_bias ? bias.value().data() : nullptr, out.data(), precision);
+  const real* b = has_bias ? bias.value().data() : nullptr;
+  // bf16 (autocast): the weight rounded once per step, the gradient once for dX and dW.
+  const bool rounded_once = linear_bf16_applies(precision, W, rows);
+  if (rounded_once) linear_bf16_forward(rows, X.data(), W, b, out.data());
+  else linear_forward(rows, X.data(), W, b, out.data(), precision);
+  const Shape x_shape = X.shape();
   Tensor vx = X, vw = W;
   std::vector<Var> inputs{x, weight};
   if (has_bias) inputs.push_back(bias);
   return record(out, "linear", inputs, [=](const BackwardContext& c) {
     const Tensor& g = c.grad_output();  // (rows, out)
-    if (c.wants(0)) {
-      Tensor dx = Tensor::empty(vx.shape());
+    if (rounded_once) {
+      Tensor dx = c.wants(0) ? Tensor::empty(x_shape) : Tensor(), dw = c.wants(1) ? Tensor::empty(vw.shape()) : Tensor();
+      linear_bf16_backward(rows, g.data(), vw, vx.data(), c.wants(0) ? dx.data() : nullptr,
+                           c.wants(1) ? dw.data() : nullptr);
+      if (c.wants(0)) c.add(0, dx);
+      if (c.wants(1)) c.add(1, dw);
+    }
+    if (!rounded_once && c.wants(0)) {
+      Tensor dx = Tensor::empty(x_shape);
       gemm_in(precision, false, false, rows, in, outf, g.data(), vw.data(), 0, dx.data());  // g · W
       c.add(0, dx);
     }
-    if (c.wants(1)) {
+    if (!rounded_once && c.wants(1)) {
       Tensor dw = Tensor::empty(vw.shape());
       gemm_in(precision, true, false, outf, in, rows, g.data(), vx.data(), 0, dw.data());  // gᵀ · X
       c.add(1, dw);

@@ -6,6 +6,7 @@
 #include <map>
 #include <mutex>
 #include <new>
+#include <unordered_map>
 #include <vector>
 
 DG_NAMESPACE_BEGIN
@@ -16,9 +17,16 @@ constexpr size_t kGranule = size_t{64} << 10;
 
 size_t rounded(size_t bytes) { return (bytes + kGranule - 1) / kGranule * kGranule; }
 
+// A request takes the smallest free block of at least its size and at most kFitRatio times it:
+// the bf16 buffers of mixed-precision training (half a float32 matrix of the same shape) then
+// reuse the float32 blocks freed in the same step instead of mapping blocks of their own sizes,
+// which would sit idle for the rest of it. A block keeps its own size for its whole life.
+constexpr size_t kFitRatio = 2;
+
 struct Cache {
   std::mutex mutex;
-  std::map<size_t, std::vector<void*>> free;  // rounded size -> blocks
+  std::map<size_t, std::vector<void*>> free;  // rounded size -> blocks, no empty lists
+  std::unordered_map<void*, size_t> size_of;  // blocks handed out -> their mapped size
   int64_t mapped = 0, cached = 0, in_use = 0, peak_in_use = 0;
 };
 
@@ -33,12 +41,15 @@ void* allocate(size_t bytes) {
   Cache& c = cache();
   {
     std::lock_guard<std::mutex> lock(c.mutex);
-    auto it = c.free.find(size);
-    if (it != c.free.end() && !it->second.empty()) {
+    auto it = c.free.lower_bound(size);
+    if (it != c.free.end() && it->first <= kFitRatio * size) {
+      const size_t block = it->first;
       void* p = it->second.back();
       it->second.pop_back();
-      c.cached -= static_cast<int64_t>(size);
-      c.in_use += static_cast<int64_t>(size);
+      if (it->second.empty()) c.free.erase(it);
+      c.size_of[p] = block;
+      c.cached -= static_cast<int64_t>(block);
+      c.in_use += static_cast<int64_t>(block);
       c.peak_in_use = std::max(c.peak_in_use, c.in_use);
       return p;
     }
@@ -47,6 +58,7 @@ void* allocate(size_t bytes) {
   if (p == MAP_FAILED) throw std::bad_alloc();
   madvise(p, size, MADV_HUGEPAGE);  // fewer page faults for the first touch; a hint only
   std::lock_guard<std::mutex> lock(c.mutex);
+  c.size_of[p] = size;
   c.mapped += static_cast<int64_t>(size);
   c.in_use += static_cast<int64_t>(size);
   c.peak_in_use = std::max(c.peak_in_use, c.in_use);
@@ -55,10 +67,14 @@ void* allocate(size_t bytes) {
 
 void release(void* p, size_t bytes) {
   if (!p) return;
-  const size_t size = rounded(bytes);
+  size_t size = rounded(bytes);
   Cache& c = cache();
   {
     std::lock_guard<std::mutex> lock(c.mutex);
+    if (auto it = c.size_of.find(p); it != c.size_of.end()) {  // always: `bytes` is what was asked
+      size = it->second;
+      c.size_of.erase(it);
+    }
     c.in_use -= static_cast<int64_t>(size);
     if (c.cached + static_cast<int64_t>(size) <= c.peak_in_use) {
       c.free[size].push_back(p);

@@ -10,6 +10,7 @@
 #include "tensor/gemm.hpp"
 #include "tensor/gemm_split.hpp"
 #include "tensor/packed_gemm.hpp"
+#include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -127,6 +128,114 @@ void convert_rows(const float* A, int64_t sr, int64_t sk, int64_t r0, int64_t ro
     rs = pairs, ps = 1;
   }
 }
+
+// Rows 2kp and 2kp + 1 of the bf16 (·, ld) matrix b, columns [c0, c0 + n), as 32-bit pairs:
+// out[2·(kp·n + i) + h] = b[(k0 + 2kp + h)·ld + c0 + i]; the pair past the depth kk is zero.
+// Used for op(A) = bᵀ (pairs of rows for the tile).
+DG_BF16 void interleave_row_pairs(const uint16_t* b, int64_t ld, int64_t c0, int64_t n, int64_t k0, int64_t kk,
+                                  uint16_t* out) {
+  for (int64_t kp = 0; kp < (kk + 1) / 2; ++kp) {
+    const uint16_t* even = b + (k0 + 2 * kp) * ld + c0;
+    const bool has_odd = 2 * kp + 1 < kk;
+    for (int64_t i = 0; i < n; i += 16) {
+      const __mmask16 m = lanes_mask(static_cast<int>(n - i));
+      const __m512i lo = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, even + i));
+      const __m512i hi =
+          has_odd ? _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, even + ld + i)) : _mm512_setzero_si512();
+      _mm512_mask_storeu_epi32(out + 2 * (kp * n + i), m, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
+    }
+  }
+}
+
+// Depth [k0, k0 + kk) of the panels [p0, p1) of pack_panels() for W with its k-rows contiguous
+// in j (sn == 1), into out (p1 − p0, ⌈kk/2⌉, kPanelCols, 2): each k-pair slice two vectors of
+// (even | odd << 16) pairs; the padding columns and the odd depth's last half come out zero.
+DG_BF16 void pack_slice_of_float_rows(const real* W, int64_t N, int64_t sk, int64_t k0, int64_t kk, int64_t p0,
+                                      int64_t p1, uint16_t* out) {
+  const int64_t pairs = (kk + 1) / 2;
+  for (int64_t p = p0; p < p1; ++p) {
+    const int64_t j0 = p * kPanelCols;
+    const int cols = static_cast<int>(std::min<int64_t>(kPanelCols, N - j0));
+    for (int64_t kp = 0; kp < pairs; ++kp) {
+      const real* even = W + (k0 + 2 * kp) * sk + j0;
+      const bool has_odd = 2 * kp + 1 < kk;
+      uint16_t* dst = out + ((p - p0) * pairs + kp) * 2 * kPanelCols;  // (kPanelCols, 2), 64-byte aligned
+      for (int h = 0; h < 2; ++h) {
+        const __mmask16 m = lanes_mask(cols - 16 * h);
+        const __m512i lo = bf16_lanes(_mm512_maskz_loadu_ps(m, even + 16 * h));
+        const __m512i hi = has_odd ? bf16_lanes(_mm512_maskz_loadu_ps(m, even + sk + 16 * h)) : _mm512_setzero_si512();
+        _mm512_store_si512(dst + 32 * h, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
+      }
+    }
+  }
+}
+
+// Where the loop reads op(A): float32 rounded block by block as it reaches them, or bf16 rows
+// rounded once before (BF16Rows), read in place (op(A) = b) or interleaved by row pairs (bᵀ).
+struct ASource {
+  const real* f = nullptr;  // float32: op(A)[i][k] = f[i·sr + k·sk]
+  int64_t sr = 0, sk = 0;
+  const uint16_t* b = nullptr;  // bf16 (·, ld), ld even: op(A)[i][k] = b[i·ld + k], or b[k·ld + i] when bt
+  int64_t ld = 0;
+  bool bt = false;
+};
+
+// Where it reads B: packed panels (PackedMatrix), or float32 B (K, N) row-major with rows ldb
+// apart, whose panel slices each thread packs for its own panels as the depth loop reaches them
+// (no whole-matrix copy; each element rounded once when the panels are split over the team).
+struct BSource {
+  const uint16_t* panels = nullptr;
+  const real* f = nullptr;
+  int64_t ldb = 0;
+};
+
+void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, const real* bias, bool accumulate,
+         real* C, int64_t ldc) {
+  if (M <= 0 || N <= 0 || K <= 0) return;
+  const int64_t panel_count = (N + kPanelCols - 1) / kPanelCols, tiles = (M + kTileRows - 1) / kTileRows;
+  const int64_t Kp = (K + 1) / 2 * 2;  // the panels' padded depth
+  const bool in_place = a.b && !a.bt;  // bf16 rows: already the tile's rows of pairs
+  // Split the rows when this loop rounds A and B is packed already: each row is then rounded once.
+  const bool rows_first = !in_place && !b.f;
+  gemm_split::over_team(panel_count, tiles, static_cast<double>(M) * N * K, [&](int64_t p0, int64_t p1, int64_t t0,
+                                                                              int64_t t1) {
+    const int64_t depth = std::min(kDepthBlock, Kp);
+    std::vector<uint16_t> pairs_bf16(in_place ? 0 : static_cast<size_t>(kBlockTiles * kTileRows * depth));  // block rows × kkp
+    // (p1 − p0, kkp / 2, kPanelCols, 2), 64-byte aligned
+    const PanelBuffer b_slice(b.f ? (p1 - p0) * depth * kPanelCols * int64_t(sizeof(uint16_t)) : 0);
+    for (int64_t k0 = 0; k0 < K; k0 += kDepthBlock) {
+      const int64_t kk = std::min(kDepthBlock, K - k0), kkp = (kk + 1) / 2 * 2;
+      if (b.f) pack_slice_of_float_rows(b.f, N, b.ldb, k0, kk, p0, p1, b_slice.as<uint16_t>());
+      for (int64_t tb0 = t0; tb0 < t1; tb0 += kBlockTiles) {
+        const int64_t tb1 = std::min(t1, tb0 + kBlockTiles);
+        const int64_t r0 = tb0 * kTileRows, r1 = std::min(M, tb1 * kTileRows);
+        const uint16_t* block = pairs_bf16.data();  // the block's rows: pair (r, kp) at 2·(r·rs + kp·ps)
+        int64_t rs = 0, ps = 0;
+        if (in_place) {
+          block = a.b + r0 * a.ld + k0;
+          rs = a.ld / 2, ps = 1;
+        } else if (a.b) {
+          interleave_row_pairs(a.b, a.ld, r0, r1 - r0, k0, kk, pairs_bf16.data());
+          rs = 1, ps = r1 - r0;
+        } else {
+          convert_rows(a.f, a.sr, a.sk, r0, r1 - r0, k0, kk, pairs_bf16.data(), rs, ps);
+        }
+        for (int64_t p = p0; p < p1; ++p) {
+          const int64_t j0 = p * kPanelCols;
+          const int cols = static_cast<int>(std::min<int64_t>(kPanelCols, N - j0));
+          const uint16_t* bp = b.f ? b_slice.as<uint16_t>() + (p - p0) * kkp * kPanelCols  // (kkp / 2, kPanelCols, 2)
+                                   : b.panels + p * Kp * kPanelCols + k0 * kPanelCols;
+          const real* bias_p = bias && k0 == 0 ? bias + j0 : nullptr;  // the bias enters once
+          for (int64_t t = tb0; t < tb1; ++t) {
+            const int64_t rt = t * kTileRows, rows = std::min<int64_t>(kTileRows, M - rt);
+            kTiles[rows - 1](kkp / 2, block + 2 * (rt - r0) * rs, rs, ps, bp, bias_p, accumulate || k0 > 0,
+                             C + rt * ldc + j0, ldc, cols);
+          }
+        }
+      }
+    }
+  }, rows_first);
+}
 }  // namespace
 
 void to_bf16(const real* x, uint16_t* out, int64_t n) { convert(x, out, n); }
@@ -136,65 +245,51 @@ void pack_panels(const real* W, int64_t N, int64_t K, int64_t sn, int64_t sk, ui
   auto at = [&](int64_t j, int64_t kp) {  // the pair (W[j][2kp], W[j][2kp + 1]) in its panel
     return out + (j / kPanelCols) * pairs * 2 * kPanelCols + kp * 2 * kPanelCols + 2 * (j % kPanelCols);
   };
-  if (sk == 1) {  // rows of W contiguous in k: convert a row, then place its pairs
-    std::vector<uint16_t> row(static_cast<size_t>(2 * pairs), 0);  // (2·pairs,)
-    for (int64_t j = 0; j < N; ++j) {
-      convert(W + j * sn, row.data(), K);
-      for (int64_t kp = 0; kp < pairs; ++kp) std::memcpy(at(j, kp), row.data() + 2 * kp, 2 * sizeof(uint16_t));
+  // Panels on the team (each panel is written by one thread: the same bytes at any count).
+  parallel_for(panel_count, pairs * 2 * kPanelCols, [&](int64_t p0, int64_t p1) {
+    const int64_t j_begin = p0 * kPanelCols, j_end = std::min(N, p1 * kPanelCols);
+    if (sn == 1) {  // k-rows contiguous in j (Wᵀ of a row-major weight, B (K, N) row-major)
+      pack_slice_of_float_rows(W, N, sk, 0, K, p0, p1, out + p0 * pairs * 2 * kPanelCols);
+      return;
     }
-  } else if (sn == 1) {  // k-rows contiguous in j (B (K, N) row-major): convert two, interleave
-    std::vector<uint16_t> even(static_cast<size_t>(N)), odd(static_cast<size_t>(N), 0);  // (N,) each
-    for (int64_t kp = 0; kp < pairs; ++kp) {
-      convert(W + 2 * kp * sk, even.data(), N);
-      if (2 * kp + 1 < K) convert(W + (2 * kp + 1) * sk, odd.data(), N);
-      else std::fill(odd.begin(), odd.end(), 0);
-      for (int64_t j = 0; j < N; ++j) {
-        uint16_t* pair = at(j, kp);
-        pair[0] = even[j];
-        pair[1] = odd[j];
+    if (sk == 1) {  // rows of W contiguous in k: convert a row, then place its pairs
+      std::vector<uint16_t> row(static_cast<size_t>(2 * pairs), 0);  // (2·pairs,)
+      for (int64_t j = j_begin; j < j_end; ++j) {
+        convert(W + j * sn, row.data(), K);
+        for (int64_t kp = 0; kp < pairs; ++kp) std::memcpy(at(j, kp), row.data() + 2 * kp, 2 * sizeof(uint16_t));
       }
+    } else {
+      for (int64_t j = j_begin; j < j_end; ++j)
+        for (int64_t k = 0; k < 2 * pairs; ++k) at(j, k / 2)[k % 2] = k < K ? bf16_bits(W[j * sn + k * sk]) : 0;
     }
-  } else {
-    for (int64_t j = 0; j < N; ++j)
-      for (int64_t k = 0; k < 2 * pairs; ++k) at(j, k / 2)[k % 2] = k < K ? bf16_bits(W[j * sn + k * sk]) : 0;
-  }
-  for (int64_t j = N; j < panel_count * kPanelCols; ++j)  // the last panel's padding columns
-    for (int64_t kp = 0; kp < pairs; ++kp) std::memset(at(j, kp), 0, 2 * sizeof(uint16_t));
+    for (int64_t j = j_end; j < p1 * kPanelCols; ++j)  // the last panel's padding columns
+      for (int64_t kp = 0; kp < pairs; ++kp) std::memset(at(j, kp), 0, 2 * sizeof(uint16_t));
+  });
 }
 
 void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const uint16_t* panels,
                  const real* bias, bool accumulate, real* C, int64_t ldc) {
-  if (M <= 0 || N <= 0 || K <= 0) return;
-  const int64_t panel_count = (N + kPanelCols - 1) / kPanelCols, tiles = (M + kTileRows - 1) / kTileRows;
-  const int64_t Kp = (K + 1) / 2 * 2;  // the panels' padded depth
-  gemm_split::over_team(panel_count, tiles, static_cast<double>(M) * N * K, [&](int64_t p0, int64_t p1, int64_t t0,
-                                                                              int64_t t1) {
-    const int64_t depth = std::min(kDepthBlock, Kp);
-    std::vector<uint16_t> pairs_bf16(static_cast<size_t>(kBlockTiles * kTileRows * depth));  // block rows × kkp
-    for (int64_t k0 = 0; k0 < K; k0 += kDepthBlock) {
-      const int64_t kk = std::min(kDepthBlock, K - k0), kkp = (kk + 1) / 2 * 2;
-      int64_t rs = 0, ps = 0;  // pair strides of the converted rows
-      for (int64_t tb0 = t0; tb0 < t1; tb0 += kBlockTiles) {
-        const int64_t tb1 = std::min(t1, tb0 + kBlockTiles);
-        const int64_t r0 = tb0 * kTileRows, r1 = std::min(M, tb1 * kTileRows);
-        convert_rows(A, sr, sk, r0, r1 - r0, k0, kk, pairs_bf16.data(), rs, ps);
-        for (int64_t p = p0; p < p1; ++p) {
-          const int64_t j0 = p * kPanelCols;
-          const int cols = static_cast<int>(std::min<int64_t>(kPanelCols, N - j0));
-          const uint16_t* bp = panels + p * Kp * kPanelCols + k0 * kPanelCols;  // (kkp / 2, kPanelCols, 2)
-          const real* bias_p = bias && k0 == 0 ? bias + j0 : nullptr;           // the bias enters once
-          for (int64_t t = tb0; t < tb1; ++t) {
-            const int64_t rt = t * kTileRows, rows = std::min<int64_t>(kTileRows, M - rt);
-            kTiles[rows - 1](kkp / 2, pairs_bf16.data() + 2 * (rt - r0) * rs, rs, ps, bp, bias_p, accumulate || k0 > 0,
-                             C + rt * ldc + j0, ldc, cols);
-          }
-        }
-      }
-    }
-  });
+  ASource a;
+  a.f = A, a.sr = sr, a.sk = sk;
+  BSource b;
+  b.panels = panels;
+  run(M, N, K, a, b, bias, accumulate, C, ldc);
+}
+
+void run_blocked_rows(int64_t M, int64_t N, int64_t K, const BF16Rows& A, bool ta, const uint16_t* panels,
+                      const real* B, int64_t ldb, real* C, int64_t ldc) {
+  ASource a;
+  a.b = A.data(), a.ld = A.ld(), a.bt = ta;
+  BSource b;
+  b.panels = panels, b.f = B, b.ldb = ldb;
+  run(M, N, K, a, b, nullptr, false, C, ldc);
 }
 #else   // real = double: bf16_supported() is false, nothing calls these
 void to_bf16(const real*, uint16_t*, int64_t) { DG_FAIL("bf16 conversion is built for float32 only"); }
+void run_blocked_rows(int64_t, int64_t, int64_t, const BF16Rows&, bool, const uint16_t*, const real*, int64_t, real*,
+                      int64_t) {
+  DG_FAIL("the bf16 GEMM is built for float32 only");
+}
 void pack_panels(const real*, int64_t, int64_t, int64_t, int64_t, uint16_t*) {
   DG_FAIL("bf16 packing is built for float32 only");
 }
@@ -216,6 +311,30 @@ void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
   const PackedMatrix packed(B, N, K, tb ? K : 1, tb ? 1 : N, Precision::BF16);
   gemm_bf16_kernel::run_blocked(M, N, K, A, ta ? 1 : K, ta ? M : 1, packed.bf16_panels(), nullptr, beta != real(0), C,
                                 N);
+}
+
+BF16Rows::BF16Rows(const real* x, int64_t rows, int64_t cols)
+    : rows_(rows), cols_(cols), ld_(cols + cols % 2), buffer_(rows * (cols + cols % 2) * int64_t(sizeof(uint16_t))) {
+  DG_CHECK(bf16_supported(), "BF16Rows: ", precision_fallback_note(Precision::BF16));
+  uint16_t* out = buffer_.as<uint16_t>();
+  parallel_for(rows, ld_, [&](int64_t r0, int64_t r1) {
+    for (int64_t r = r0; r < r1; ++r) {
+      gemm_bf16_kernel::to_bf16(x + r * cols_, out + r * ld_, cols_);
+      if (ld_ != cols_) out[r * ld_ + cols_] = 0;  // the odd width's zero pair half
+    }
+  });
+}
+
+void gemm_bf16_rows(bool ta, const BF16Rows& A, const PackedMatrix& B, real* C) {
+  DG_CHECK(B.precision() == Precision::BF16, "gemm_bf16_rows: B is not packed in bf16");
+  const int64_t M = ta ? A.cols() : A.rows(), K = ta ? A.rows() : A.cols(), N = B.rows();
+  DG_CHECK(K == B.cols(), "gemm_bf16_rows: depths differ: ", K, " and ", B.cols());
+  gemm_bf16_kernel::run_blocked_rows(M, N, K, A, ta, B.bf16_panels(), nullptr, 0, C, N);
+}
+
+void gemm_bf16_rows(bool ta, const BF16Rows& A, const real* B, int64_t N, real* C) {
+  const int64_t M = ta ? A.cols() : A.rows(), K = ta ? A.rows() : A.cols();
+  gemm_bf16_kernel::run_blocked_rows(M, N, K, A, ta, nullptr, B, N, C, N);
 }
 
 void gemm_in(Precision precision, bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B,

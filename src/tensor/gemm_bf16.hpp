@@ -18,8 +18,26 @@
 #include <cstdint>
 
 #include "tensor/bf16.hpp"
+#include "tensor/packed_gemm.hpp"
 
 DG_NAMESPACE_BEGIN
+
+// A (rows, cols) float32 matrix rounded to bf16 once, for the mixed-precision training products
+// that read it twice (autograd/autocast.hpp): a Linear's gradient g feeds both g · W (dX) and
+// gᵀ · X (dW). Row-major with an even stride `ld` (a zero column pads an odd width), so a row is
+// a run of k-pairs. Converted on the team (thread-invariant: element by element).
+class BF16Rows {
+ public:
+  BF16Rows(const real* x, int64_t rows, int64_t cols);  // x (rows, cols) row-major
+  int64_t rows() const { return rows_; }
+  int64_t cols() const { return cols_; }
+  int64_t ld() const { return ld_; }
+  const uint16_t* data() const { return buffer_.as<uint16_t>(); }  // (rows, ld)
+
+ private:
+  int64_t rows_, cols_, ld_;
+  PanelBuffer buffer_;
+};
 
 namespace gemm_bf16_kernel {
 inline constexpr int kPanelCols = 32;  // two vectors of 16 float32 lanes
@@ -30,6 +48,12 @@ inline constexpr int kTileRows = 12;   // 24 accumulators + 2 panel vectors + 1 
 // On the calling thread inside a parallel region or for small products.
 void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const uint16_t* panels,
                  const real* bias, bool accumulate, real* C, int64_t ldc);
+
+// The same with op(A) from bf16 rows rounded once: A (M, K), or Aᵀ with A (K, M) when ta; and B
+// from `panels`, or (panels null) from the float32 B (K, N) with rows ldb apart, each thread
+// rounding its own panels' slices as it reaches them; C = the product, overwritten.
+void run_blocked_rows(int64_t M, int64_t N, int64_t K, const BF16Rows& A, bool ta, const uint16_t* panels,
+                      const real* B, int64_t ldb, real* C, int64_t ldc);
 
 // x (n,) -> bf16 (n,), round to nearest even, vectorised; equal to bf16_bits() element by element.
 void to_bf16(const real* x, uint16_t* out, int64_t n);
@@ -44,6 +68,13 @@ void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
 // Its reference: the naive triple loop in double on the bf16-rounded inputs.
 void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,
                    real* C);
+// The backward products of a Linear layer in mixed-precision training, on the gradient rounded once:
+//   C (M, N) = op(A) · B,  op(A) = A (M, K), or Aᵀ with A (K, M) when ta;
+// B packed as op(B)ᵀ (N, K) in bf16 (a weight's cached pack, Tensor::bf16_product_pack), or the
+// float32 B (K, N) row-major, rounded as the loop reaches it (no copy of it is made). Equal bit
+// for bit to gemm_bf16() on the float32 operands.
+void gemm_bf16_rows(bool ta, const BF16Rows& A, const PackedMatrix& B, real* C);
+void gemm_bf16_rows(bool ta, const BF16Rows& A, const real* B, int64_t N, real* C);
 // gemm() in float32, gemm_bf16() in bf16 where the CPU has it (effective_precision()).
 void gemm_in(Precision precision, bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B,
              real beta, real* C);

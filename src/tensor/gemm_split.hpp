@@ -19,10 +19,12 @@ DG_NAMESPACE_BEGIN
 namespace gemm_split {
 
 // fn(p0, p1, t0, t1): this thread's panels [p0, p1) and row tiles [t0, t1), never empty.
+// rows_first: split the row tiles when there are at least 16 per thread, for a loop that converts
+// its rows of A (the bf16 loop rounds each row once then, not once per thread).
 template <class Fn>
-void over_team(int64_t panels, int64_t tiles, double multiply_adds, Fn&& fn) {
+void over_team(int64_t panels, int64_t tiles, double multiply_adds, Fn&& fn, bool rows_first = false) {
   const int nt = omp_in_parallel() || multiply_adds < 5e5 ? 1 : num_threads();
-  const bool split_panels = panels >= 2 * nt;
+  const bool split_panels = rows_first && tiles >= 16 * nt ? false : panels >= 2 * nt;
   auto run = [&](int64_t id, int64_t k) {
     const int64_t p0 = split_panels ? panels * id / k : 0, p1 = split_panels ? panels * (id + 1) / k : panels;
     const int64_t t0 = split_panels ? 0 : tiles * id / k, t1 = split_panels ? tiles : tiles * (id + 1) / k;

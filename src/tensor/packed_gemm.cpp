@@ -5,6 +5,7 @@
 #include <cstring>
 #include <new>
 
+#include "tensor/block_cache.hpp"
 #include "tensor/error.hpp"
 #include "tensor/gemm_bf16.hpp"
 #include "tensor/gemm_tile.hpp"
@@ -13,16 +14,34 @@ DG_NAMESPACE_BEGIN
 
 using namespace packed_gemm;
 
-void PackedMatrix::Free::operator()(void* p) const { std::free(p); }
-
 namespace {
-template <class T>
-T* allocate_panels(size_t alignment, int64_t bytes) {  // bytes: a multiple of alignment, as aligned_alloc wants
-  void* p = std::aligned_alloc(alignment, static_cast<size_t>(bytes));
-  if (!p) throw std::bad_alloc();
-  return static_cast<T*>(p);
+constexpr int64_t kCachedFrom = 64 << 10;  // bytes; the block cache's granule
 }
-}  // namespace
+
+PanelBuffer::PanelBuffer(int64_t bytes) : bytes_((bytes + 63) / 64 * 64) {  // aligned_alloc wants a multiple
+  if (bytes_ == 0) return;
+  if (bytes_ >= kCachedFrom) {
+    p_ = block_cache::allocate(static_cast<size_t>(bytes_));  // page-aligned
+    return;
+  }
+  p_ = std::aligned_alloc(64, static_cast<size_t>(bytes_));
+  if (!p_) throw std::bad_alloc();
+}
+
+PanelBuffer::~PanelBuffer() {
+  if (!p_) return;
+  if (bytes_ >= kCachedFrom) block_cache::release(p_, static_cast<size_t>(bytes_));
+  else std::free(p_);
+}
+
+PanelBuffer& PanelBuffer::operator=(PanelBuffer&& o) noexcept {
+  if (this != &o) {
+    this->~PanelBuffer();
+    p_ = o.p_, bytes_ = o.bytes_;
+    o.p_ = nullptr, o.bytes_ = 0;
+  }
+  return *this;
+}
 
 PackedMatrix::PackedMatrix(const real* W, int64_t N, int64_t K, Precision precision)
     : PackedMatrix(W, N, K, K, 1, precision) {}
@@ -32,13 +51,13 @@ PackedMatrix::PackedMatrix(const real* W, int64_t N, int64_t K, int64_t sn, int6
   DG_CHECK(N > 0 && K > 0, "PackedMatrix: a (", N, ", ", K, ") weight has nothing to pack");
   if (precision_ == Precision::BF16) {
     panels_ = (N + gemm_bf16_kernel::kPanelCols - 1) / gemm_bf16_kernel::kPanelCols;
-    bf16_.reset(allocate_panels<uint16_t>(64, bytes()));
-    gemm_bf16_kernel::pack_panels(W, N, K, sn, sk, bf16_.get());
+    data_ = PanelBuffer(bytes());
+    gemm_bf16_kernel::pack_panels(W, N, K, sn, sk, data_.as<uint16_t>());
     return;
   }
   panels_ = (N + kPanelCols - 1) / kPanelCols;
-  data_.reset(allocate_panels<real>(kVectorBytes, bytes()));
-  real* out = data_.get();
+  data_ = PanelBuffer(bytes());
+  real* out = data_.as<real>();
   for (int64_t p = 0; p < panels_; ++p) {
     const int64_t j0 = p * kPanelCols, nj = std::min<int64_t>(kPanelCols, N - j0);
     real* panel = out + p * K * kPanelCols;  // (K, kPanelCols)

@@ -37,6 +37,30 @@ inline constexpr int kLanes = kVectorBytes / static_cast<int>(sizeof(real));
 inline constexpr int kPanelCols = 2 * kLanes;  // output columns per panel: two vectors
 }  // namespace packed_gemm
 
+// A 64-byte aligned buffer of `bytes` for packed or rounded matrices: from the block cache
+// (tensor/block_cache.hpp) from 64 KiB on, so the packs that training makes every step reuse
+// their blocks instead of page-faulting fresh ones in (or scattering the C heap); from the C
+// heap below that.
+
+class PanelBuffer {
+ public:
+  PanelBuffer() = default;
+  explicit PanelBuffer(int64_t bytes);
+  ~PanelBuffer();
+  PanelBuffer(PanelBuffer&& o) noexcept : p_(o.p_), bytes_(o.bytes_) { o.p_ = nullptr, o.bytes_ = 0; }
+  PanelBuffer& operator=(PanelBuffer&& o) noexcept;
+  PanelBuffer(const PanelBuffer&) = delete;
+  PanelBuffer& operator=(const PanelBuffer&) = delete;
+  template <class T>
+  T* as() const {
+    return static_cast<T*>(p_);
+  }
+
+ private:
+  void* p_ = nullptr;
+  int64_t bytes_ = 0;  // as allocated: a multiple of 64
+};
+
 class PackedMatrix {
  public:
   // W (N, K) row-major.
@@ -49,19 +73,15 @@ class PackedMatrix {
   int64_t cols() const { return k_; }  // K, the reduction depth
   int64_t panels() const { return panels_; }
   // Float32: panel p: (K, kPanelCols), 64-byte aligned.
-  const real* panel(int64_t p) const { return data_.get() + p * k_ * packed_gemm::kPanelCols; }
+  const real* panel(int64_t p) const { return data_.as<real>() + p * k_ * packed_gemm::kPanelCols; }
   // BF16: all panels, (panels, ⌈K/2⌉, gemm_bf16_kernel::kPanelCols, 2), 64-byte aligned.
-  const uint16_t* bf16_panels() const { return bf16_.get(); }
+  const uint16_t* bf16_panels() const { return data_.as<uint16_t>(); }
   int64_t bytes() const;
 
  private:
-  struct Free {
-    void operator()(void* p) const;
-  };
   int64_t n_, k_, panels_;
   Precision precision_;
-  std::unique_ptr<real[], Free> data_;      // float32: (panels, K, kPanelCols)
-  std::unique_ptr<uint16_t[], Free> bf16_;  // bf16: (panels, ⌈K/2⌉, 32, 2)
+  PanelBuffer data_;  // float32: (panels, K, kPanelCols); bf16: (panels, ⌈K/2⌉, 32, 2)
 };
 
 // C (M, N) = A (M, K) · Wᵀ + bias;  A rows are lda apart, C rows ldc apart; bias (N,) or nullptr.

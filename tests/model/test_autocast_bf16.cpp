@@ -90,6 +90,56 @@ TEST_CASE("autocast bf16: linear's forward, dX and dW are the bf16 products") {
   CHECK(dgtest::max_abs_diff(b16.db, f32.db) == 0);  // a reduction of the float32 gradient
 }
 
+TEST_CASE("autocast bf16: the operands rounded once give the bits of the products that round again") {
+  SKIP_WITHOUT_BF16();
+  // linear() rounds W once per step (its cached packs), X once in the forward (kept as panels for
+  // dW) and g once for dX and dW; gemm_bf16() rounds its float32 operands on every call. Odd
+  // widths (padded pairs), a depth past one block (1024) for dW, partial panels and tiles.
+  const int64_t rows = 1101, in = 37, out = 45;
+  const Tensor x = dgtest::random_normal({rows, in}, 21), w = dgtest::random_normal({out, in}, 22);
+  const Tensor b = dgtest::random_normal({out}, 23), r = dgtest::random_normal({rows, out}, 24);
+  const LinearGrads g = linear_grads(x, w, b, r, Precision::BF16);
+  Tensor y = Tensor::empty({rows, out}), dx = Tensor::empty({rows, in}), dw = Tensor::empty({out, in});
+  gemm_bf16(false, true, rows, out, in, x.data(), w.data(), 0, y.data());
+  for (int64_t i = 0; i < rows; ++i)
+    for (int64_t j = 0; j < out; ++j) y[i * out + j] += b[j];
+  gemm_bf16(false, false, rows, in, out, r.data(), w.data(), 0, dx.data());
+  gemm_bf16(true, false, out, in, rows, r.data(), x.data(), 0, dw.data());
+  // The bias enters the forward's sums first, so y may differ from (sum + b) by one rounding.
+  CHECK(relative_error(g.y, y) < 1e-6);
+  CHECK(dgtest::max_abs_diff(g.dx, dx) == 0);
+  CHECK(dgtest::max_abs_diff(g.dw, dw) == 0);  // the cached activation's dW, bit for bit
+}
+
+TEST_CASE("autocast bf16: a weight's cached bf16 pack is dropped when the optimizer writes the weight") {
+  SKIP_WITHOUT_BF16();
+  const int64_t rows = 9, in = 40, out = 33;
+  Var vx(dgtest::random_normal({rows, in}, 31)), vw(dgtest::random_normal({out, in}, 32), true);
+  AdamWOptions o;
+  o.lr = 0.1;
+  AdamW opt({{"weight", vw}}, o);
+  auto forward = [&] {
+    AutocastGuard autocast(Precision::BF16);
+    return linear(vx, vw, Var());
+  };
+  auto expected = [&] {  // the bf16 product of the weight as it is now, rounded afresh
+    Tensor y = Tensor::empty({rows, out});
+    gemm_bf16(false, true, rows, out, in, vx.value().data(), vw.value().data(), 0, y.data());
+    return y;
+  };
+  Var y0 = forward();
+  CHECK(dgtest::max_abs_diff(y0.value(), expected()) == 0);
+  const auto cached = vw.value().bf16_product_pack(false);
+  CHECK(vw.value().bf16_product_pack(false) == cached);  // the forward's pack, kept
+  sum(y0).backward();
+  CHECK(vw.value().bf16_product_pack(true) == vw.value().bf16_product_pack(true));
+  opt.step();  // writes the weight
+  CHECK(vw.value().bf16_product_pack(false) != cached);
+  const Tensor y1 = forward().value();
+  CHECK(dgtest::max_abs_diff(y1, expected()) == 0);  // the new weight's result
+  CHECK(dgtest::max_abs_diff(y1, y0.value()) > 1e-3);
+}
+
 TEST_CASE("autocast bf16: the denoiser's loss and every parameter gradient stay near float32's") {
   SKIP_WITHOUT_BF16();
   const DenoiserConfig cfg = dgtest::trainable_config();
