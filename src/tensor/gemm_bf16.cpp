@@ -91,17 +91,29 @@ using TileFn = void (*)(int64_t, const uint16_t*, int64_t, int64_t, const uint16
 constexpr TileFn kTiles[kTileRows] = {&tile<1>, &tile<2>, &tile<3>, &tile<4>,  &tile<5>,  &tile<6>,
                                       &tile<7>, &tile<8>, &tile<9>, &tile<10>, &tile<11>, &tile<12>};
 
-// Aᵀ stored (K, ·) with rows sk apart: k-rows 2kp and 2kp + 1 of op(A)'s rows [r0, r0 + rows)
-// -> pairs of rows, out[2·(kp·rows + i) + h] = A[r0 + i][k0 + 2kp + h].
-DG_BF16 void convert_pairs_of_rows(const float* A, int64_t sk, int64_t r0, int64_t rows, int64_t k0, int64_t kk,
-                                   uint16_t* out) {
+// 16 values of a k-row as bf16 in the low halves of 32-bit lanes, the masked-off lanes zero: from
+// float32 (rounded here) or from bf16 rounded before.
+struct RoundedLanes {
+  DG_BF16 __m512i operator()(const float* p, __mmask16 m) const { return bf16_lanes(_mm512_maskz_loadu_ps(m, p)); }
+};
+struct BF16Lanes {
+  DG_BF16 __m512i operator()(const uint16_t* p, __mmask16 m) const {
+    return _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
+  }
+};
+
+// A (K, ·) with rows sk apart, op(A) = Aᵀ: k-rows 2kp and 2kp + 1 of op(A)'s rows [r0, r0 + rows)
+// -> pairs of rows, out[2·(kp·rows + i) + h] = A[k0 + 2kp + h][r0 + i]; the pair past kk is zero.
+template <class T, class Lanes>
+DG_BF16 void pairs_of_rows(const T* A, int64_t sk, int64_t r0, int64_t rows, int64_t k0, int64_t kk, uint16_t* out) {
+  const Lanes lanes;
   for (int64_t kp = 0; kp < (kk + 1) / 2; ++kp) {
-    const float* even = A + (k0 + 2 * kp) * sk + r0;
+    const T* even = A + (k0 + 2 * kp) * sk + r0;
     const bool has_odd = 2 * kp + 1 < kk;
     for (int64_t i = 0; i < rows; i += 16) {
       const __mmask16 m = lanes_mask(static_cast<int>(rows - i));
-      const __m512i lo = bf16_lanes(_mm512_maskz_loadu_ps(m, even + i));
-      const __m512i hi = has_odd ? bf16_lanes(_mm512_maskz_loadu_ps(m, even + sk + i)) : _mm512_setzero_si512();
+      const __m512i lo = lanes(even + i, m);
+      const __m512i hi = has_odd ? lanes(even + sk + i, m) : _mm512_setzero_si512();
       _mm512_mask_storeu_epi32(out + 2 * (kp * rows + i), m, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
     }
   }
@@ -119,7 +131,7 @@ void convert_rows(const float* A, int64_t sr, int64_t sk, int64_t r0, int64_t ro
     }
     rs = pairs, ps = 1;
   } else if (sr == 1) {  // Aᵀ stored (K, M): pairs of rows, converted 16 rows at a time
-    convert_pairs_of_rows(A, sk, r0, rows, k0, kk, out);
+    pairs_of_rows<float, RoundedLanes>(A, sk, r0, rows, k0, kk, out);
     rs = 1, ps = rows;
   } else {  // any other strides (not used by the products here): one element at a time
     for (int64_t i = 0; i < rows; ++i)
@@ -129,29 +141,12 @@ void convert_rows(const float* A, int64_t sr, int64_t sk, int64_t r0, int64_t ro
   }
 }
 
-// Rows 2kp and 2kp + 1 of the bf16 (·, ld) matrix b, columns [c0, c0 + n), as 32-bit pairs:
-// out[2·(kp·n + i) + h] = b[(k0 + 2kp + h)·ld + c0 + i]; the pair past the depth kk is zero.
-// Used for op(A) = bᵀ (pairs of rows for the tile).
-DG_BF16 void interleave_row_pairs(const uint16_t* b, int64_t ld, int64_t c0, int64_t n, int64_t k0, int64_t kk,
-                                  uint16_t* out) {
-  for (int64_t kp = 0; kp < (kk + 1) / 2; ++kp) {
-    const uint16_t* even = b + (k0 + 2 * kp) * ld + c0;
-    const bool has_odd = 2 * kp + 1 < kk;
-    for (int64_t i = 0; i < n; i += 16) {
-      const __mmask16 m = lanes_mask(static_cast<int>(n - i));
-      const __m512i lo = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, even + i));
-      const __m512i hi =
-          has_odd ? _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, even + ld + i)) : _mm512_setzero_si512();
-      _mm512_mask_storeu_epi32(out + 2 * (kp * n + i), m, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
-    }
-  }
-}
-
 // Depth [k0, k0 + kk) of the panels [p0, p1) of pack_panels() for W with its k-rows contiguous
 // in j (sn == 1), into out (p1 − p0, ⌈kk/2⌉, kPanelCols, 2): each k-pair slice two vectors of
 // (even | odd << 16) pairs; the padding columns and the odd depth's last half come out zero.
 DG_BF16 void pack_slice_of_float_rows(const real* W, int64_t N, int64_t sk, int64_t k0, int64_t kk, int64_t p0,
                                       int64_t p1, uint16_t* out) {
+  const RoundedLanes lanes;
   const int64_t pairs = (kk + 1) / 2;
   for (int64_t p = p0; p < p1; ++p) {
     const int64_t j0 = p * kPanelCols;
@@ -162,8 +157,8 @@ DG_BF16 void pack_slice_of_float_rows(const real* W, int64_t N, int64_t sk, int6
       uint16_t* dst = out + ((p - p0) * pairs + kp) * 2 * kPanelCols;  // (kPanelCols, 2), 64-byte aligned
       for (int h = 0; h < 2; ++h) {
         const __mmask16 m = lanes_mask(cols - 16 * h);
-        const __m512i lo = bf16_lanes(_mm512_maskz_loadu_ps(m, even + 16 * h));
-        const __m512i hi = has_odd ? bf16_lanes(_mm512_maskz_loadu_ps(m, even + sk + 16 * h)) : _mm512_setzero_si512();
+        const __m512i lo = lanes(even + 16 * h, m);
+        const __m512i hi = has_odd ? lanes(even + sk + 16 * h, m) : _mm512_setzero_si512();
         _mm512_store_si512(dst + 32 * h, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
       }
     }
@@ -215,7 +210,7 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
           block = a.b + r0 * a.ld + k0;
           rs = a.ld / 2, ps = 1;
         } else if (a.b) {
-          interleave_row_pairs(a.b, a.ld, r0, r1 - r0, k0, kk, pairs_bf16.data());
+          pairs_of_rows<uint16_t, BF16Lanes>(a.b, a.ld, r0, r1 - r0, k0, kk, pairs_bf16.data());
           rs = 1, ps = r1 - r0;
         } else {
           convert_rows(a.f, a.sr, a.sk, r0, r1 - r0, k0, kk, pairs_bf16.data(), rs, ps);
