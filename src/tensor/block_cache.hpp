@@ -9,7 +9,8 @@
 // step 3.5× slower.
 //
 // So large buffers are mapped separately and, when freed, kept in a cache keyed by their size
-// (rounded to 64 KiB) for the next request of that size. The free cache is bounded by the
+// (rounded to 64 KiB) for the next request that fits: the smallest free block of at least the
+// request and at most twice it. The free cache is bounded by the
 // peak of large bytes in use, so what the process holds stays within twice its real need.
 #pragma once
 #include <cstddef>

@@ -114,7 +114,7 @@ TEST_CASE("autocast bf16: the operands rounded once give the bits of the product
 TEST_CASE("autocast bf16: a weight's cached bf16 pack is dropped when the optimizer writes the weight") {
   SKIP_WITHOUT_BF16();
   const int64_t rows = 9, in = 40, out = 33;
-  Var vx(dgtest::random_normal({rows, in}, 31)), vw(dgtest::random_normal({out, in}, 32), true);
+  Var vx(dgtest::random_normal({rows, in}, 31), true), vw(dgtest::random_normal({out, in}, 32), true);
   AdamWOptions o;
   o.lr = 0.1;
   AdamW opt({{"weight", vw}}, o);
@@ -122,22 +122,26 @@ TEST_CASE("autocast bf16: a weight's cached bf16 pack is dropped when the optimi
     AutocastGuard autocast(Precision::BF16);
     return linear(vx, vw, Var());
   };
+  const Var& cw = vw;  // reads through it never drop a pack (Storage::data() const)
   auto expected = [&] {  // the bf16 product of the weight as it is now, rounded afresh
     Tensor y = Tensor::empty({rows, out});
-    gemm_bf16(false, true, rows, out, in, vx.value().data(), vw.value().data(), 0, y.data());
+    gemm_bf16(false, true, rows, out, in, vx.value().data(), cw.value().data(), 0, y.data());
     return y;
   };
   Var y0 = forward();
   CHECK(dgtest::max_abs_diff(y0.value(), expected()) == 0);
-  const auto cached = vw.value().bf16_product_pack(false);
-  CHECK(vw.value().bf16_product_pack(false) == cached);  // the forward's pack, kept
   sum(y0).backward();
-  CHECK(vw.value().bf16_product_pack(true) == vw.value().bf16_product_pack(true));
+  const auto cached_t = cw.value().bf16_product_pack(true);  // dX's pack, made by the backward pass
+  CHECK(cw.value().bf16_product_pack(true) == cached_t);     // kept
+  CHECK(dgtest::max_abs_diff(forward().value(), y0.value()) == 0);  // the forward's pack again
+  const auto cached_f = cw.value().bf16_product_pack(false);
+  CHECK(cw.value().bf16_product_pack(false) == cached_f);
   opt.step();  // writes the weight
-  CHECK(vw.value().bf16_product_pack(false) != cached);
   const Tensor y1 = forward().value();
-  CHECK(dgtest::max_abs_diff(y1, expected()) == 0);  // the new weight's result
+  CHECK(dgtest::max_abs_diff(y1, expected()) == 0);  // the new weight's result, not the cached pack's
   CHECK(dgtest::max_abs_diff(y1, y0.value()) > 1e-3);
+  CHECK(cw.value().bf16_product_pack(false) != cached_f);
+  CHECK(cw.value().bf16_product_pack(true) != cached_t);
 }
 
 TEST_CASE("autocast bf16: the denoiser's loss and every parameter gradient stay near float32's") {
