@@ -252,6 +252,13 @@ bool is_feature_file(const std::string& path) {
   return e == ".npy" || e == ".h5" || e == ".hdf5";
 }
 
+std::optional<GuideAgainst> parse_guide_against(const std::string& name) {
+  if (name == "style+seed") return GuideAgainst::StyleSeed;
+  if (name == "style") return GuideAgainst::Style;
+  if (name == "silence") return GuideAgainst::Silence;
+  return std::nullopt;
+}
+
 SampleSettings resolve_settings(const SamplingModel& m, SampleSettings s) {
   // The checkpoint's recommendations for what the command line left unset.
   const RecommendedSampling& r = m.recommended;
@@ -267,8 +274,7 @@ SampleSettings resolve_settings(const SamplingModel& m, SampleSettings s) {
     std::snprintf(buf, sizeof buf, "--guidance %g", s.guidance), note(buf);
   }
   if (!s.given.guide_against && r.guide_against) {
-    const GuideAgainst g = *r.guide_against == "style" ? GuideAgainst::Style
-                           : *r.guide_against == "silence" ? GuideAgainst::Silence : GuideAgainst::StyleSeed;
+    const GuideAgainst g = parse_guide_against(*r.guide_against).value();  // checked when the checkpoint was read
     if (g != s.guide_against && s.guidance != 1.0) note("--guide-against " + *r.guide_against);
     s.guide_against = g;
   }

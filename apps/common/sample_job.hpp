@@ -2,6 +2,7 @@
 // normalised 20 fps features). Jobs share one loaded SamplingModel and the sampler settings.
 #pragma once
 #include <cstdint>
+#include <optional>
 #include <string>
 
 #include "diffusion/sequence_sampler.hpp"
@@ -26,6 +27,8 @@ struct SampleJob {
 // The second pass of --guidance: the condition with style and seed dropped (the reference), with
 // the style dropped, or with silence in place of the speech.
 enum class GuideAgainst { StyleSeed, Style, Silence };
+// "style+seed" | "style" | "silence" (the option's and the checkpoint attribute's spelling); nullopt otherwise.
+std::optional<GuideAgainst> parse_guide_against(const std::string& name);
 
 // Which of the settings below the command line set; the others take the checkpoint's recorded
 // recommendation (SamplingModel::recommended) in resolve_settings, where it has one.

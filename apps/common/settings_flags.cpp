@@ -62,10 +62,9 @@ SampleSettings read_settings_flags(const cxxopts::ParseResult& args) {
   s.guidance = args["guidance"].as<double>();
   DG_USAGE_CHECK(std::isfinite(s.guidance), "--guidance must be a number");
   const std::string against = args["guide-against"].as<std::string>();
-  DG_USAGE_CHECK(against == "style+seed" || against == "style" || against == "silence",
-                 "--guide-against must be style+seed, style or silence, got '", against, "'");
-  s.guide_against = against == "style" ? GuideAgainst::Style : against == "silence" ? GuideAgainst::Silence
-                                                                                     : GuideAgainst::StyleSeed;
+  const std::optional<GuideAgainst> guide = parse_guide_against(against);
+  DG_USAGE_CHECK(guide.has_value(), "--guide-against must be style+seed, style or silence, got '", against, "'");
+  s.guide_against = *guide;
   const std::string cf = args["crossfade"].as<std::string>();
   DG_USAGE_CHECK(cf == "linear" || cf == "dsg", "--crossfade must be linear or dsg, got '", cf, "'");
   s.crossfade = cf == "linear" ? Crossfade::Linear : Crossfade::Dsg;
