@@ -151,6 +151,8 @@ std::vector<Section> schema(Config& c) {
         string_field("audio_normalization", a.audio_normalization, {"none", "zscore"})}},
       {"train",
        {int_field("batch_size", t.batch_size, 1), real_field("lr", t.lr, 0.0, 1.0, true),
+        string_field("lr_decay", t.lr_decay, {"constant", "cosine"}), real_field("lr_final", t.lr_final, 0.0, 1.0),
+        int_field("warmup_steps", t.warmup_steps, 0),
         real_field("weight_decay", t.weight_decay, 0.0, 1.0), real_field("beta1", t.beta1, 0.0, 1.0, false, true),
         real_field("beta2", t.beta2, 0.0, 1.0, false, true), real_field("eps", t.eps, 0.0, 1.0, true),
         int_field("steps", t.steps, 1), real_field("p_style_mask", t.p_style_mask, 0.0, 1.0),
@@ -186,6 +188,10 @@ void validate(Config& c) {
            ": sample.smooth_window must be 0 (no smoothing) or an odd number of frames >= 3, got ", s.smooth_window);
   DG_CHECK(s.smooth_window == 0 || s.smooth_order < s.smooth_window, src, ": sample.smooth_order (", s.smooth_order,
            ") must be less than sample.smooth_window (", s.smooth_window, ")");
+  DG_CHECK(c.train.lr_final <= c.train.lr, src, ": train.lr_final (", c.train.lr_final, ") must not exceed train.lr (",
+           c.train.lr, ")");
+  DG_CHECK(c.train.warmup_steps <= c.train.steps, src, ": train.warmup_steps (", c.train.warmup_steps,
+           ") must not exceed train.steps (", c.train.steps, ")");
   DG_CHECK(c.diffusion.steps <= m.max_timesteps, src, ": diffusion.steps (", c.diffusion.steps,
            ") exceeds model.max_timesteps (", m.max_timesteps, "), the rows of the timestep table");
   // The model's input widths follow the data.

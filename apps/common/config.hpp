@@ -37,6 +37,9 @@ struct DataConfig {
 struct TrainConfig {
   int64_t batch_size = 300;
   double lr = 3e-5;
+  std::string lr_decay = "constant";  // constant | cosine (to lr_final at the last step)
+  double lr_final = 0;                // cosine: the rate at train.steps
+  int64_t warmup_steps = 0;           // linear warm-up to lr over the first steps
   double weight_decay = 0.0;
   double beta1 = 0.9, beta2 = 0.999, eps = 1e-8;  // AdamW
   int64_t steps = 450000;

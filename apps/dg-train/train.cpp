@@ -317,7 +317,7 @@ int train(const cxxopts::ParseResult& args, const std::vector<std::string>& over
       last_mean = loss_sum / loss_count;
       last_mean_steps = loss_count;
       JsonRecord r;
-      r.add("step", step).add("loss", last_mean).add("lr", tc.lr)
+      r.add("step", step).add("loss", last_mean).add("lr", timed.lr)
           .add("samples_per_s", static_cast<double>(loss_count * tc.batch_size) / window_seconds);
       if (root && valid_set && tc.val_every > 0 && step % tc.val_every == 0) {
         const double v = validate();

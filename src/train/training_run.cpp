@@ -27,6 +27,8 @@ TrainingRun::TrainingRun(const DenoiserConfig& config, const TrainingRunOptions&
 TrainStep TrainingRun::step() {
   const AutocastGuard autocast(options.precision);  // the ops record it; their backward passes follow
   TrainStep s;
+  optim.options().lr = options.optim.lr * options.lr_schedule.factor(optim.step_count() + 1);
+  s.lr = optim.options().lr;
   const auto t0 = std::chrono::steady_clock::now();
   std::vector<int64_t> ids = sampler.next_batch();  // (B,) the global batch, the same on every rank
   if (!ranks_) {

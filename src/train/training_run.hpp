@@ -12,6 +12,7 @@
 #include "diffusion/train_checkpoint.hpp"
 #include "diffusion/trainer.hpp"
 #include "diffusion/window_sampler.hpp"
+#include "nn/lr_schedule.hpp"
 #include "train/distributed.hpp"
 #include "train/window_dataset.hpp"
 
@@ -19,6 +20,7 @@ DG_NAMESPACE_BEGIN
 
 struct TrainingRunOptions {
   AdamWOptions optim;
+  LrSchedule lr_schedule;     // each step's rate is optim.lr × lr_schedule.factor(step)
   TrainerOptions conditions;  // condition dropout rates
   DiffusionSpec diffusion;
   int64_t batch_size = 300;
@@ -28,6 +30,7 @@ struct TrainingRunOptions {
 
 struct TrainStep {
   double loss = 0;
+  double lr = 0;            // the rate this step used
   double data_seconds = 0;  // gathering the batch from the dataset
   double step_seconds = 0;  // Trainer::step: noising, masks, forward, backward, AdamW
   // Data-parallel runs only, parts of step_seconds (train/distributed.hpp GradientSum):
@@ -44,7 +47,8 @@ class TrainingRun {
   TrainingRun(const DenoiserConfig& model, const TrainingRunOptions& options, const WindowDataset& train,
               Communicator* ranks = nullptr);
 
-  TrainStep step();  // the next batch of the data order, one trainer step
+  // The next batch of the data order, one trainer step at the schedule's rate for that step.
+  TrainStep step();
 
   // Checkpoints hold the weights, AdamW, the generator and the data order (train_checkpoint.hpp).
   void save(const std::string& path, const std::function<void(H5File&)>& extra = {}) const;

@@ -54,6 +54,18 @@ TEST_CASE("config: errors name the key and the file (with the line)", "[config]"
   CHECK_THROWS_WITH(parse_config("train:\n  velocity_loss: -1\n", "a.yaml"),
                     Contains("train.velocity_loss") && Contains("out of range"));
   CHECK(parse_config("train:\n  velocity_loss: 2.5\n", "a.yaml").train.velocity_loss == 2.5);
+  // The learning-rate schedule.
+  const Config lr = parse_config("train:\n  lr: 1e-3\n  lr_decay: cosine\n  lr_final: 1e-5\n  warmup_steps: 10\n  steps: 100\n", "a.yaml");
+  CHECK(lr.train.lr_decay == "cosine");
+  CHECK(lr.train.lr_final == 1e-5);
+  CHECK(lr.train.warmup_steps == 10);
+  CHECK(parse_config("", "a.yaml").train.lr_decay == "constant");
+  CHECK_THROWS_WITH(parse_config("train:\n  lr_decay: linear\n", "a.yaml"), Contains("train.lr_decay") && Contains("cosine"));
+  CHECK_THROWS_WITH(parse_config("train:\n  lr: 1e-4\n  lr_final: 1e-3\n", "a.yaml"),
+                    Contains("a.yaml") && Contains("train.lr_final") && Contains("must not exceed train.lr"));
+  CHECK_THROWS_WITH(parse_config("train:\n  steps: 10\n  warmup_steps: 11\n", "a.yaml"),
+                    Contains("train.warmup_steps") && Contains("must not exceed train.steps"));
+  CHECK_THROWS_WITH(parse_config("train:\n  warmup_steps: -1\n", "a.yaml"), Contains("train.warmup_steps") && Contains("out of range"));
   // The sample section: how the model is best sampled (recorded in its checkpoints).
   const Config s = parse_config("data:\n  audio_feature: zeggs-logmel81\n  audio_dim: 81\nsample:\n  eta: 1\n  guidance: 1.5\n  guide_against: silence\n  smooth_window: 7\n", "a.yaml");
   CHECK(s.sample.eta == 1.0);

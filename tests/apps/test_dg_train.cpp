@@ -103,6 +103,39 @@ TEST_CASE("dg-train: 20 steps straight equal 10 + --resume + 10 (losses and weig
   CHECK(size > 0);
 }
 
+TEST_CASE("dg-train: train.lr_decay cosine logs each step's rate, and a resumed run continues the curve", "[dg-train]") {
+  const Dir dir("dg_train_lr_decay");
+  write_tiny_dataset(dir / "data.h5");
+  std::ofstream(dir / "tiny.yaml") << tiny_config(dir / "data.h5");
+  const std::string cfg = "--config " + (dir / "tiny.yaml") +
+                          " --set train.lr_decay=cosine --set train.lr_final=1e-4 --set train.warmup_steps=4";
+  const auto a = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "a"));
+  INFO(a.output);
+  REQUIRE(a.exit_code == 0);
+  const auto b1 = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "b") + " --set train.steps=10");
+  REQUIRE(b1.exit_code == 0);
+  const auto b2 = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "b") + " --resume");
+  INFO(b2.output);
+  REQUIRE(b2.exit_code == 0);
+  // The first ten steps of b ran with train.steps = 10, so their rates differ from a's; from
+  // step 11 on b's rates are a's (the same schedule of 20 steps).
+  std::ifstream in(dir / "a/train_log.jsonl"), in_b(dir / "b/train_log.jsonl");
+  std::vector<double> rates, rates_b;
+  for (std::string l; std::getline(in, l);) rates.push_back(std::stod(l.substr(l.find("\"lr\": ") + 6)));
+  for (std::string l; std::getline(in_b, l);) rates_b.push_back(std::stod(l.substr(l.find("\"lr\": ") + 6)));
+  REQUIRE(rates.size() == 20);
+  REQUIRE(rates_b.size() == 20);
+  for (int step = 1; step <= 20; ++step) {
+    INFO("step " << step);
+    const double expected = step <= 4 ? 1e-3 * step / 4
+                                      : 1e-4 + 0.9e-3 * 0.5 * (1 + std::cos(M_PI * (step - 4) / 16.0));
+    CHECK(rates[step - 1] == Approx(expected).epsilon(1e-9));
+    if (step > 10) CHECK(rates_b[step - 1] == Approx(expected).epsilon(1e-9));
+  }
+  CHECK(rates[19] == Approx(1e-4).epsilon(1e-9));
+  CHECK(rates_b[9] == Approx(1e-4).epsilon(1e-9));  // b's first part ended its own 10-step curve
+}
+
 TEST_CASE("dg-train: SIGTERM stops with a checkpoint that resumes", "[dg-train]") {
   const Dir dir("dg_train_signal");
   write_tiny_dataset(dir / "data.h5");
