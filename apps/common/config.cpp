@@ -152,7 +152,7 @@ std::vector<Section> schema(Config& c) {
       {"train",
        {int_field("batch_size", t.batch_size, 1), real_field("lr", t.lr, 0.0, 1.0, true),
         string_field("lr_decay", t.lr_decay, {"constant", "cosine"}), real_field("lr_final", t.lr_final, 0.0, 1.0),
-        int_field("warmup_steps", t.warmup_steps, 0),
+        int_field("warmup_steps", t.warmup_steps, 0), real_field("ema_decay", t.ema_decay, 0.0, 1.0, false, true),
         real_field("weight_decay", t.weight_decay, 0.0, 1.0), real_field("beta1", t.beta1, 0.0, 1.0, false, true),
         real_field("beta2", t.beta2, 0.0, 1.0, false, true), real_field("eps", t.eps, 0.0, 1.0, true),
         int_field("steps", t.steps, 1), real_field("p_style_mask", t.p_style_mask, 0.0, 1.0),

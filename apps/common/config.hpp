@@ -45,6 +45,7 @@ struct TrainConfig {
   int64_t steps = 450000;
   double p_style_mask = 0.1;  // Bernoulli probability of dropping the style, per sample
   double p_seed_mask = 0.1;   // ... and, independently, the seed
+  double ema_decay = 0;       // > 0: checkpoints hold an exponential moving average of the weights
   double velocity_loss = 0;   // weight of the frame-difference term of the loss (0 = the reference's x0 loss)
   int64_t seed = 0;           // data order, timesteps, noise, masks, dropout, initialisation
   // "bf16": mixed precision, the Linear products with bf16 inputs and float32 sums (float32

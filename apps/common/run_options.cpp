@@ -10,6 +10,7 @@ TrainingRunOptions training_run_options(const Config& config) {
                              tc.warmup_steps, tc.steps};
   o.conditions = TrainerOptions{tc.p_style_mask, tc.p_seed_mask, tc.velocity_loss};
   o.diffusion = DiffusionSpec{config.diffusion.schedule, config.diffusion.steps};
+  o.ema_decay = tc.ema_decay;
   o.batch_size = tc.batch_size;
   o.seed = static_cast<uint64_t>(tc.seed);
   o.precision = parse_precision(tc.precision, config.source + ": train.precision");

@@ -284,6 +284,7 @@ int train(const cxxopts::ParseResult& args, const std::vector<std::string>& over
 
   // ---- the loop ----
   const auto validate = [&] {
+    const auto averaged = run_state.averaged_weights();  // the model the checkpoints hold
     return validation_loss(run_state.trainer, *valid_set, tc.batch_size, tc.val_batches, static_cast<uint64_t>(tc.seed));
   };
   std::optional<JsonlLog> log;

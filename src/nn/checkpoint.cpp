@@ -11,9 +11,6 @@
 
 DG_NAMESPACE_BEGIN
 
-namespace {
-// Reads every tensor below `group` into `targets` (name -> tensor to fill), reporting all
-// missing, unexpected and mis-shaped names at once.
 void read_named_tensors(const H5File& f, const std::string& group, const std::vector<std::pair<std::string, Tensor>>& targets,
                         const std::string& what) {
   std::set<std::string> stored;
@@ -41,6 +38,7 @@ void read_named_tensors(const H5File& f, const std::string& group, const std::ve
   }
 }
 
+namespace {
 std::vector<std::pair<std::string, Tensor>> model_tensors(const Denoiser& model) {
   std::vector<std::pair<std::string, Tensor>> out;
   for (auto& [name, p] : model.named_parameters()) out.emplace_back(name, p.value());

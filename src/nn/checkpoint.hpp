@@ -34,6 +34,12 @@ void load_model_weights(const H5File& file, Denoiser& model);
 // Builds the model its configuration describes and loads its weights.
 std::unique_ptr<Denoiser> load_denoiser(const std::string& path);
 
+// Reads every tensor below `group` into `targets` (name -> tensor to fill), reporting all
+// missing, unexpected and mis-shaped names at once (`what` names them: "parameters", ...), and
+// refusing a non-finite value by name and index.
+void read_named_tensors(const H5File& file, const std::string& group,
+                        const std::vector<std::pair<std::string, Tensor>>& targets, const std::string& what);
+
 bool has_optimizer_state(const H5File& file);
 // Restores moments, step and hyper-parameters; names and shapes checked like the weights.
 void load_optimizer_state(const H5File& file, AdamW& optim);

@@ -22,6 +22,7 @@ TrainingRun::TrainingRun(const DenoiserConfig& config, const TrainingRunOptions&
     batch_share(o.batch_size, ranks_->rank(), ranks_->size());  // checks that every rank gets a sample
     gradient_sum_ = std::make_unique<GradientSum>(optim, *ranks_);
   }
+  if (o.ema_decay > 0) average_ = std::make_unique<WeightAverage>(model.named_parameters(), o.ema_decay);
 }
 
 TrainStep TrainingRun::step() {
@@ -36,6 +37,7 @@ TrainStep TrainingRun::step() {
     s.data_seconds = seconds_since(t0);
     const auto t1 = std::chrono::steady_clock::now();
     s.loss = trainer.step(batch);
+    if (average_) average_->update(optim.step_count());
     s.step_seconds = seconds_since(t1);
     return s;
   }
@@ -51,6 +53,7 @@ TrainStep TrainingRun::step() {
   const double fraction = static_cast<double>(share.count) / static_cast<double>(B);
   sum.begin(fraction);
   s.loss = trainer.step_share(batch, {share.first, B}, &sum);
+  if (average_) average_->update(optim.step_count());  // the same sums on every rank: the same average
   s.step_seconds = seconds_since(t1);
   s.exchange_seconds = sum.exchange_seconds - exchange0;
   s.overlapped = static_cast<double>(sum.values_overlapped - overlapped0) /
@@ -62,13 +65,33 @@ DataOrderState TrainingRun::data_order() const {
   return {train_.size(), options.batch_size, order_seed_, sampler.epoch(), sampler.cursor()};
 }
 
-void TrainingRun::save(const std::string& path, const std::function<void(H5File&)>& extra) const {
-  save_training_checkpoint(path, model, optim, rng, options.diffusion, data_order(), extra);
+namespace {
+constexpr const char* kLiveWeights = "/train/weights";
+}
+
+void TrainingRun::save(const std::string& path, const std::function<void(H5File&)>& extra) {
+  const AveragedWeights averaged = averaged_weights();  // the model holds the averages while it writes
+  save_training_checkpoint(path, model, optim, rng, options.diffusion, data_order(), [&](H5File& f) {
+    if (average_) {
+      f.create_group(kLiveWeights);
+      for (const auto& [name, live] : average_->other_copies()) f.write(std::string(kLiveWeights) + "/" + name, live);
+      f.set_attr("/train", "ema_decay", average_->decay());
+    }
+    if (extra) extra(f);
+  });
 }
 
 void TrainingRun::resume(const H5File& file) {
   const DataOrderState s = load_training_checkpoint(file, model, optim, rng, options.diffusion,
                                                     {train_.size(), options.batch_size, order_seed_, 0, 0});
+  // The model now holds the file's /model: its averages if it kept them, which become ours,
+  // and the live weights go into the model; without an average of our own they are dropped.
+  if (average_) average_->reset_to_weights();
+  if (file.exists(kLiveWeights)) {
+    std::vector<std::pair<std::string, Tensor>> weights;
+    for (auto& [name, p] : model.named_parameters()) weights.emplace_back(name, p.value());
+    read_named_tensors(file, kLiveWeights, weights, "live weights");
+  }
   sampler.set_state(s.epoch, s.cursor);
   optim.options() = options.optim;
 }

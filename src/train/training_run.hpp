@@ -13,6 +13,7 @@
 #include "diffusion/trainer.hpp"
 #include "diffusion/window_sampler.hpp"
 #include "nn/lr_schedule.hpp"
+#include "nn/weight_average.hpp"
 #include "train/distributed.hpp"
 #include "train/window_dataset.hpp"
 
@@ -25,6 +26,9 @@ struct TrainingRunOptions {
   DiffusionSpec diffusion;
   int64_t batch_size = 300;
   uint64_t seed = 0;  // split by derive_seed into initialisation, training draws and data order
+  // > 0: keep an exponential moving average of the weights with this decay (nn/weight_average.hpp);
+  // checkpoints then hold it as the model and the live weights beside it.
+  double ema_decay = 0;
   Precision precision = Precision::Float32;  // of the training step's Linear products (autograd/autocast.hpp)
 };
 
@@ -51,9 +55,29 @@ class TrainingRun {
   TrainStep step();
 
   // Checkpoints hold the weights, AdamW, the generator and the data order (train_checkpoint.hpp).
-  void save(const std::string& path, const std::function<void(H5File&)>& extra = {}) const;
-  // Restores all of that from `file`; AdamW then uses this run's options (e.g. another lr).
+  // With a weight average, /model holds the averages (what every sampler reads) and
+  // /train/weights/<name> the live weights that training continues from.
+  void save(const std::string& path, const std::function<void(H5File&)>& extra = {});
+  // Restores all of that from `file`; AdamW then uses this run's options (e.g. another lr). A
+  // run with a weight average resumed from a checkpoint without one starts its average at the
+  // resumed weights; a run without one resumed from a checkpoint with one continues from the live
+  // weights (the averages are dropped).
   void resume(const H5File& file);
+
+  // While it lives the model holds the averaged weights (for validation and checkpoints); a
+  // no-op without a weight average.
+  class AveragedWeights {
+   public:
+    explicit AveragedWeights(WeightAverage* a) : a_(a) { if (a_) a_->swap(); }
+    ~AveragedWeights() { if (a_) a_->swap(); }
+    AveragedWeights(const AveragedWeights&) = delete;
+    AveragedWeights& operator=(const AveragedWeights&) = delete;
+
+   private:
+    WeightAverage* a_;
+  };
+  AveragedWeights averaged_weights() { return AveragedWeights(average_.get()); }
+  const WeightAverage* weight_average() const { return average_.get(); }
   DataOrderState data_order() const;
 
   const TrainingRunOptions options;
@@ -68,6 +92,7 @@ class TrainingRun {
   uint64_t order_seed_;
   Communicator* ranks_;
   std::unique_ptr<GradientSum> gradient_sum_;  // with more than one rank
+  std::unique_ptr<WeightAverage> average_;     // with options.ema_decay > 0
 };
 
 // The mean loss over the first `batches` batches of `valid` (batch_size windows each, fewer

@@ -136,6 +136,72 @@ TEST_CASE("dg-train: train.lr_decay cosine logs each step's rate, and a resumed 
   CHECK(rates_b[9] == Approx(1e-4).epsilon(1e-9));  // b's first part ended its own 10-step curve
 }
 
+namespace {
+std::vector<std::vector<real>> group_values(const std::string& file, const std::string& group) {
+  H5File f(file, H5File::Mode::Read);
+  std::vector<std::vector<real>> out;
+  for (const auto& n : f.datasets_below(group)) out.push_back(f.read(n).to_vector());
+  return out;
+}
+}  // namespace
+
+TEST_CASE("dg-train: train.ema_decay checkpoints the averaged weights beside the live ones, which train as without it",
+          "[dg-train]") {
+  const Dir dir("dg_train_ema");
+  write_tiny_dataset(dir / "data.h5");
+  std::ofstream(dir / "tiny.yaml") << tiny_config(dir / "data.h5");
+  const std::string cfg = "--config " + (dir / "tiny.yaml");
+  const std::string ema = " --set train.ema_decay=0.8";
+  const auto run = [&](const std::string& args) {
+    const auto r = dgtest::run_program("dg-train", cfg + args);
+    INFO(r.output);
+    REQUIRE(r.exit_code == 0);
+  };
+  run(" --set train.output_dir=" + (dir / "plain"));
+  run(ema + " --set train.output_dir=" + (dir / "ema"));
+  // 10 steps with the average, resumed for 10 more with it; and resumed without it / with it
+  // after 10 steps the other way.
+  run(ema + " --set train.output_dir=" + (dir / "ema_resumed") + " --set train.steps=10");
+  run(ema + " --set train.output_dir=" + (dir / "ema_resumed") + " --resume");
+  run(ema + " --set train.output_dir=" + (dir / "ema_then_plain") + " --set train.steps=10");
+  run(" --set train.output_dir=" + (dir / "ema_then_plain") + " --resume");
+  run(" --set train.output_dir=" + (dir / "plain_then_ema") + " --set train.steps=10");
+  run(ema + " --set train.output_dir=" + (dir / "plain_then_ema") + " --resume");
+  const std::string last = "/ckpt-00000020.h5";
+  const auto plain = group_values(dir / "plain" + last, "/model");
+  REQUIRE(!plain.empty());
+  // The average does not change training: the live weights are the plain run's, bit for bit.
+  CHECK(group_values(dir / "ema" + last, "/train/weights") == plain);
+  CHECK(group_values(dir / "ema_then_plain" + last, "/model") == plain);
+  CHECK(group_values(dir / "plain_then_ema" + last, "/train/weights") == plain);
+  // /model is the average: not the live weights, and a resumed run continues it exactly.
+  const auto averaged = group_values(dir / "ema" + last, "/model");
+  CHECK(averaged != plain);
+  CHECK(group_values(dir / "ema_resumed" + last, "/model") == averaged);
+  CHECK(group_values(dir / "ema_resumed" + last, "/train/weights") == plain);
+  // An average started at step 10 differs from one started at step 0; a plain checkpoint has no
+  // live-weights group.
+  CHECK(group_values(dir / "plain_then_ema" + last, "/model") != averaged);
+  H5File fe(dir / "ema" + last, H5File::Mode::Read), fp(dir / "plain" + last, H5File::Mode::Read);
+  CHECK(fe.attr_double("/train", "ema_decay") == 0.8);
+  CHECK_FALSE(fp.exists("/train/weights"));
+  // The losses are the same (training), the validation losses are the average's.
+  CHECK(losses_of(dir / "plain/train_log.jsonl") == losses_of(dir / "ema/train_log.jsonl"));
+  const auto validation = [](const std::string& log) {
+    std::ifstream in(log);
+    std::vector<double> v;
+    for (std::string l; std::getline(in, l);)
+      if (l.find("\"val_loss\": ") != std::string::npos) v.push_back(std::stod(l.substr(l.find("\"val_loss\": ") + 12)));
+    return v;
+  };
+  const auto vp = validation(dir / "plain/train_log.jsonl"), ve = validation(dir / "ema/train_log.jsonl");
+  REQUIRE(vp.size() == 4);
+  REQUIRE(ve.size() == 4);
+  int differing_validation = 0;
+  for (size_t i = 0; i < vp.size(); ++i) differing_validation += vp[i] != ve[i];
+  CHECK(differing_validation == 4);
+}
+
 TEST_CASE("dg-train: SIGTERM stops with a checkpoint that resumes", "[dg-train]") {
   const Dir dir("dg_train_signal");
   write_tiny_dataset(dir / "data.h5");
