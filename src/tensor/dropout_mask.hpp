@@ -7,6 +7,7 @@
 #pragma once
 #include <cstdint>
 
+#include "tensor/cpu_isa.hpp"
 #include "tensor/rng.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -22,8 +23,10 @@ struct DropoutMask {
   // of the batch-first tensor the mask covers; with a batch share set on gen (data-parallel
   // training) local element i is element first + i of the whole batch's tensor.
   static DropoutMask draw(Generator& gen, double p, bool training, int64_t numel = -1);
-  // out[k] = scale or 0 for elements begin + k, k < n.
+  // out[k] = scale or 0 for elements begin + k, k < n, on the active_isa() kernel.
   void fill(int64_t begin, int64_t n, real* out) const;
+  // The same on one variant (tensor/cpu_isa.hpp): every variant gives the same values.
+  void fill(int64_t begin, int64_t n, real* out, Isa isa) const;
   bool keep(int64_t i) const;  // one element (the reference kernels)
 };
 

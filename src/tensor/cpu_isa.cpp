@@ -1,0 +1,60 @@
+#include "tensor/cpu_isa.hpp"
+
+#include <cstdlib>
+
+#include "tensor/error.hpp"
+
+DG_NAMESPACE_BEGIN
+
+const char* isa_name(Isa isa) {
+  switch (isa) {
+    case Isa::AVX2: return "avx2";
+    case Isa::AVX512: return "avx512";
+    default: return "generic";
+  }
+}
+
+Isa parse_isa(const std::string& text, const std::string& what) {
+  if (text == "generic") return Isa::Generic;
+  if (text == "avx2") return Isa::AVX2;
+  if (text == "avx512") return Isa::AVX512;
+  DG_FAIL(what, ": unknown instruction set '", text, "' (expected generic, avx2 or avx512)");
+}
+
+bool isa_available(Isa isa) {
+#if defined(__x86_64__)
+  switch (isa) {
+    case Isa::AVX2: return __builtin_cpu_supports("x86-64-v3");
+    case Isa::AVX512: return __builtin_cpu_supports("x86-64-v4");
+    default: return true;
+  }
+#else
+  return isa == Isa::Generic;
+#endif
+}
+
+std::vector<Isa> available_isas() {
+  std::vector<Isa> out;
+  for (Isa isa : {Isa::Generic, Isa::AVX2, Isa::AVX512})
+    if (isa_available(isa)) out.push_back(isa);
+  return out;
+}
+
+namespace {
+Isa choose_isa() {
+  const char* forced = std::getenv("DG_FORCE_ISA");
+  if (forced && *forced) {
+    const Isa isa = parse_isa(forced, "DG_FORCE_ISA");
+    DG_CHECK(isa_available(isa), "DG_FORCE_ISA=", forced, ": this CPU cannot run the ", forced, " kernels");
+    return isa;
+  }
+  return available_isas().back();
+}
+}  // namespace
+
+Isa active_isa() {
+  static const Isa isa = choose_isa();
+  return isa;
+}
+
+DG_NAMESPACE_END
