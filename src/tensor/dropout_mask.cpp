@@ -91,65 +91,66 @@ void expand_generic(uint64_t bits, real scale, real* out) {
 }
 
 #if defined(__x86_64__)
-// ---- AVX-512 (x86-64-v4): sixteen 32-bit lanes, four registers of calls in flight ------------
-// Philox needs 32×32 → 64-bit products: VPMULUDQ multiplies the even lanes; the odd lanes
-// shifted down give the others (a 64-bit VPMULLQ per lane would do twice the work).
+// ---- AVX-512 (x86-64-v4): eight calls per register, in 64-bit lanes ------------------------
+// Philox needs 32×32 → 64-bit products: VPMULUDQ gives them from the low halves of 64-bit lanes
+// (a VPMULLQ per lane would be a slower instruction for the same product). Each 64-bit lane holds
+// one call's word in its low half; the high half is left as garbage that no multiply reads
+// (VPMULUDQ ignores it) and that the compare at the end drops, so a round is two multiplies,
+// two shifts and two three-way xors per eight calls.
 // GCC 12 warns falsely inside its own AVX-512 shift and multiply intrinsics (their
 // _mm512_undefined_epi32() source operand).
 #pragma GCC diagnostic ignored "-Wuninitialized"
 #define DG_AVX512 DG_TARGET_AVX512
 #define DG_AVX2 DG_TARGET_AVX2
 
-// hi, lo: the high and low 32 bits of c·m in each lane.
-DG_AVX512 inline void mul_hi_lo_avx512(__m512i c, __m512i m, __m512i& hi, __m512i& lo) {
-  const __m512i even = _mm512_mul_epu32(c, m), odd = _mm512_mul_epu32(_mm512_srli_epi64(c, 32), m);
-  hi = _mm512_mask_mov_epi32(_mm512_srli_epi64(even, 32), 0xAAAA, odd);
-  lo = _mm512_mask_mov_epi32(even, 0xAAAA, _mm512_slli_epi64(odd, 32));
+// Bit l: call l's word < threshold, unsigned, for the calls 0..7 in `lo` and 8..15 in `hi`
+// (their words in the low halves of 64-bit lanes).
+DG_AVX512 inline uint64_t below_avx512(__m512i lo, __m512i hi, __m512i threshold) {
+  const __m512i low_halves = _mm512_setr_epi32(0, 2, 4, 6, 8, 10, 12, 14, 16, 18, 20, 22, 24, 26, 28, 30);
+  return _mm512_cmplt_epu32_mask(_mm512_permutex2var_epi32(lo, low_halves, hi), threshold);
 }
 
-// G chunks (16 calls each, one register per Philox word) from call0 on.
+// G chunks of 16 calls (two registers of eight calls each per Philox word) from call0 on.
 template <int G>
 DG_AVX512 inline void keep_chunks_avx512(uint64_t call0, uint64_t key, uint32_t threshold, uint64_t* bits) {
-  const __m512i iota = _mm512_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14, 15);
-  const __m512i m0 = _mm512_set1_epi32(static_cast<int>(kM0)), m1 = _mm512_set1_epi32(static_cast<int>(kM1));
-  __m512i c0[G], c1[G], c2[G], c3[G];
-  for (int g = 0; g < G; ++g) {
-    const uint64_t base = call0 + static_cast<uint64_t>(g * kCallsPerChunk);
-    const __m512i lo = _mm512_set1_epi32(static_cast<int>(static_cast<uint32_t>(base)));
-    const __m512i hi = _mm512_set1_epi32(static_cast<int>(static_cast<uint32_t>(base >> 32)));
-    c0[g] = _mm512_add_epi32(lo, iota);
-    const __mmask16 carry = _mm512_cmplt_epu32_mask(c0[g], lo);  // the low word wrapped
-    c1[g] = _mm512_mask_add_epi32(hi, carry, hi, _mm512_set1_epi32(1));
-    c2[g] = c3[g] = _mm512_setzero_si512();
+  constexpr int V = 2 * G;
+  const __m512i iota = _mm512_setr_epi64(0, 1, 2, 3, 4, 5, 6, 7);
+  const __m512i m0 = _mm512_set1_epi64(kM0), m1 = _mm512_set1_epi64(kM1);
+  __m512i c0[V], c1[V], c2[V], c3[V];
+  for (int v = 0; v < V; ++v) {
+    const __m512i ctr = _mm512_add_epi64(_mm512_set1_epi64(static_cast<long long>(call0 + 8 * v)), iota);
+    c0[v] = ctr;  // the low word (the high half is ignored)
+    c1[v] = _mm512_srli_epi64(ctr, 32);
+    c2[v] = c3[v] = _mm512_setzero_si512();
   }
   uint32_t k0 = static_cast<uint32_t>(key), k1 = static_cast<uint32_t>(key >> 32);
   for (int round = 0; round < 10; ++round) {
-    const __m512i kb0 = _mm512_set1_epi32(static_cast<int>(k0)), kb1 = _mm512_set1_epi32(static_cast<int>(k1));
-    for (int g = 0; g < G; ++g) {
-      __m512i hi0, lo0, hi1, lo1;
-      mul_hi_lo_avx512(c0[g], m0, hi0, lo0);
-      mul_hi_lo_avx512(c2[g], m1, hi1, lo1);
-      c0[g] = _mm512_ternarylogic_epi32(hi1, c1[g], kb0, 0x96);  // three-way xor
-      c2[g] = _mm512_ternarylogic_epi32(hi0, c3[g], kb1, 0x96);
-      c1[g] = lo1;
-      c3[g] = lo0;
+    const __m512i kb0 = _mm512_set1_epi64(k0), kb1 = _mm512_set1_epi64(k1);
+    for (int v = 0; v < V; ++v) {
+      const __m512i p0 = _mm512_mul_epu32(c0[v], m0), p1 = _mm512_mul_epu32(c2[v], m1);
+      c0[v] = _mm512_ternarylogic_epi64(_mm512_srli_epi64(p1, 32), c1[v], kb0, 0x96);  // three-way xor
+      c2[v] = _mm512_ternarylogic_epi64(_mm512_srli_epi64(p0, 32), c3[v], kb1, 0x96);
+      c1[v] = p1;  // low halves: the products' low words
+      c3[v] = p0;
     }
     k0 += kW0;
     k1 += kW1;
   }
   const __m512i t = _mm512_set1_epi32(static_cast<int>(threshold));
   for (int g = 0; g < G; ++g) {
-    // Lane l of word j's compare is element 4·l + j: deposit each 16-bit mask at stride 4.
-    bits[g] = _pdep_u64(_mm512_cmplt_epu32_mask(c0[g], t), 0x1111111111111111ull) |
-              _pdep_u64(_mm512_cmplt_epu32_mask(c1[g], t), 0x2222222222222222ull) |
-              _pdep_u64(_mm512_cmplt_epu32_mask(c2[g], t), 0x4444444444444444ull) |
-              _pdep_u64(_mm512_cmplt_epu32_mask(c3[g], t), 0x8888888888888888ull);
+    const int a = 2 * g, b = 2 * g + 1;
+    // Lane l's compare of word j is element 4·l + j: each 16-bit mask is deposited at stride 4.
+    bits[g] = _pdep_u64(below_avx512(c0[a], c0[b], t), 0x1111111111111111ull) |
+              _pdep_u64(below_avx512(c1[a], c1[b], t), 0x2222222222222222ull) |
+              _pdep_u64(below_avx512(c2[a], c2[b], t), 0x4444444444444444ull) |
+              _pdep_u64(below_avx512(c3[a], c3[b], t), 0x8888888888888888ull);
   }
 }
 
 DG_AVX512 void keep_bits_avx512(uint64_t call0, int64_t chunks, uint64_t key, uint32_t threshold, uint64_t* bits) {
   int64_t c = 0;
-  for (; c + 4 <= chunks; c += 4) keep_chunks_avx512<4>(call0 + c * kCallsPerChunk, key, threshold, bits + c);
+  // Two chunks in flight: 16 registers of state (four at a time were slower: spills).
+  for (; c + 2 <= chunks; c += 2) keep_chunks_avx512<2>(call0 + c * kCallsPerChunk, key, threshold, bits + c);
   for (; c < chunks; ++c) keep_chunks_avx512<1>(call0 + c * kCallsPerChunk, key, threshold, bits + c);
 }
 
