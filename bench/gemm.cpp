@@ -50,7 +50,8 @@ double gflops_of(const GemmShape& s, Precision precision, double* cpu = nullptr)
   Tensor A = Tensor::empty({s.M * s.K}), B = Tensor::empty({s.K * s.N}), C = Tensor::zeros({s.M * s.N});
   g.normal(A.data(), A.numel());
   g.normal(B.data(), B.numel());
-  auto product = precision == Precision::BF16 ? &gemm_bf16 : &gemm;
+  using Product = void (*)(bool, bool, int64_t, int64_t, int64_t, const real*, const real*, real, real*);
+  const Product product = precision == Precision::BF16 ? &gemm_bf16 : static_cast<Product>(&gemm);
   auto call = [&] { product(s.ta, s.tb, s.M, s.N, s.K, A.data(), B.data(), 0, C.data()); };
   const double flop = 2.0 * s.M * s.N * s.K;
   const double sec = bench::time_per_call(call, 0.4);

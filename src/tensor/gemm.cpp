@@ -5,6 +5,7 @@
 #include <memory>
 #include <vector>
 
+#include "tensor/error.hpp"
 #include "tensor/gemm_split.hpp"
 #include "tensor/gemm_tile.hpp"
 #include "tensor/packed_gemm.hpp"
@@ -57,6 +58,12 @@ void gemm_one(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, 
 // C element is computed by one thread in a fixed order, so the result does not depend on the
 // thread count (gemm_split.hpp). Inside a parallel region the product runs on the calling thread.
 void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta, real* C) {
+  gemm(ta, tb, M, N, K, A, B, beta, C, active_isa());
+}
+
+void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta, real* C,
+          Isa isa) {
+  DG_CHECK(isa_available(isa), "gemm: this CPU cannot run the ", isa_name(isa), " kernel");
   if (M == 0 || N == 0) return;
   if (K == 0 || (beta != real(0) && beta != real(1))) {
     for (int64_t i = 0; i < M * N; ++i) C[i] = beta == real(0) ? real(0) : C[i] * beta;
@@ -64,24 +71,26 @@ void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, cons
   }
   std::unique_ptr<PackedMatrix> packed;
   if (tb) packed = std::make_unique<PackedMatrix>(B, N, K);  // Bᵀ k-major
-  gemm_tile::run_blocked(M, N, K, A, ta ? 1 : K, ta ? M : 1, packed.get(), B, nullptr, beta != real(0), C, N);
+  gemm_tile::run_blocked(M, N, K, A, ta ? 1 : K, ta ? M : 1, packed.get(), B, nullptr, beta != real(0), C, N, isa);
 }
 
 namespace gemm_tile {
 
 void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const PackedMatrix* packed,
-                 const real* B, const real* bias, bool accumulate, real* C, int64_t ldc) {
+                 const real* B, const real* bias, bool accumulate, real* C, int64_t ldc, Isa isa) {
   using namespace packed_gemm;
   if (M <= 0 || N <= 0 || K <= 0) return;
-  const int64_t panels = (N + kPanelCols - 1) / kPanelCols, tiles = (M + kTileRows - 1) / kTileRows;
+  const Kernel& kernel = gemm_tile::kernel(isa);
+  const int64_t tile_rows = kernel.rows;
+  const int64_t panels = (N + kPanelCols - 1) / kPanelCols, tiles = (M + tile_rows - 1) / tile_rows;
   constexpr int64_t kBlockTiles = 8;
   // Depth blocks keep a strided B's slice in L1. A packed panel is contiguous and streams well
   // whole, and one pass over the depth saves re-reading C between blocks.
   const int64_t kDepthBlock = packed ? K : 256;
   gemm_split::over_team(panels, tiles, static_cast<double>(M) * N * K, [&](int64_t p0, int64_t p1, int64_t t0,
                                                                          int64_t t1) {
-    const Vec zero[2] = {};
-    Vec bias_panel[2];
+    alignas(64) const real zero[kPanelCols] = {};
+    alignas(64) real bias_panel[kPanelCols];  // (kPanelCols,) this panel's bias, zero-padded
     std::vector<real> edge;  // (kDepthBlock, kPanelCols): the partial last panel of an unpacked B
     for (int64_t k0 = 0; k0 < K; k0 += kDepthBlock) {
       const int64_t kk = std::min(kDepthBlock, K - k0);
@@ -101,16 +110,15 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
           if (packed) bp = packed->panel(p) + k0 * kPanelCols, ldb = kPanelCols;
           else if (cols < kPanelCols) bp = edge.data(), ldb = kPanelCols;
           else bp = B + k0 * N + j0, ldb = N;
-          const Vec* init = zero;  // the bias enters with the first depth block
+          const real* init = zero;  // the bias enters with the first depth block
           if (bias && k0 == 0) {
-            alignas(kVectorBytes) real pad[kPanelCols] = {};
-            std::copy(bias + j0, bias + j0 + cols, pad);
-            std::memcpy(bias_panel, pad, sizeof pad);
+            std::fill(bias_panel + cols, bias_panel + kPanelCols, real(0));
+            std::copy(bias + j0, bias + j0 + cols, bias_panel);
             init = bias_panel;
           }
           for (int64_t t = tb0; t < tb1; ++t) {
-            const int64_t r0 = t * kTileRows, rows = std::min<int64_t>(kTileRows, M - r0);
-            kTiles[rows - 1](kk, A + r0 * sr + k0 * sk, sr, sk, bp, ldb, init, accumulate || k0 > 0,
+            const int64_t r0 = t * tile_rows, rows = std::min<int64_t>(tile_rows, M - r0);
+            kernel.tile[rows - 1](kk, A + r0 * sr + k0 * sk, sr, sk, bp, ldb, init, accumulate || k0 > 0,
                              C + r0 * ldc + j0, ldc, static_cast<int>(cols));
           }
         }

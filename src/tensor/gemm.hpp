@@ -5,16 +5,20 @@
 //         = Aᵀ    with A stored (K, M), lda = M     when  ta
 //   op(B) likewise with B stored (K, N) or (N, K).
 //
-// gemm() runs our register-tile kernel (gemm_tile.hpp), threaded over our team when called
+// gemm() runs our register-tile kernel (gemm_tile.hpp; its variant for this CPU), threaded over our team when called
 // outside a parallel region; gemm_ref() is the naive triple loop the tests compare it with.
 #pragma once
 #include <cstdint>
 
+#include "tensor/cpu_isa.hpp"
 #include "tensor/real.hpp"
 
 DG_NAMESPACE_BEGIN
 
 void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta, real* C);
+// The same on one variant of the micro-kernel (tensor/cpu_isa.hpp; tests, dg-bench).
+void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta, real* C,
+          Isa isa);
 void gemm_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,
               real* C);
 

@@ -77,11 +77,16 @@ int64_t PackedMatrix::bytes() const {
 
 void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, const real* bias, real* C,
                  int64_t ldc) {
+  gemm_packed(M, A, lda, W, bias, C, ldc, active_isa());
+}
+
+void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, const real* bias, real* C,
+                 int64_t ldc, Isa isa) {
   if (W.precision() == Precision::BF16) {
     gemm_bf16_kernel::run_blocked(M, W.rows(), W.cols(), A, lda, 1, W.bf16_panels(), bias, false, C, ldc);
     return;
   }
-  gemm_tile::run_blocked(M, W.rows(), W.cols(), A, lda, 1, &W, nullptr, bias, false, C, ldc);
+  gemm_tile::run_blocked(M, W.rows(), W.cols(), A, lda, 1, &W, nullptr, bias, false, C, ldc, isa);
 }
 
 void gemm_packed_ref(int64_t M, const real* A, int64_t lda, const real* W, int64_t N, int64_t K, const real* bias,

@@ -5,10 +5,11 @@
 // all 9 M weights costs as much as a fifth of the arithmetic. PackedMatrix does it once: W is
 // cut into panels of kPanelCols output columns, each stored k-major — panel p holds
 // W[p·kPanelCols + j][k] at [k][j], zero-padded past N — so the micro-kernel streams one panel
-// with two vector loads per k while it broadcasts kTileRows rows of A against it.
+// with two vector loads per k while it broadcasts a tile of A's rows against it.
 //
-// The kernel is written with GCC vector extensions, so it compiles to AVX-512, AVX or SSE
-// (and to doubles for the f64 build); gemm_packed_ref() is the naive loop beside it.
+// The kernel is written with GCC vector extensions, and compiled for AVX-512, AVX2 and the
+// build's own target, chosen at run time (tensor/cpu_isa.hpp); gemm_packed_ref() is the naive
+// loop beside it.
 //
 // Packed with Precision::BF16 (on a CPU with AVX512-BF16; elsewhere the pack falls back to
 // float32, see precision()), the panels hold bf16 k-pairs for the VDPBF16PS kernel
@@ -19,22 +20,15 @@
 #include <memory>
 
 #include "tensor/bf16.hpp"
+#include "tensor/cpu_isa.hpp"
 
 DG_NAMESPACE_BEGIN
 
 namespace packed_gemm {
-#if defined(__AVX512F__)
-inline constexpr int kVectorBytes = 64;
-inline constexpr int kTileRows = 12;  // 24 accumulators + 2 panel vectors + 1 broadcast of 32 registers
-#elif defined(__AVX__)
-inline constexpr int kVectorBytes = 32;
-inline constexpr int kTileRows = 6;  // 12 accumulators + 3 of 16 registers
-#else
-inline constexpr int kVectorBytes = 16;
-inline constexpr int kTileRows = 6;
-#endif
-inline constexpr int kLanes = kVectorBytes / static_cast<int>(sizeof(real));
-inline constexpr int kPanelCols = 2 * kLanes;  // output columns per panel: two vectors
+// The panel layout, the same for every variant of the micro-kernel (gemm_tile.hpp, chosen at run
+// time): 128 bytes of columns, two AVX-512 vectors (four AVX2 or eight SSE vectors, in passes).
+inline constexpr int kPanelCols = 128 / static_cast<int>(sizeof(real));
+inline constexpr int kMaxTileRows = 12;  // the tallest variant's tile (AVX-512: 24 accumulators of 32 registers)
 }  // namespace packed_gemm
 
 // A 64-byte aligned buffer of `bytes` for packed or rounded matrices: from the block cache
@@ -88,6 +82,9 @@ class PackedMatrix {
 // In W's precision (a bf16 pack rounds A to bf16 and accumulates in float32). Threaded over (panel, row tile) pairs on the team when called outside a parallel region.
 void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, const real* bias, real* C,
                  int64_t ldc);
+// The same on one variant of the float32 micro-kernel (tests, dg-bench; a bf16 pack ignores it).
+void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, const real* bias, real* C,
+                 int64_t ldc, Isa isa);
 // The same from the unpacked W (N, K), one multiply-add at a time in double.
 void gemm_packed_ref(int64_t M, const real* A, int64_t lda, const real* W, int64_t N, int64_t K, const real* bias,
                      real* C, int64_t ldc);

@@ -16,7 +16,7 @@ using dgtest::random_normal;
 
 TEST_CASE("packed gemm: matches the naive product on edge tiles, partial panels and the model's shapes") {
   using packed_gemm::kPanelCols;
-  using packed_gemm::kTileRows;
+  constexpr int kTileRows = packed_gemm::kMaxTileRows;
   // M below, at and past a tile; N below, at and past a panel; K down to 1.
   const std::tuple<int, int, int> shapes[] = {
       {1, 1, 1},        {1, 192, 9128}, {kTileRows - 1, kPanelCols + 3, 7}, {kTileRows, kPanelCols, 5},
