@@ -3,7 +3,7 @@
 // reference keep(i), beside PyTorch's Bernoulli draw of the same size in the same run.
 //
 // The fill lengths are the model's: an attention pair's (L, L) probabilities (L = 89), a GELU
-// block of 1024 and a LayerNorm row of 256; a bf16 DSG training step makes about 3·10⁸ mask
+// block of 1024 and a LayerNorm row of 256; a DSG training step (batch 64) makes about 2·10⁸ mask
 // elements (forward and the backward's regeneration).
 #include <cmath>
 #include <cstdio>
