@@ -57,7 +57,7 @@ TEST_CASE("dropout mask: counters whose low 32-bit word wraps inside a chunk") {
   }
 }
 
-TEST_CASE("dropout mask: variants agree with each other and keep the rate; inactive masks keep all") {
+TEST_CASE("dropout mask: variants agree with each other and keep the rate, inactive masks keep all") {
   Generator g(9);
   const DropoutMask m = DropoutMask::draw(g, 0.25, true);
   const int64_t n = 50000;

@@ -41,7 +41,7 @@ TEST_CASE("gemm variants: every available variant matches the naive product, eve
           }
 }
 
-TEST_CASE("gemm variants: packed products with a bias match the reference; AVX-512 and AVX2 agree bit for bit") {
+TEST_CASE("gemm variants: packed products with a bias match the reference, and AVX-512 and AVX2 agree bit for bit") {
   const std::vector<Isa> isas = available_isas();
   for (auto [M, N, K] : kShapes)
     for (bool bias : {false, true}) {
