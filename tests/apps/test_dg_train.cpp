@@ -334,7 +334,8 @@ TEST_CASE("dg-train -> dg-sample: a 100-step model is sampled with its own sched
   const auto train = dgtest::run_program(
       "dg-train", std::string(DG_SOURCE_DIR) + "/configs/quickstart.yaml --set data.dataset=" + (dir / "data.h5") +
                       " --set train.output_dir=" + (dir / "run") + " --set diffusion.steps=100 --set train.steps=2" +
-                      " --set train.batch_size=4 --set train.val_every=0 --set train.log_every=1");
+                      " --set train.batch_size=4 --set train.val_every=0 --set train.log_every=1" +
+                      " --set sample.guidance=1.5");  // a value of its own, whatever the quick start's
   INFO(train.output);
   REQUIRE(train.exit_code == 0);
   const std::string ck = dir / "run/ckpt-00000002.h5";
@@ -342,7 +343,7 @@ TEST_CASE("dg-train -> dg-sample: a 100-step model is sampled with its own sched
     H5File f(ck, H5File::Mode::Read);
     CHECK(f.attr_int("/diffusion", "steps") == 100);
     CHECK(f.attr_string("/diffusion", "schedule") == "cosine");
-    // The quick start's sample section, recorded for the sampler.
+    // The quick start's sample section (with the guidance set above), recorded for the sampler.
     CHECK(f.attr_double("/", "sample_eta") == 1.0);
     CHECK(f.attr_double("/", "sample_guidance") == 1.5);
     CHECK(f.attr_string("/", "sample_guide_against") == "silence");
