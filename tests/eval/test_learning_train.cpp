@@ -61,10 +61,12 @@ std::vector<double> logged_losses(const std::string& run) {
 
 // The learning figures every trained model of this test must reach (dg-sample's defaults, i.e.
 // the checkpoint's recommended sampler settings). Measured (deterministic for this code and
-// seed): float32 speech r 0.30 against a control of 0.04, posture 0.47, all groups 0.31, FD 20;
-// bf16 speech r 0.40 (control 0.06), posture 0.64, all groups 0.67; the classifier gives 0.83
-// on the recordings. An untrained model gives speech r near its control and the emotions at
-// chance (1/6; 36 samples, so one standard error is 0.06).
+// seed), with the quick start's weight average and guidance 2: float32 speech r 0.40 against a
+// control of 0.00, posture 0.61, all groups 0.50, FD 69; bf16 speech r 0.46 (control 0.01),
+// posture 0.53, all groups 0.53; the classifier gives 0.83 on the recordings. (Before the weight
+// average: float32 r 0.30, posture 0.47, all 0.31; bf16 0.40, 0.64, 0.67.) An untrained model
+// gives speech r near its control and the emotions at chance (1/6; 36 samples, so one standard
+// error is 0.06): each threshold is at least two standard errors below both precisions' values.
 void check_learned(const std::string& checkpoint, const std::string& dataset) {
   REQUIRE(fs::exists(checkpoint));
   const dg::SamplingModel model = dg::load_sampling_model(checkpoint);
@@ -76,12 +78,12 @@ void check_learned(const std::string& checkpoint, const std::string& dataset) {
   // The data itself: the wrist speed follows the loudness.
   REQUIRE(r.get("speech_r_truth") > 0.5);
   // The samples: the beats follow their own speech, clear of the control (another clip's speech).
-  CHECK(r.get("speech_r") >= 0.15);
-  CHECK(r.get("speech_r") - r.get("speech_r_control") >= 0.1);
+  CHECK(r.get("speech_r") >= 0.25);
+  CHECK(r.get("speech_r") - r.get("speech_r_control") >= 0.2);
   // Emotion: the posture classifier names the emotion asked for well above chance.
   CHECK(r.get("emotion_accuracy_truth") >= 0.75);
-  CHECK(r.get("emotion_accuracy_posture") >= 0.35);
-  CHECK(r.get("emotion_accuracy") >= 0.25);
+  CHECK(r.get("emotion_accuracy_posture") >= 0.4);
+  CHECK(r.get("emotion_accuracy") >= 0.35);
 }
 
 }  // namespace
