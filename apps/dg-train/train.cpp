@@ -11,9 +11,11 @@
 // and the checkpoints, which are those of one process and resume at any rank count.
 #include <cxxopts.hpp>
 
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -261,10 +263,14 @@ int train(const cxxopts::ParseResult& args, const std::vector<std::string>& over
   }
   const std::string config_file = (fs::path(tc.output_dir) / "config.yaml").string();
   if (root) write_atomically(config_file, [&](const std::string& tmp) {
+    errno = 0;
     std::ofstream out(tmp);
     out << "# the effective configuration of this run (" << config.source << " with the command line's --set)\n"
         << to_yaml(config);
-    DG_CHECK(out.good(), "cannot write ", config_file);
+    out.flush();
+    // The stream's failure keeps the write's errno (a full disk: "No space left on device").
+    DG_CHECK(out.good(), "cannot write ", config_file, ": ", errno != 0 ? std::strerror(errno) : "write failed",
+             " (free some space, or set another train.output_dir)");
   });
   std::cout << "configuration: " << config_file << "\n";
   DG_CHECK(start <= tc.steps, "the checkpoint is at step ", start, ", beyond train.steps = ", tc.steps);

@@ -24,8 +24,14 @@ Isa parse_isa(const std::string& text, const std::string& what) {
 bool isa_available(Isa isa) {
 #if defined(__x86_64__)
   switch (isa) {
-    case Isa::AVX2: return __builtin_cpu_supports("x86-64-v3");
-    case Isa::AVX512: return __builtin_cpu_supports("x86-64-v4");
+    // The features of DG_TARGET_AVX2 / DG_TARGET_AVX512 (cpu_isa.hpp), named one by one: clang 14
+    // (the fuzz build) does not know the "x86-64-v3"/"-v4" level names.
+    case Isa::AVX2:
+      return __builtin_cpu_supports("avx2") && __builtin_cpu_supports("fma") && __builtin_cpu_supports("bmi") &&
+             __builtin_cpu_supports("bmi2");
+    case Isa::AVX512:
+      return isa_available(Isa::AVX2) && __builtin_cpu_supports("avx512f") && __builtin_cpu_supports("avx512bw") &&
+             __builtin_cpu_supports("avx512dq") && __builtin_cpu_supports("avx512vl");
     default: return true;
   }
 #else
