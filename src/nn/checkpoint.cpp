@@ -38,13 +38,11 @@ void read_named_tensors(const H5File& f, const std::string& group, const std::ve
   }
 }
 
-namespace {
 std::vector<std::pair<std::string, Tensor>> model_tensors(const Denoiser& model) {
   std::vector<std::pair<std::string, Tensor>> out;
   for (auto& [name, p] : model.named_parameters()) out.emplace_back(name, p.value());
   return out;
 }
-}  // namespace
 
 void save_checkpoint(const std::string& path, const Denoiser& model, const AdamW* optim, const Generator* rng,
                      const std::function<void(H5File&)>& extra) {

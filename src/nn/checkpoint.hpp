@@ -40,6 +40,9 @@ std::unique_ptr<Denoiser> load_denoiser(const std::string& path);
 void read_named_tensors(const H5File& file, const std::string& group,
                         const std::vector<std::pair<std::string, Tensor>>& targets, const std::string& what);
 
+// (dotted name, value) of every parameter: the targets read_named_tensors fills.
+std::vector<std::pair<std::string, Tensor>> model_tensors(const Denoiser& model);
+
 bool has_optimizer_state(const H5File& file);
 // Restores moments, step and hyper-parameters; names and shapes checked like the weights.
 void load_optimizer_state(const H5File& file, AdamW& optim);

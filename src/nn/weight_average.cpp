@@ -22,7 +22,8 @@ double WeightAverage::factor(int64_t step) const {
 
 void WeightAverage::update(int64_t step) {
   DG_CHECK(!swapped_, "weight average: update() while the averages are in the model");
-  const real d = static_cast<real>(factor(step)), rest = static_cast<real>(1.0 - factor(step));
+  const double f = factor(step);
+  const real d = static_cast<real>(f), rest = static_cast<real>(1.0 - f);
   for (Slot& s : slots_) {
     const real* w = static_cast<const Tensor&>(s.param.value()).data();  // (numel,) reading keeps its packs
     real* a = s.other.data();                                              // (numel,)

@@ -88,9 +88,7 @@ void TrainingRun::resume(const H5File& file) {
   // and the live weights go into the model; without an average of our own they are dropped.
   if (average_) average_->reset_to_weights();
   if (file.exists(kLiveWeights)) {
-    std::vector<std::pair<std::string, Tensor>> weights;
-    for (auto& [name, p] : model.named_parameters()) weights.emplace_back(name, p.value());
-    read_named_tensors(file, kLiveWeights, weights, "live weights");
+    read_named_tensors(file, kLiveWeights, model_tensors(model), "live weights");
   }
   sampler.set_state(s.epoch, s.cursor);
   optim.options() = options.optim;
