@@ -164,7 +164,7 @@ std::vector<Section> schema(Config& c) {
         int_field("checkpoint_every", t.checkpoint_every, 1), int_field("keep_last", t.keep_last, 1),
         string_field("output_dir", t.output_dir)}},
       {"sample",
-       {real_field("eta", s.eta, 0.0, 10.0), real_field("guidance", s.guidance, -100.0, 100.0),
+       {int_field("steps", s.steps, 0), real_field("eta", s.eta, 0.0, 10.0), real_field("guidance", s.guidance, -100.0, 100.0),
         string_field("guide_against", s.guide_against, {"style+seed", "style", "silence"}),
         int_field("smooth_window", s.smooth_window, 0, 201), int_field("smooth_order", s.smooth_order, 0, 200)}},
   };
@@ -184,6 +184,8 @@ void validate(Config& c) {
   DG_CHECK(s.guide_against != "silence" || s.guidance == 1.0 || c.data.audio_feature == "zeggs-logmel81", src,
            ": sample.guide_against: silence finds the pauses by the built-in feature's energy, but data.audio_feature is '",
            c.data.audio_feature, "' (set sample.guidance: 1 or another sample.guide_against)");
+  DG_CHECK(s.steps <= c.diffusion.steps, src, ": sample.steps (", s.steps, ") exceeds diffusion.steps (",
+           c.diffusion.steps, "), the steps the model is trained for");
   DG_CHECK(s.smooth_window == 0 || (s.smooth_window >= 3 && s.smooth_window % 2 == 1), src,
            ": sample.smooth_window must be 0 (no smoothing) or an odd number of frames >= 3, got ", s.smooth_window);
   DG_CHECK(s.smooth_window == 0 || s.smooth_order < s.smooth_window, src, ": sample.smooth_order (", s.smooth_order,

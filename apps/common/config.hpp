@@ -65,6 +65,7 @@ struct TrainConfig {
 // dg-eval use them wherever their command line does not set the option. The defaults are the
 // programs' own (the reference's sampler).
 struct SampleConfig {
+  int64_t steps = 0;                      // DDIM steps; 0 = dg-sample's default (50, at most diffusion.steps)
   double eta = 0;                         // DDIM η (0 = deterministic, 1 = ancestral noise level)
   double guidance = 1;                    // γ of --guidance (1 = one conditional pass)
   std::string guide_against = "style+seed";  // style+seed | style | silence

@@ -265,6 +265,12 @@ SampleSettings resolve_settings(const SamplingModel& m, SampleSettings s) {
   std::string applied;
   const auto note = [&applied](const std::string& what) { applied += (applied.empty() ? "" : ", ") + what; };
   char buf[96];
+  if (s.sampler.steps == 0 && r.steps && s.sampler.kind == SamplerKind::Ddim) {
+    DG_CHECK(*r.steps <= m.diffusion.steps, m.path, ": attribute sample_steps (", *r.steps, ") exceeds the ",
+             m.diffusion.steps, " steps of its diffusion");
+    s.sampler.steps = *r.steps;
+    std::snprintf(buf, sizeof buf, "--steps %lld", static_cast<long long>(s.sampler.steps)), note(buf);
+  }
   if (!s.given.eta && r.eta && s.sampler.kind == SamplerKind::Ddim && *r.eta != s.sampler.eta) {
     s.sampler.eta = *r.eta;
     std::snprintf(buf, sizeof buf, "--eta %g", s.sampler.eta), note(buf);

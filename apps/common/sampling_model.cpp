@@ -44,6 +44,10 @@ namespace {
 // the command-line options are.
 RecommendedSampling read_recommended_sampling(const H5File& f, const std::string& checkpoint) {
   RecommendedSampling r;
+  if (f.has_attr("/", "sample_steps")) {
+    r.steps = f.attr_int("/", "sample_steps");
+    DG_CHECK(*r.steps >= 1, checkpoint, ": attribute sample_steps is ", *r.steps, ", not >= 1");
+  }
   if (f.has_attr("/", "sample_eta")) {
     r.eta = f.attr_double("/", "sample_eta");
     DG_CHECK(std::isfinite(*r.eta) && *r.eta >= 0, checkpoint, ": attribute sample_eta is ", *r.eta, ", not >= 0");

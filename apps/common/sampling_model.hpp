@@ -17,8 +17,8 @@
 //                                     /stats/audio/{mean,std}; "none" or absent: fed as computed
 //   /sampling/emotion_seeds (S, N, D) each emotion's mean normalised seed over its training
 //                                     windows (dg-train writes it); absent: clip 0 starts from zeros
-//   root attrs sample_eta, sample_guidance, sample_guide_against, sample_smooth_window,
-//              sample_smooth_order    how to sample the model (its training config's `sample`
+//   root attrs sample_steps, sample_eta, sample_guidance, sample_guide_against,
+//              sample_smooth_window, sample_smooth_order    how to sample the model (its training config's `sample`
 //                                     section): the defaults of the options the command line
 //                                     does not set; absent (imported models): the programs' own
 #pragma once
@@ -41,6 +41,7 @@ enum class SpeechSource {
 
 // A checkpoint's recorded sampler settings; each is unset where the checkpoint has none.
 struct RecommendedSampling {
+  std::optional<int64_t> steps;              // DDIM steps
   std::optional<double> eta, guidance;
   std::optional<std::string> guide_against;  // style+seed | style | silence
   std::optional<int64_t> smooth_window;      // 0 = no smoothing

@@ -16,7 +16,7 @@ void add_settings_flags(cxxopts::Options& opts) {
     ("checkpoint", "checkpoint (HDF5) with weights, statistics, skeleton and diffusion schedule", cxxopts::value<std::string>(), "CK.h5")
     ("sampler", "ddim (the recommended setting) | ddpm (ancestral; the reference walks all 1000 steps)",
      cxxopts::value<std::string>()->default_value("ddim"))
-    ("steps", "sampling steps (default: 50 for ddim, all T of the model's diffusion for ddpm); fewer than T "
+    ("steps", "sampling steps (default: 50 for ddim *, all T of the model's diffusion for ddpm); fewer than T "
               "respace the schedule", cxxopts::value<int64_t>(), "N")
     ("eta", "DDIM eta (0 = deterministic, 1 = ancestral noise level) *", cxxopts::value<double>()->default_value("0"))
     ("guidance", "gamma against the masked condition (1 = one conditional pass) *", cxxopts::value<double>()->default_value("1"))

@@ -58,6 +58,7 @@ void write_run_metadata(H5File& ck, const Config& config, const std::string& dat
   ck.set_attr("/", "audio_normalization", config.data.audio_normalization);
   // How to sample this model (the config's sample section): dg-sample's defaults for it.
   const SampleConfig& s = config.sample;
+  if (s.steps > 0) ck.set_attr("/", "sample_steps", s.steps);  // else dg-sample's own default
   ck.set_attr("/", "sample_eta", s.eta);
   ck.set_attr("/", "sample_guidance", s.guidance);
   ck.set_attr("/", "sample_guide_against", s.guide_against);

@@ -79,6 +79,11 @@ TEST_CASE("config: errors name the key and the file (with the line)", "[config]"
   CHECK_THROWS_WITH(parse_config("sample:\n  guide_against: audio\n", "a.yaml"),
                     Contains("sample.guide_against") && Contains("silence"));
   CHECK_THROWS_WITH(parse_config("sample:\n  eta: -1\n", "a.yaml"), Contains("sample.eta") && Contains("out of range"));
+  CHECK(parse_config("", "a.yaml").sample.steps == 0);  // dg-sample's own default
+  CHECK(parse_config("sample:\n  steps: 100\n", "a.yaml").sample.steps == 100);
+  CHECK_THROWS_WITH(parse_config("sample:\n  steps: -1\n", "a.yaml"), Contains("sample.steps") && Contains("out of range"));
+  CHECK_THROWS_WITH(parse_config("diffusion:\n  steps: 100\nsample:\n  steps: 101\n", "a.yaml"),
+                    Contains("a.yaml") && Contains("sample.steps (101) exceeds diffusion.steps (100)"));
   CHECK_THROWS_WITH(parse_config("data:\n  audio_feature: precomputed\nsample:\n  guidance: 2\n  guide_against: silence\n", "a.yaml"),
                     Contains("sample.guide_against: silence") && Contains("data.audio_feature is 'precomputed'"));
   CHECK(parse_config("data:\n  load: stream\n", "a.yaml").data.load == "stream");

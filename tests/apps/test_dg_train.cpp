@@ -335,7 +335,7 @@ TEST_CASE("dg-train -> dg-sample: a 100-step model is sampled with its own sched
       "dg-train", std::string(DG_SOURCE_DIR) + "/configs/quickstart.yaml --set data.dataset=" + (dir / "data.h5") +
                       " --set train.output_dir=" + (dir / "run") + " --set diffusion.steps=100 --set train.steps=2" +
                       " --set train.batch_size=4 --set train.val_every=0 --set train.log_every=1" +
-                      " --set sample.guidance=1.5");  // a value of its own, whatever the quick start's
+                      " --set sample.guidance=1.5 --set sample.steps=20");  // values of its own, whatever the quick start's
   INFO(train.output);
   REQUIRE(train.exit_code == 0);
   const std::string ck = dir / "run/ckpt-00000002.h5";
@@ -348,6 +348,7 @@ TEST_CASE("dg-train -> dg-sample: a 100-step model is sampled with its own sched
     CHECK(f.attr_double("/", "sample_guidance") == 1.5);
     CHECK(f.attr_string("/", "sample_guide_against") == "silence");
     CHECK(f.attr_int("/", "sample_smooth_window") == 7);
+    CHECK(f.attr_int("/", "sample_steps") == 20);
   }
   const std::string speech = dir / "takes/valid/042_Neutral_1.wav";
   const std::string common = "--checkpoint " + ck + " --audio " + speech + " --emotion Neutral --seed 3 --threads 2 --no-progress";
@@ -355,14 +356,17 @@ TEST_CASE("dg-train -> dg-sample: a 100-step model is sampled with its own sched
   INFO(a.output);
   REQUIRE(a.exit_code == 0);
   CHECK_THAT(a.output, Catch::Contains("x 100 ddpm steps"));  // ddpm walks the model's whole T = 100
-  // The checkpoint's recommendations, said once (η is DDIM's: not applied to ddpm).
+  // The checkpoint's recommendations, said once (η and the steps are DDIM's: not applied to ddpm).
   CHECK_THAT(a.output, Catch::Contains("sampling with --guidance 1.5, --guide-against silence, --smooth-window 7") &&
                            Catch::Contains("recommends"));
   const auto too_many = dgtest::run_program("dg-sample", common + " --sampler ddpm --steps 101 --out " + (dir / "x.bvh"));
   CHECK(too_many.exit_code == 1);
   CHECK_THAT(too_many.output, Catch::Contains("trained for a 100-step diffusion; use at most 100 steps"));
   const auto ddim = dgtest::run_program("dg-sample", common + " --out " + (dir / "d.bvh"));
-  CHECK_THAT(ddim.output, Catch::Contains("x 50 ddim steps"));  // the default sampler
+  CHECK_THAT(ddim.output, Catch::Contains("x 20 ddim steps"));  // the default sampler, the recommended steps
+  CHECK_THAT(ddim.output, Catch::Contains("sampling with --steps 20, --eta 1, --guidance 1.5"));
+  const auto thirty = dgtest::run_program("dg-sample", common + " --steps 30 --out " + (dir / "g.bvh"));
+  CHECK_THAT(thirty.output, Catch::Contains("x 30 ddim steps"));  // the command line wins
 
   // The same job in-process with the stored schedule gives the same bytes; with the 1000-step
   // schedule dg-sample used to assume, other bytes.
@@ -401,6 +405,17 @@ TEST_CASE("dg-train -> dg-sample: a 100-step model is sampled with its own sched
   CHECK(kept.guidance == 1.0);
   CHECK(!kept.smooth);
   CHECK(kept.sampler.eta == 1.0);  // DDIM (the default sampler) takes the recommended η
+  CHECK(kept.sampler.steps == 20);  // and its steps
+  // Recorded steps that do not fit the model's diffusion: refused, naming the attribute.
+  {
+    H5File f(ck, H5File::Mode::ReadWrite);
+    f.set_attr("/", "sample_steps", int64_t{500});
+    f.close();
+  }
+  const auto bad = dgtest::run_program("dg-sample", common + " --out " + (dir / "x.bvh"));
+  CHECK(bad.exit_code == 1);
+  CHECK_THAT(bad.output, Catch::Contains(ck) && Catch::Contains("attribute sample_steps (500) exceeds the 100 steps"));
+  CHECK(!fs::exists(dir / "x.bvh"));
 }
 
 TEST_CASE("dg-train: a batch larger than the train split is refused with the key to change", "[dg-train]") {
