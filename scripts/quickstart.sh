@@ -41,9 +41,8 @@ echo "checkpoint: $(ls "$RUN"/ckpt-*.h5 | tail -1)"
 
 CKPT=$(ls "$RUN"/ckpt-*.h5 | tail -1)
 SPEECH=$(ls "$DATA"/takes/valid/*_Happy_*.wav | head -1)
-echo "== sampling: $SPEECH as Happy, 50-step DDIM (dg-sample) =="
-"$BIN/dg-sample" --checkpoint "$CKPT" --audio "$SPEECH" --emotion Happy --sampler ddim --steps 50 \
-  --out "$RUN/happy.bvh" --no-progress
+echo "== sampling: $SPEECH as Happy, as the checkpoint recommends (dg-sample) =="
+"$BIN/dg-sample" --checkpoint "$CKPT" --audio "$SPEECH" --emotion Happy --out "$RUN/happy.bvh" --no-progress
 "$BIN/dg-render" "$RUN/happy.bvh" --audio "$SPEECH" -o "$RUN/happy.mp4"
 echo "wrote $RUN/happy.bvh and, drawn with its speech, $RUN/happy.mp4"
 

@@ -61,16 +61,18 @@ std::vector<double> logged_losses(const std::string& run) {
 
 // The learning figures every trained model of this test must reach (dg-sample's defaults, i.e.
 // the checkpoint's recommended sampler settings). Measured (deterministic for this code and
-// seed), with the quick start's weight average and guidance 2: float32 speech r 0.40 against a
-// control of 0.00, posture 0.61, all groups 0.50, FD 69; bf16 speech r 0.46 (control 0.01),
-// posture 0.53, all groups 0.53; the classifier gives 0.83 on the recordings. (Before the weight
-// average: float32 r 0.30, posture 0.47, all 0.31; bf16 0.40, 0.64, 0.67.) An untrained model
+// seed), with the quick start's weight average, guidance 2 and 100 DDIM steps: float32 speech r
+// 0.42 against a control of 0.00, posture 0.61, all groups 0.64, FD 69; bf16 speech r 0.50
+// (control −0.03), posture 0.50, all groups 0.44; the classifier gives 0.83 on the recordings.
+// (With 50 DDIM steps: float32 r 0.40, posture 0.61, all 0.50; bf16 0.46, 0.53, 0.53. Before the
+// weight average: float32 r 0.30, posture 0.47, all 0.31; bf16 0.40, 0.64, 0.67.) An untrained model
 // gives speech r near its control and the emotions at chance (1/6; 36 samples, so one standard
-// error is 0.06): each threshold is at least two standard errors below both precisions' values.
+// error is 0.06): each emotion threshold is at least three standard errors above chance and 1.5
+// below both precisions' values (bf16's all groups, 0.44, is the closest), the speech ones more.
 void check_learned(const std::string& checkpoint, const std::string& dataset) {
   REQUIRE(fs::exists(checkpoint));
   const dg::SamplingModel model = dg::load_sampling_model(checkpoint);
-  dg::LearningRunOptions o;  // dg-sample's defaults: DDIM 50 steps, smoothing on
+  dg::LearningRunOptions o;  // dg-sample's defaults: the checkpoint's recommended sampler
   o.settings.progress = false;
   const dg::LearningReport r = dg::run_learning_eval(model, dataset, o);
   std::cout << checkpoint << ":\n" << dg::format_learning_report(r) << std::flush;  // kept in the ctest log
