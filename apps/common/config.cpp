@@ -164,7 +164,8 @@ std::vector<Section> schema(Config& c) {
         int_field("checkpoint_every", t.checkpoint_every, 1), int_field("keep_last", t.keep_last, 1),
         string_field("output_dir", t.output_dir)}},
       {"sample",
-       {int_field("steps", s.steps, 0), real_field("eta", s.eta, 0.0, 10.0), real_field("guidance", s.guidance, -100.0, 100.0),
+       {int_field("steps", s.steps, 0), real_field("eta", s.eta, 0.0, 10.0),
+        real_field("guidance", s.guidance, -100.0, 100.0),
         string_field("guide_against", s.guide_against, {"style+seed", "style", "silence"}),
         int_field("smooth_window", s.smooth_window, 0, 201), int_field("smooth_order", s.smooth_order, 0, 200)}},
   };

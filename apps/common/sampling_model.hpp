@@ -18,7 +18,8 @@
 //   /sampling/emotion_seeds (S, N, D) each emotion's mean normalised seed over its training
 //                                     windows (dg-train writes it); absent: clip 0 starts from zeros
 //   root attrs sample_steps, sample_eta, sample_guidance, sample_guide_against,
-//              sample_smooth_window, sample_smooth_order    how to sample the model (its training config's `sample`
+//              sample_smooth_window, sample_smooth_order
+//                                     how to sample the model (its training config's `sample`
 //                                     section): the defaults of the options the command line
 //                                     does not set; absent (imported models): the programs' own
 #pragma once
