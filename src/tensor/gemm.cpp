@@ -83,10 +83,17 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
   const Kernel& kernel = gemm_tile::kernel(isa);
   const int64_t tile_rows = kernel.rows;
   const int64_t panels = (N + kPanelCols - 1) / kPanelCols, tiles = (M + tile_rows - 1) / tile_rows;
-  constexpr int64_t kBlockTiles = 8;
   // Depth blocks keep a strided B's slice in L1. A packed panel is contiguous and streams well
   // whole, and one pass over the depth saves re-reading C between blocks.
   const int64_t kDepthBlock = packed ? K : 256;
+  // Row tiles per block. A packed weight is read from memory once per block: an inference
+  // product (a WavLM layer's 4–16 MB weights against 219 rows) is bound by that stream, so the
+  // block takes all the rows while they stay within kRowBlockBytes (L2 and part of L3; 10 %
+  // faster than 8 tiles at those shapes). A B read in place (depth blocks of 256) keeps 8.
+  constexpr int64_t kRowBlockBytes = int64_t(4) << 20;
+  const int64_t kBlockTiles =
+      packed ? std::max<int64_t>(8, kRowBlockBytes / (tile_rows * kDepthBlock * static_cast<int64_t>(sizeof(real))))
+             : 8;
   gemm_split::over_team(panels, tiles, static_cast<double>(M) * N * K, [&](int64_t p0, int64_t p1, int64_t t0,
                                                                          int64_t t1) {
     alignas(64) const real zero[kPanelCols] = {};

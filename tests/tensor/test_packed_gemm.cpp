@@ -17,11 +17,12 @@ using dgtest::random_normal;
 TEST_CASE("packed gemm: matches the naive product on edge tiles, partial panels and the model's shapes") {
   using packed_gemm::kPanelCols;
   constexpr int kTileRows = packed_gemm::kMaxTileRows;
-  // M below, at and past a tile; N below, at and past a panel; K down to 1.
+  // M below, at and past a tile; N below, at and past a panel; K down to 1; the last: more rows
+  // than one row block of run_blocked (4 MiB of A: 85 tiles at K = 1024), so a panel meets two.
   const std::tuple<int, int, int> shapes[] = {
       {1, 1, 1},        {1, 192, 9128}, {kTileRows - 1, kPanelCols + 3, 7}, {kTileRows, kPanelCols, 5},
       {kTileRows + 1, 2 * kPanelCols - 1, 33}, {89, 768, 256},        {89, 1141, 256},
-      {88, 256, 1141},  {178, 64, 1024}, {7, 5, 300}};
+      {88, 256, 1141},  {178, 64, 1024}, {7, 5, 300}, {1100, 40, 1024}};
   for (auto [M, N, K] : shapes)
     for (bool bias : {false, true}) {
       const Tensor A = random_normal({M, K}, 1), W = random_normal({N, K}, 2), b = random_normal({N}, 3);
