@@ -12,17 +12,29 @@ DG_NAMESPACE_BEGIN
 
 namespace {
 void softmax_row(const real* x, const real* m, real* y, int64_t cols) {
-  real mx = -std::numeric_limits<real>::max();
-  for (int64_t j = 0; j < cols; ++j) {
-    y[j] = m ? x[j] + m[j] : x[j];
-    mx = std::max(mx, y[j]);
+  if (cols <= 0) return;
+  if (m) {
+    for (int64_t j = 0; j < cols; ++j) y[j] = x[j] + m[j];
+  } else if (y != x) {
+    std::copy(x, x + cols, y);
   }
-  // Eigen's exp is vectorised (a few ulp from std::exp); the sum stays in double.
+  // Eigen's max and exp are vectorised (the max is exact in any order; exp is a few ulp from
+  // std::exp). A scalar max loop kept the running maximum in memory: 3/4 of the time here.
   Eigen::Map<Eigen::Array<real, Eigen::Dynamic, 1>> e(y, cols);
+  const real mx = e.maxCoeff();
   e = (e - mx).exp();
-  const double sum = e.template cast<double>().sum();
+  // The sum in double, over 8 interleaved partial sums (vectorised; one serial chain of double
+  // additions took as long as the exp) added in a fixed order: it does not depend on threads.
+  constexpr int kLanes = 8;
+  double part[kLanes] = {};
+  int64_t j = 0;
+  for (; j + kLanes <= cols; j += kLanes)
+    for (int l = 0; l < kLanes; ++l) part[l] += static_cast<double>(y[j + l]);
+  double sum = 0;
+  for (; j < cols; ++j) sum += static_cast<double>(y[j]);
+  for (int l = 0; l < kLanes; ++l) sum += part[l];
   const real inv = static_cast<real>(1.0 / sum);
-  for (int64_t j = 0; j < cols; ++j) y[j] *= inv;
+  for (int64_t i = 0; i < cols; ++i) y[i] *= inv;
 }
 }  // namespace
 
