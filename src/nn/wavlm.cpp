@@ -265,8 +265,8 @@ struct WavLM::Weights {
     Tensor norm_w, norm_b;  // LayerNorm (layer_norm mode) or GroupNorm (default mode, conv 0); or undefined
   };
   struct Layer {
-    Pack q, k, v, out, fc1, fc2;
-    Tensor bq, bk, bv, bout, b1, b2;
+    Pack qkv, out, fc1, fc2;  // qkv: q_proj, k_proj, v_proj's rows stacked, (3D, D): one product
+    Tensor bqkv, bout, b1, b2;  // bqkv (3D)
     Tensor ln1_w, ln1_b, ln2_w, ln2_b;  // self_attn_layer_norm, final_layer_norm
     Tensor grep_w, grep_b, grep_a;      // (8, d), (8), (1, H, 1, 1); undefined without gru_rel_pos
   };
@@ -343,12 +343,20 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
     Weights::Layer L;
     if (c.gru_rel_pos) L.grep_a = keep(p + "self_attn.grep_a");
     if (c.relative_position_embedding && l == 0) w.rel_bias = keep(p + "self_attn.relative_attention_bias.weight");
-    L.k = packed(p + "self_attn.k_proj.weight", false);
-    L.bk = keep(p + "self_attn.k_proj.bias");
-    L.v = packed(p + "self_attn.v_proj.weight", false);
-    L.bv = keep(p + "self_attn.v_proj.bias");
-    L.q = packed(p + "self_attn.q_proj.weight", false);
-    L.bq = keep(p + "self_attn.q_proj.bias");
+    {
+      // One (3D, D) weight for the three projections of the same input: one pass over the rows,
+      // one thread hand-off instead of three; every output column is summed as before.
+      Tensor wqkv = Tensor::empty(Shape{3 * D, D}), bqkv = Tensor::empty(Shape{3 * D});
+      const char* names[] = {"q_proj", "k_proj", "v_proj"};
+      for (int i = 0; i < 3; ++i) {
+        const Tensor wi = get(p + "self_attn." + names[i] + ".weight"), bi = get(p + "self_attn." + names[i] + ".bias");
+        std::copy(wi.data(), wi.data() + D * D, wqkv.data() + i * D * D);
+        std::copy(bi.data(), bi.data() + D, bqkv.data() + i * D);
+      }
+      L.qkv = pack(wqkv);
+      w.bytes += L.qkv->bytes() + bqkv.numel() * static_cast<int64_t>(sizeof(real));
+      L.bqkv = bqkv;
+    }
     L.out = packed(p + "self_attn.out_proj.weight", false);
     L.bout = keep(p + "self_attn.out_proj.bias");
     if (c.gru_rel_pos) {
@@ -510,7 +518,8 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
   }
 
   const int64_t F = c.encoder_ffn_embed_dim;
-  std::vector<real> h(static_cast<size_t>(T * D)), q(h.size()), k(h.size()), v(h.size()), att(h.size());
+  std::vector<real> h(static_cast<size_t>(T * D)), q(h.size()), att(h.size());
+  std::vector<real> qkv(static_cast<size_t>(T * 3 * D));  // (T, 3D): q, k, v side by side
   std::vector<real> qh(h.size()), kh(h.size()), vh(h.size()), oh(h.size());  // (H, T, d)
   std::vector<real> ff(static_cast<size_t>(T * F));                          // (T, F)
   std::vector<real> gate(static_cast<size_t>(H * T), real(1));               // (H, T)
@@ -525,9 +534,7 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
       layer_norm(x, Lw.ln1_w, Lw.ln1_b, h.data(), T);
       a_in = h.data();
     }
-    gemm_packed(T, a_in, D, *Lw.q, Lw.bq.data(), q.data(), D);
-    gemm_packed(T, a_in, D, *Lw.k, Lw.bk.data(), k.data(), D);
-    gemm_packed(T, a_in, D, *Lw.v, Lw.bv.data(), v.data(), D);
+    gemm_packed(T, a_in, D, *Lw.qkv, Lw.bqkv.data(), qkv.data(), 3 * D);
     // Gate G[n, i] = a (b·s_n − 1) + 2 with a, b = σ of the sums of grep_linear's outputs 0–3, 4–7
     // on the head's slice of the attention input.
     if (Lw.grep_w.defined()) {
@@ -553,10 +560,10 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
       for (int64_t t = t0; t < t1; ++t)
         for (int64_t n = 0; n < H; ++n)
           for (int64_t e = 0; e < d; ++e) {
-            const int64_t src = t * D + n * d + e, dst = (n * T + t) * d + e;
-            qh[dst] = q[src] * scale;
-            kh[dst] = k[src];
-            vh[dst] = v[src];
+            const int64_t src = t * 3 * D + n * d + e, dst = (n * T + t) * d + e;
+            qh[dst] = qkv[src] * scale;
+            kh[dst] = qkv[src + D];
+            vh[dst] = qkv[src + 2 * D];
           }
     });
     for (int64_t n0 = 0; n0 < H; n0 += per_block) {
