@@ -3,6 +3,7 @@
 #include <cmath>
 #include <vector>
 
+#include "tensor/lane_sum.hpp"
 #include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -12,12 +13,9 @@ void layernorm_forward(const real* x, const real* weight, const real* bias, real
   parallel_for(rows, 6 * C, [&](int64_t r0, int64_t r1) {
     for (int64_t r = r0; r < r1; ++r) {
       const real* xr = x + r * C;
-      double m = 0;
-      for (int64_t c = 0; c < C; ++c) m += xr[c];
-      m /= C;
-      double v = 0;
-      for (int64_t c = 0; c < C; ++c) v += (xr[c] - m) * (xr[c] - m);
-      v /= C;
+      // Both sums over 8 lanes (tensor/lane_sum.hpp): not the sequential order, within double rounding.
+      const double m = lane_sum(xr, C) / C;
+      const double v = lane_sum(xr, C, [m](double u) { return (u - m) * (u - m); }) / C;
       const double rs = 1.0 / std::sqrt(v + eps);
       real* yr = y + r * C;
       const real mf = static_cast<real>(m), rf = static_cast<real>(rs);

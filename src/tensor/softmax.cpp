@@ -6,6 +6,7 @@
 
 #include <Eigen/Core>
 
+#include "tensor/lane_sum.hpp"
 #include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -23,16 +24,9 @@ void softmax_row(const real* x, const real* m, real* y, int64_t cols) {
   Eigen::Map<Eigen::Array<real, Eigen::Dynamic, 1>> e(y, cols);
   const real mx = e.maxCoeff();
   e = (e - mx).exp();
-  // The sum in double, over 8 interleaved partial sums (vectorised; one serial chain of double
-  // additions took as long as the exp) added in a fixed order: it does not depend on threads.
-  constexpr int kLanes = 8;
-  double part[kLanes] = {};
-  int64_t j = 0;
-  for (; j + kLanes <= cols; j += kLanes)
-    for (int l = 0; l < kLanes; ++l) part[l] += static_cast<double>(y[j + l]);
-  double sum = 0;
-  for (; j < cols; ++j) sum += static_cast<double>(y[j]);
-  for (int l = 0; l < kLanes; ++l) sum += part[l];
+  // The sum in double over 8 lanes (tensor/lane_sum.hpp: vectorised, where one serial chain of
+  // double additions took as long as the exp), in a fixed order whatever the threads.
+  const double sum = lane_sum(y, cols);
   const real inv = static_cast<real>(1.0 / sum);
   for (int64_t i = 0; i < cols; ++i) y[i] *= inv;
 }
