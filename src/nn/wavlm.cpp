@@ -455,21 +455,24 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
       layer_norm(next.data(), cv.norm_w, cv.norm_b, next.data(), Lout);  // over channels, per frame
     } else if (i == 0) {
       // GroupNorm(dim groups, dim channels): each channel over the whole input's time axis.
+      // Threads take channel ranges; a channel's sums run in time order whatever the split.
       std::vector<double> mean(s.dim, 0.0), var(s.dim, 0.0);
-      for (int64_t t = 0; t < Lout; ++t)
-        for (int64_t ch = 0; ch < s.dim; ++ch) mean[ch] += next[t * s.dim + ch];
-      for (auto& m : mean) m /= double(Lout);
-      for (int64_t t = 0; t < Lout; ++t)
-        for (int64_t ch = 0; ch < s.dim; ++ch) {
-          const double d = next[t * s.dim + ch] - mean[ch];
-          var[ch] += d * d;
-        }
-      for (int64_t ch = 0; ch < s.dim; ++ch) var[ch] = 1.0 / std::sqrt(var[ch] / double(Lout) + 1e-5);
-      for (int64_t t = 0; t < Lout; ++t)
-        for (int64_t ch = 0; ch < s.dim; ++ch) {
-          real& v = next[t * s.dim + ch];
-          v = static_cast<real>((v - mean[ch]) * var[ch]) * cv.norm_w[ch] + cv.norm_b[ch];
-        }
+      parallel_for(s.dim, 3 * Lout, [&](int64_t c0, int64_t c1) {
+        for (int64_t t = 0; t < Lout; ++t)
+          for (int64_t ch = c0; ch < c1; ++ch) mean[ch] += next[t * s.dim + ch];
+        for (int64_t ch = c0; ch < c1; ++ch) mean[ch] /= double(Lout);
+        for (int64_t t = 0; t < Lout; ++t)
+          for (int64_t ch = c0; ch < c1; ++ch) {
+            const double d = next[t * s.dim + ch] - mean[ch];
+            var[ch] += d * d;
+          }
+        for (int64_t ch = c0; ch < c1; ++ch) var[ch] = 1.0 / std::sqrt(var[ch] / double(Lout) + 1e-5);
+        for (int64_t t = 0; t < Lout; ++t)
+          for (int64_t ch = c0; ch < c1; ++ch) {
+            real& v = next[t * s.dim + ch];
+            v = static_cast<real>((v - mean[ch]) * var[ch]) * cv.norm_w[ch] + cv.norm_b[ch];
+          }
+      });
     }
     gelu_inplace(next.data(), Lout * s.dim);
     cur.swap(next);
