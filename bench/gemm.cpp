@@ -6,6 +6,7 @@
 //   ffn.linear1 fwd   (B·89)×256 · 256×1024      ffn.linear1 dX   (B·89)×1024 · 1024×256
 //   ffn.linear1 dW    1024×(B·89) · (B·89)×256
 //   poseEmbedding fwd (B·88)×1141 · 1141×256     poseFinal dX / poseEmbedding dW: the transposes
+// The inference (packed) table adds WavLM-Large's products at the 219 frames of a 4.4 s window.
 #include <cstdio>
 #include <cmath>
 #include <cxxopts.hpp>
@@ -79,28 +80,41 @@ constexpr LinearShape kLinearShapes[] = {{"in_proj   ·(256→768)", 768, 256}, 
                                          {"linear1   ·(256→1024)", 1024, 256}, {"linear2   ·(1024→256)", 256, 1024},
                                          {"pose      ·(1141→256)", 256, 1141}, {"poseFinal ·(256→1141)", 1141, 256}};
 
+// WavLM-Large's products for one 4.4 s window (219 frames; dg-bench wavlm times the whole model).
+constexpr LinearShape kWavLMShapes[] = {{"qkv       ·(1024→3072)", 3072, 1024}, {"out_proj  ·(1024→1024)", 1024, 1024},
+                                        {"fc1       ·(1024→4096)", 4096, 1024}, {"fc2       ·(4096→1024)", 1024, 4096}};
+
 void packed_table(bool bf16) {
   std::printf("\ninference x·Wᵀ (GFLOP/s, 2 threads)        %10s %10s %8s %10s %8s\n", "gemm", "packed", "ratio",
               "bf16 pack", "vs pack");
+  struct Row {
+    int64_t M;
+    const char* label;  // "B=1", "B=2" (denoiser batches of 89 tokens) or "WavLM" (219 frames)
+    const LinearShape& s;
+  };
+  std::vector<Row> rows;
   for (int64_t B : {1, 2})
-    for (const LinearShape& s : kLinearShapes) {
-      const int64_t M = B * 89;
-      Generator g(2);
-      Tensor A = Tensor::empty({M, s.K}), W = Tensor::empty({s.N, s.K}), C = Tensor::empty({M, s.N});
-      g.normal(A.data(), A.numel());
-      g.normal(W.data(), W.numel());
-      const PackedMatrix P(W.data(), s.N, s.K);
-      const double flop = 2.0 * M * s.N * s.K;
-      const double t_gemm = bench::time_per_call([&] { gemm(false, true, M, s.N, s.K, A.data(), W.data(), 0, C.data()); }, 0.3);
-      const double t_pack = bench::time_per_call([&] { gemm_packed(M, A.data(), s.K, P, nullptr, C.data(), s.N); }, 0.3);
-      double t_bf16 = NAN;
-      if (bf16) {
-        const PackedMatrix Pb(W.data(), s.N, s.K, Precision::BF16);
-        t_bf16 = bench::time_per_call([&] { gemm_packed(M, A.data(), s.K, Pb, nullptr, C.data(), s.N); }, 0.3);
-      }
-      std::printf("B=%lld %-37s %10.1f %10.1f %7.2fx %10.1f %7.2fx\n", static_cast<long long>(B), s.name,
-                  flop / t_gemm / 1e9, flop / t_pack / 1e9, t_gemm / t_pack, flop / t_bf16 / 1e9, t_pack / t_bf16);
+    for (const LinearShape& s : kLinearShapes) rows.push_back({B * 89, B == 1 ? "B=1" : "B=2", s});
+  for (const LinearShape& s : kWavLMShapes) rows.push_back({219, "WavLM", s});
+  for (const Row& row : rows) {
+    const LinearShape& s = row.s;
+    const int64_t M = row.M;
+    Generator g(2);
+    Tensor A = Tensor::empty({M, s.K}), W = Tensor::empty({s.N, s.K}), C = Tensor::empty({M, s.N});
+    g.normal(A.data(), A.numel());
+    g.normal(W.data(), W.numel());
+    const PackedMatrix P(W.data(), s.N, s.K);
+    const double flop = 2.0 * M * s.N * s.K;
+    const double t_gemm = bench::time_per_call([&] { gemm(false, true, M, s.N, s.K, A.data(), W.data(), 0, C.data()); }, 0.3);
+    const double t_pack = bench::time_per_call([&] { gemm_packed(M, A.data(), s.K, P, nullptr, C.data(), s.N); }, 0.3);
+    double t_bf16 = NAN;
+    if (bf16) {
+      const PackedMatrix Pb(W.data(), s.N, s.K, Precision::BF16);
+      t_bf16 = bench::time_per_call([&] { gemm_packed(M, A.data(), s.K, Pb, nullptr, C.data(), s.N); }, 0.3);
     }
+    std::printf("%-5s %-36s %10.1f %10.1f %7.2fx %10.1f %7.2fx\n", row.label, s.name,
+                flop / t_gemm / 1e9, flop / t_pack / 1e9, t_gemm / t_pack, flop / t_bf16 / 1e9, t_pack / t_bf16);
+  }
 }
 
 int run(int argc, char** argv) {
