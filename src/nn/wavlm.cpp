@@ -590,7 +590,8 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
       const int64_t nb = std::min(per_block, H - n0);
       gemm_batched(nb, false, true, T, T, d, qh.data() + n0 * T * d, T * d, kh.data() + n0 * T * d, T * d, 0,
                    scores.data(), T * T);
-      parallel_for(nb * T, 4 * T, [&](int64_t r0, int64_t r1) {
+      // Bias and softmax over keys in place, row by row while the row is in L1 (one pass).
+      parallel_for(nb * T, 12 * T, [&](int64_t r0, int64_t r1) {
         for (int64_t r = r0; r < r1; ++r) {
           const int64_t n = n0 + r / T, i = r % T;
           real* s = scores.data() + r * T;
@@ -599,9 +600,9 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
             const real* rb = rel.data() + n * (2 * T - 1) + (T - 1) - i;  // rb[j] = bias(j − i)
             for (int64_t j = 0; j < T; ++j) s[j] += g * rb[j];
           }
+          softmax_forward(s, nullptr, 1, s, 1, T);
         }
       });
-      softmax_forward(scores.data(), nullptr, 1, scores.data(), nb * T, T);  // over keys, in place
       gemm_batched(nb, false, false, T, d, T, scores.data(), T * T, vh.data() + n0 * T * d, T * d, 0,
                    oh.data() + n0 * T * d, T * d);
     }
