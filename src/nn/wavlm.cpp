@@ -234,15 +234,22 @@ Pack pack(const Tensor& w) {  // (N, K)
   return std::make_unique<PackedMatrix>(w.data(), w.dim(0), w.numel() / w.dim(0));
 }
 
-// A Conv1d weight (out, in, k) as the (out, k·in) matrix a GEMM over time-major windows needs:
-// a window of k consecutive frames of `in` channels is k·in contiguous values.
-Pack pack_conv(const Tensor& w) {
+// Row strides of the activations that are a GEMM's A. The micro-kernel reads a tile's 12 rows
+// of A at once; rows a multiple of 4 KiB apart (1024 or 4096 floats) all fall in the same L1
+// set, more than its ways, and the tile re-fetched A from L2: 64 bytes more per row spreads them
+// (+20–25 % on WavLM-Large's products). The padding is zero.
+constexpr int64_t kRowPad = 64 / static_cast<int64_t>(sizeof(real));
+
+// A Conv1d weight (out, in, k) as the (out, k·stride) matrix a GEMM over time-major windows
+// needs: a window of k consecutive frames, each `stride` ≥ in values apart, is k·stride
+// contiguous values; the weight is zero at the frames' padding (stride − in values each).
+Pack pack_conv(const Tensor& w, int64_t stride) {
   const int64_t out = w.dim(0), in = w.dim(1), k = w.dim(2);
-  std::vector<real> m(static_cast<size_t>(out * k * in));  // (out, k, in)
+  std::vector<real> m(static_cast<size_t>(out * k * stride), real(0));  // (out, k, stride)
   for (int64_t o = 0; o < out; ++o)
     for (int64_t i = 0; i < in; ++i)
-      for (int64_t t = 0; t < k; ++t) m[(o * k + t) * in + i] = w.data()[(o * in + i) * k + t];
-  return std::make_unique<PackedMatrix>(m.data(), out, k * in);
+      for (int64_t t = 0; t < k; ++t) m[(o * k + t) * stride + i] = w.data()[(o * in + i) * k + t];
+  return std::make_unique<PackedMatrix>(m.data(), out, k * stride);
 }
 
 void gelu_inplace(real* x, int64_t n) { gelu_forward(x, x, n); }
@@ -251,19 +258,14 @@ void layer_norm(const real* x, const Tensor& w, const Tensor& b, real* y, int64_
   layernorm_forward(x, w.data(), b.data(), y, nullptr, nullptr, rows, w.numel(), 1e-5);
 }
 
-// The same from contiguous rows of x into rows of y ldy apart (a padded GEMM input, below).
-void layer_norm_into(const real* x, const Tensor& w, const Tensor& b, real* y, int64_t ldy, int64_t rows) {
+// The same from rows of x ldx apart into rows of y ldy apart (padded rows, kRowPad).
+void layer_norm_rows(const real* x, int64_t ldx, const Tensor& w, const Tensor& b, real* y, int64_t ldy,
+                     int64_t rows) {
   const int64_t C = w.numel();
   parallel_for(rows, 6 * C, [&](int64_t r0, int64_t r1) {
-    for (int64_t r = r0; r < r1; ++r) layer_norm(x + r * C, w, b, y + r * ldy, 1);
+    for (int64_t r = r0; r < r1; ++r) layer_norm(x + r * ldx, w, b, y + r * ldy, 1);
   });
 }
-
-// Row strides of the activations that are a GEMM's A. The micro-kernel reads a tile's 12 rows
-// of A at once; rows a multiple of 4 KiB apart (1024 or 4096 floats) all fall in the same L1
-// set, more than its ways, and the tile re-fetched A from L2: 64 bytes more per row spreads them
-// (+20–25 % on WavLM-Large's products). The padding is zero and never read by a product.
-constexpr int64_t kRowPad = 64 / static_cast<int64_t>(sizeof(real));
 
 void add_inplace(real* x, const real* y, int64_t n) {
   parallel_for(n, 1, [&](int64_t a, int64_t b) {
@@ -308,9 +310,10 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
     w.bytes += t.numel() * static_cast<int64_t>(sizeof(real));
     return t;
   };
-  auto packed = [&](const std::string& name, bool conv) {
+  // A Linear weight, or with frame_stride > 0 a Conv1d weight over frames that far apart.
+  auto packed = [&](const std::string& name, int64_t frame_stride) {
     const Tensor t = get(name);
-    Pack p = conv ? pack_conv(t) : pack(t);
+    Pack p = frame_stride > 0 ? pack_conv(t, frame_stride) : pack(t);
     w.bytes += p->bytes();
     return p;
   };
@@ -318,7 +321,8 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
   for (size_t i = 0; i < c.conv_layers.size(); ++i) {
     const std::string p = "feature_extractor.conv_layers." + std::to_string(i) + ".";
     Weights::Conv cv;
-    cv.w = packed(p + "0.weight", true);
+    // The wave (layer 0's input) is frames of one value; the activations are padded (forward).
+    cv.w = packed(p + "0.weight", i == 0 ? 1 : c.conv_layers[i - 1].dim + kRowPad);
     if (c.conv_bias) cv.bias = keep(p + "0.bias");
     if (c.extractor_mode == "layer_norm") {
       cv.norm_w = keep(p + "2.1.weight");
@@ -331,7 +335,7 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
   }
   const int64_t D = c.encoder_embed_dim, C = c.conv_dim(), H = c.encoder_attention_heads;
   if (C != D) {
-    w.proj = packed("post_extract_proj.weight", false);
+    w.proj = packed("post_extract_proj.weight", 0);
     w.proj_b = keep("post_extract_proj.bias");
   }
   // Weight norm over each kernel tap (dim=2): W[o,i,t] = g[t] · V[o,i,t] / ‖V[:,:,t]‖.
@@ -348,7 +352,7 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
       eff[e] = static_cast<real>(double(g[e % K]) * vp[e] / std::sqrt(norm[e % K]));
     for (int64_t grp = 0; grp < c.conv_pos_groups; ++grp) {
       const Tensor slice = eff.rows(grp * Cg, Cg);  // (Cg, Cg, K): this group's outputs
-      w.pos.push_back(pack_conv(slice));
+      w.pos.push_back(pack_conv(slice, Cg));
       w.bytes += w.pos.back()->bytes();
     }
   }
@@ -371,7 +375,7 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
       w.bytes += L.qkv->bytes() + bqkv.numel() * static_cast<int64_t>(sizeof(real));
       L.bqkv = bqkv;
     }
-    L.out = packed(p + "self_attn.out_proj.weight", false);
+    L.out = packed(p + "self_attn.out_proj.weight", 0);
     L.bout = keep(p + "self_attn.out_proj.bias");
     if (c.gru_rel_pos) {
       L.grep_w = keep(p + "self_attn.grep_linear.weight");
@@ -379,9 +383,9 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
     }
     L.ln1_w = keep(p + "self_attn_layer_norm.weight");
     L.ln1_b = keep(p + "self_attn_layer_norm.bias");
-    L.fc1 = packed(p + "fc1.weight", false);
+    L.fc1 = packed(p + "fc1.weight", 0);
     L.b1 = keep(p + "fc1.bias");
-    L.fc2 = packed(p + "fc2.weight", false);
+    L.fc2 = packed(p + "fc2.weight", 0);
     L.b2 = keep(p + "fc2.bias");
     L.ln2_w = keep(p + "final_layer_norm.weight");
     L.ln2_b = keep(p + "final_layer_norm.bias");
@@ -454,53 +458,59 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
   DG_CHECK(T > 0, "WavLM: ", n, " samples are shorter than the front end's receptive field");
   for (int64_t i = 0; i < n; ++i) DG_CHECK(std::isfinite(wav[i]), "WavLM: input sample ", i, " is not finite");
 
-  // Convolutional front end over time-major activations (L, channels): a conv of kernel k and
-  // stride s is a GEMM whose row t reads the k·in contiguous values from frame s·t on.
+  // Convolutional front end over time-major activations (L, channels), frames fs = channels +
+  // kRowPad apart (zero padding; the wave itself is frames of 1): a conv of kernel k and stride
+  // s is a GEMM whose row t reads the k·fs contiguous values from frame s·t on, against a weight
+  // that is zero at the padding (pack_conv).
   std::vector<real> cur, next;
   const real* in = wav;
-  int64_t L = n, cin = 1;
+  int64_t L = n, fin = 1;  // frames in `in`, their stride
   for (size_t i = 0; i < c.conv_layers.size(); ++i) {
     const WavLMConvSpec& s = c.conv_layers[i];
     const Weights::Conv& cv = w.convs[i];
-    const int64_t Lout = (L - s.kernel) / s.stride + 1;
-    next.resize(static_cast<size_t>(Lout * s.dim));  // (Lout, dim)
-    gemm_packed(Lout, in, s.stride * cin, *cv.w, cv.bias.defined() ? cv.bias.data() : nullptr, next.data(), s.dim);
+    const int64_t Lout = (L - s.kernel) / s.stride + 1, fs = s.dim + kRowPad;
+    next.resize(static_cast<size_t>(Lout * fs));  // (Lout, dim) frames fs apart
+    parallel_for(Lout, kRowPad, [&](int64_t t0, int64_t t1) {  // a reused buffer: zero the padding
+      for (int64_t t = t0; t < t1; ++t) std::fill_n(next.data() + t * fs + s.dim, kRowPad, real(0));
+    });
+    gemm_packed(Lout, in, s.stride * fin, *cv.w, cv.bias.defined() ? cv.bias.data() : nullptr, next.data(), fs);
     if (c.extractor_mode == "layer_norm") {
-      layer_norm(next.data(), cv.norm_w, cv.norm_b, next.data(), Lout);  // over channels, per frame
+      layer_norm_rows(next.data(), fs, cv.norm_w, cv.norm_b, next.data(), fs, Lout);  // over channels, per frame
     } else if (i == 0) {
       // GroupNorm(dim groups, dim channels): each channel over the whole input's time axis.
       // Threads take channel ranges; a channel's sums run in time order whatever the split.
       std::vector<double> mean(s.dim, 0.0), var(s.dim, 0.0);
       parallel_for(s.dim, 3 * Lout, [&](int64_t c0, int64_t c1) {
         for (int64_t t = 0; t < Lout; ++t)
-          for (int64_t ch = c0; ch < c1; ++ch) mean[ch] += next[t * s.dim + ch];
+          for (int64_t ch = c0; ch < c1; ++ch) mean[ch] += next[t * fs + ch];
         for (int64_t ch = c0; ch < c1; ++ch) mean[ch] /= double(Lout);
         for (int64_t t = 0; t < Lout; ++t)
           for (int64_t ch = c0; ch < c1; ++ch) {
-            const double d = next[t * s.dim + ch] - mean[ch];
+            const double d = next[t * fs + ch] - mean[ch];
             var[ch] += d * d;
           }
         for (int64_t ch = c0; ch < c1; ++ch) var[ch] = 1.0 / std::sqrt(var[ch] / double(Lout) + 1e-5);
         for (int64_t t = 0; t < Lout; ++t)
           for (int64_t ch = c0; ch < c1; ++ch) {
-            real& v = next[t * s.dim + ch];
+            real& v = next[t * fs + ch];
             v = static_cast<real>((v - mean[ch]) * var[ch]) * cv.norm_w[ch] + cv.norm_b[ch];
           }
       });
     }
-    gelu_inplace(next.data(), Lout * s.dim);
+    gelu_inplace(next.data(), Lout * fs);  // GELU(0) = 0: the padding stays zero
     cur.swap(next);
     in = cur.data();
     L = Lout;
-    cin = s.dim;
+    fin = fs;
   }
 
-  const int64_t C = c.conv_dim(), D = c.encoder_embed_dim, H = c.encoder_attention_heads, d = c.head_dim();
-  layer_norm(cur.data(), w.feat_ln_w, w.feat_ln_b, cur.data(), T);  // (T, C)
+  const int64_t D = c.encoder_embed_dim, H = c.encoder_attention_heads, d = c.head_dim();
+  layer_norm_rows(cur.data(), fin, w.feat_ln_w, w.feat_ln_b, cur.data(), fin, T);  // (T, C) frames fin apart
   Tensor out = Tensor::empty(Shape{T, D}, "wavlm_features");
   real* x = out.data();  // (T, D), the residual stream
-  if (w.proj) gemm_packed(T, cur.data(), C, *w.proj, w.proj_b.data(), x, D);
-  else std::memcpy(x, cur.data(), sizeof(real) * static_cast<size_t>(T * D));
+  if (w.proj) gemm_packed(T, cur.data(), fin, *w.proj, w.proj_b.data(), x, D);
+  else
+    for (int64_t t = 0; t < T; ++t) std::memcpy(x + t * D, cur.data() + t * fin, sizeof(real) * static_cast<size_t>(D));
   std::vector<real>().swap(cur);
   std::vector<real>().swap(next);
   lap(&WavLMStageTimes::front_end);
@@ -551,7 +561,7 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
     const real* a_in = x;  // the attention's input: LN(x) pre-LN, x itself post-LN; rows lda apart
     int64_t lda = D;
     if (c.layer_norm_first) {
-      layer_norm_into(x, Lw.ln1_w, Lw.ln1_b, h.data(), ldd, T);
+      layer_norm_rows(x, D, Lw.ln1_w, Lw.ln1_b, h.data(), ldd, T);
       a_in = h.data(), lda = ldd;
     }
     gemm_packed(T, a_in, lda, *Lw.qkv, Lw.bqkv.data(), qkv.data(), 3 * D);
@@ -617,7 +627,7 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
     const real* f_in = x;
     int64_t ldi = D;
     if (c.layer_norm_first) {
-      layer_norm_into(x, Lw.ln2_w, Lw.ln2_b, h.data(), ldd, T);
+      layer_norm_rows(x, D, Lw.ln2_w, Lw.ln2_b, h.data(), ldd, T);
       f_in = h.data(), ldi = ldd;
     } else {
       layer_norm(x, Lw.ln1_w, Lw.ln1_b, x, T);
