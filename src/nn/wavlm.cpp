@@ -234,21 +234,37 @@ Pack pack(const Tensor& w) {  // (N, K)
   return std::make_unique<PackedMatrix>(w.data(), w.dim(0), w.numel() / w.dim(0));
 }
 
-// A Conv1d weight (out, in, k) as the (out, k·in) matrix a GEMM over time-major windows needs:
-// a window of k consecutive frames of `in` channels is k·in contiguous values.
-Pack pack_conv(const Tensor& w) {
+// Row strides of the activations that are a GEMM's A. The micro-kernel reads a tile's 12 rows
+// of A at once; rows a multiple of 4 KiB apart (1024 or 4096 floats) all fall in the same L1
+// set, more than its ways, and the tile re-fetched A from L2: 64 bytes more per row spreads them
+// (+20–25 % on WavLM-Large's products). The padding is zero.
+constexpr int64_t kRowPad = 64 / static_cast<int64_t>(sizeof(real));
+
+// A Conv1d weight (out, in, k) as the (out, k·stride) matrix a GEMM over time-major windows
+// needs: a window of k consecutive frames, each `stride` ≥ in values apart, is k·stride
+// contiguous values; the weight is zero at the frames' padding (stride − in values each).
+Pack pack_conv(const Tensor& w, int64_t stride) {
   const int64_t out = w.dim(0), in = w.dim(1), k = w.dim(2);
-  std::vector<real> m(static_cast<size_t>(out * k * in));  // (out, k, in)
+  std::vector<real> m(static_cast<size_t>(out * k * stride), real(0));  // (out, k, stride)
   for (int64_t o = 0; o < out; ++o)
     for (int64_t i = 0; i < in; ++i)
-      for (int64_t t = 0; t < k; ++t) m[(o * k + t) * in + i] = w.data()[(o * in + i) * k + t];
-  return std::make_unique<PackedMatrix>(m.data(), out, k * in);
+      for (int64_t t = 0; t < k; ++t) m[(o * k + t) * stride + i] = w.data()[(o * in + i) * k + t];
+  return std::make_unique<PackedMatrix>(m.data(), out, k * stride);
 }
 
 void gelu_inplace(real* x, int64_t n) { gelu_forward(x, x, n); }
 
 void layer_norm(const real* x, const Tensor& w, const Tensor& b, real* y, int64_t rows) {
   layernorm_forward(x, w.data(), b.data(), y, nullptr, nullptr, rows, w.numel(), 1e-5);
+}
+
+// The same from rows of x ldx apart into rows of y ldy apart (padded rows, kRowPad).
+void layer_norm_rows(const real* x, int64_t ldx, const Tensor& w, const Tensor& b, real* y, int64_t ldy,
+                     int64_t rows) {
+  const int64_t C = w.numel();
+  parallel_for(rows, 6 * C, [&](int64_t r0, int64_t r1) {
+    for (int64_t r = r0; r < r1; ++r) layer_norm(x + r * ldx, w, b, y + r * ldy, 1);
+  });
 }
 
 void add_inplace(real* x, const real* y, int64_t n) {
@@ -265,8 +281,8 @@ struct WavLM::Weights {
     Tensor norm_w, norm_b;  // LayerNorm (layer_norm mode) or GroupNorm (default mode, conv 0); or undefined
   };
   struct Layer {
-    Pack q, k, v, out, fc1, fc2;
-    Tensor bq, bk, bv, bout, b1, b2;
+    Pack qkv, out, fc1, fc2;  // qkv: q_proj, k_proj, v_proj's rows stacked, (3D, D): one product
+    Tensor bqkv, bout, b1, b2;  // bqkv (3D)
     Tensor ln1_w, ln1_b, ln2_w, ln2_b;  // self_attn_layer_norm, final_layer_norm
     Tensor grep_w, grep_b, grep_a;      // (8, d), (8), (1, H, 1, 1); undefined without gru_rel_pos
   };
@@ -294,9 +310,10 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
     w.bytes += t.numel() * static_cast<int64_t>(sizeof(real));
     return t;
   };
-  auto packed = [&](const std::string& name, bool conv) {
+  // A Linear weight, or with frame_stride > 0 a Conv1d weight over frames that far apart.
+  auto packed = [&](const std::string& name, int64_t frame_stride) {
     const Tensor t = get(name);
-    Pack p = conv ? pack_conv(t) : pack(t);
+    Pack p = frame_stride > 0 ? pack_conv(t, frame_stride) : pack(t);
     w.bytes += p->bytes();
     return p;
   };
@@ -304,7 +321,8 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
   for (size_t i = 0; i < c.conv_layers.size(); ++i) {
     const std::string p = "feature_extractor.conv_layers." + std::to_string(i) + ".";
     Weights::Conv cv;
-    cv.w = packed(p + "0.weight", true);
+    // The wave (layer 0's input) is frames of one value; the activations are padded (forward).
+    cv.w = packed(p + "0.weight", i == 0 ? 1 : c.conv_layers[i - 1].dim + kRowPad);
     if (c.conv_bias) cv.bias = keep(p + "0.bias");
     if (c.extractor_mode == "layer_norm") {
       cv.norm_w = keep(p + "2.1.weight");
@@ -317,7 +335,7 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
   }
   const int64_t D = c.encoder_embed_dim, C = c.conv_dim(), H = c.encoder_attention_heads;
   if (C != D) {
-    w.proj = packed("post_extract_proj.weight", false);
+    w.proj = packed("post_extract_proj.weight", 0);
     w.proj_b = keep("post_extract_proj.bias");
   }
   // Weight norm over each kernel tap (dim=2): W[o,i,t] = g[t] · V[o,i,t] / ‖V[:,:,t]‖.
@@ -334,7 +352,7 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
       eff[e] = static_cast<real>(double(g[e % K]) * vp[e] / std::sqrt(norm[e % K]));
     for (int64_t grp = 0; grp < c.conv_pos_groups; ++grp) {
       const Tensor slice = eff.rows(grp * Cg, Cg);  // (Cg, Cg, K): this group's outputs
-      w.pos.push_back(pack_conv(slice));
+      w.pos.push_back(pack_conv(slice, Cg));
       w.bytes += w.pos.back()->bytes();
     }
   }
@@ -343,13 +361,21 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
     Weights::Layer L;
     if (c.gru_rel_pos) L.grep_a = keep(p + "self_attn.grep_a");
     if (c.relative_position_embedding && l == 0) w.rel_bias = keep(p + "self_attn.relative_attention_bias.weight");
-    L.k = packed(p + "self_attn.k_proj.weight", false);
-    L.bk = keep(p + "self_attn.k_proj.bias");
-    L.v = packed(p + "self_attn.v_proj.weight", false);
-    L.bv = keep(p + "self_attn.v_proj.bias");
-    L.q = packed(p + "self_attn.q_proj.weight", false);
-    L.bq = keep(p + "self_attn.q_proj.bias");
-    L.out = packed(p + "self_attn.out_proj.weight", false);
+    {
+      // One (3D, D) weight for the three projections of the same input: one pass over the rows,
+      // one thread hand-off instead of three; every output column is summed as before.
+      Tensor wqkv = Tensor::empty(Shape{3 * D, D}), bqkv = Tensor::empty(Shape{3 * D});
+      const char* names[] = {"q_proj", "k_proj", "v_proj"};
+      for (int i = 0; i < 3; ++i) {
+        const Tensor wi = get(p + "self_attn." + names[i] + ".weight"), bi = get(p + "self_attn." + names[i] + ".bias");
+        std::copy(wi.data(), wi.data() + D * D, wqkv.data() + i * D * D);
+        std::copy(bi.data(), bi.data() + D, bqkv.data() + i * D);
+      }
+      L.qkv = pack(wqkv);
+      w.bytes += L.qkv->bytes() + bqkv.numel() * static_cast<int64_t>(sizeof(real));
+      L.bqkv = bqkv;
+    }
+    L.out = packed(p + "self_attn.out_proj.weight", 0);
     L.bout = keep(p + "self_attn.out_proj.bias");
     if (c.gru_rel_pos) {
       L.grep_w = keep(p + "self_attn.grep_linear.weight");
@@ -357,9 +383,9 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
     }
     L.ln1_w = keep(p + "self_attn_layer_norm.weight");
     L.ln1_b = keep(p + "self_attn_layer_norm.bias");
-    L.fc1 = packed(p + "fc1.weight", false);
+    L.fc1 = packed(p + "fc1.weight", 0);
     L.b1 = keep(p + "fc1.bias");
-    L.fc2 = packed(p + "fc2.weight", false);
+    L.fc2 = packed(p + "fc2.weight", 0);
     L.b2 = keep(p + "fc2.bias");
     L.ln2_w = keep(p + "final_layer_norm.weight");
     L.ln2_b = keep(p + "final_layer_norm.bias");
@@ -432,50 +458,59 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
   DG_CHECK(T > 0, "WavLM: ", n, " samples are shorter than the front end's receptive field");
   for (int64_t i = 0; i < n; ++i) DG_CHECK(std::isfinite(wav[i]), "WavLM: input sample ", i, " is not finite");
 
-  // Convolutional front end over time-major activations (L, channels): a conv of kernel k and
-  // stride s is a GEMM whose row t reads the k·in contiguous values from frame s·t on.
+  // Convolutional front end over time-major activations (L, channels), frames fs = channels +
+  // kRowPad apart (zero padding; the wave itself is frames of 1): a conv of kernel k and stride
+  // s is a GEMM whose row t reads the k·fs contiguous values from frame s·t on, against a weight
+  // that is zero at the padding (pack_conv).
   std::vector<real> cur, next;
   const real* in = wav;
-  int64_t L = n, cin = 1;
+  int64_t L = n, fin = 1;  // frames in `in`, their stride
   for (size_t i = 0; i < c.conv_layers.size(); ++i) {
     const WavLMConvSpec& s = c.conv_layers[i];
     const Weights::Conv& cv = w.convs[i];
-    const int64_t Lout = (L - s.kernel) / s.stride + 1;
-    next.resize(static_cast<size_t>(Lout * s.dim));  // (Lout, dim)
-    gemm_packed(Lout, in, s.stride * cin, *cv.w, cv.bias.defined() ? cv.bias.data() : nullptr, next.data(), s.dim);
+    const int64_t Lout = (L - s.kernel) / s.stride + 1, fs = s.dim + kRowPad;
+    next.resize(static_cast<size_t>(Lout * fs));  // (Lout, dim) frames fs apart
+    parallel_for(Lout, kRowPad, [&](int64_t t0, int64_t t1) {  // a reused buffer: zero the padding
+      for (int64_t t = t0; t < t1; ++t) std::fill_n(next.data() + t * fs + s.dim, kRowPad, real(0));
+    });
+    gemm_packed(Lout, in, s.stride * fin, *cv.w, cv.bias.defined() ? cv.bias.data() : nullptr, next.data(), fs);
     if (c.extractor_mode == "layer_norm") {
-      layer_norm(next.data(), cv.norm_w, cv.norm_b, next.data(), Lout);  // over channels, per frame
+      layer_norm_rows(next.data(), fs, cv.norm_w, cv.norm_b, next.data(), fs, Lout);  // over channels, per frame
     } else if (i == 0) {
       // GroupNorm(dim groups, dim channels): each channel over the whole input's time axis.
+      // Threads take channel ranges; a channel's sums run in time order whatever the split.
       std::vector<double> mean(s.dim, 0.0), var(s.dim, 0.0);
-      for (int64_t t = 0; t < Lout; ++t)
-        for (int64_t ch = 0; ch < s.dim; ++ch) mean[ch] += next[t * s.dim + ch];
-      for (auto& m : mean) m /= double(Lout);
-      for (int64_t t = 0; t < Lout; ++t)
-        for (int64_t ch = 0; ch < s.dim; ++ch) {
-          const double d = next[t * s.dim + ch] - mean[ch];
-          var[ch] += d * d;
-        }
-      for (int64_t ch = 0; ch < s.dim; ++ch) var[ch] = 1.0 / std::sqrt(var[ch] / double(Lout) + 1e-5);
-      for (int64_t t = 0; t < Lout; ++t)
-        for (int64_t ch = 0; ch < s.dim; ++ch) {
-          real& v = next[t * s.dim + ch];
-          v = static_cast<real>((v - mean[ch]) * var[ch]) * cv.norm_w[ch] + cv.norm_b[ch];
-        }
+      parallel_for(s.dim, 3 * Lout, [&](int64_t c0, int64_t c1) {
+        for (int64_t t = 0; t < Lout; ++t)
+          for (int64_t ch = c0; ch < c1; ++ch) mean[ch] += next[t * fs + ch];
+        for (int64_t ch = c0; ch < c1; ++ch) mean[ch] /= double(Lout);
+        for (int64_t t = 0; t < Lout; ++t)
+          for (int64_t ch = c0; ch < c1; ++ch) {
+            const double d = next[t * fs + ch] - mean[ch];
+            var[ch] += d * d;
+          }
+        for (int64_t ch = c0; ch < c1; ++ch) var[ch] = 1.0 / std::sqrt(var[ch] / double(Lout) + 1e-5);
+        for (int64_t t = 0; t < Lout; ++t)
+          for (int64_t ch = c0; ch < c1; ++ch) {
+            real& v = next[t * fs + ch];
+            v = static_cast<real>((v - mean[ch]) * var[ch]) * cv.norm_w[ch] + cv.norm_b[ch];
+          }
+      });
     }
-    gelu_inplace(next.data(), Lout * s.dim);
+    gelu_inplace(next.data(), Lout * fs);  // GELU(0) = 0: the padding stays zero
     cur.swap(next);
     in = cur.data();
     L = Lout;
-    cin = s.dim;
+    fin = fs;
   }
 
-  const int64_t C = c.conv_dim(), D = c.encoder_embed_dim, H = c.encoder_attention_heads, d = c.head_dim();
-  layer_norm(cur.data(), w.feat_ln_w, w.feat_ln_b, cur.data(), T);  // (T, C)
+  const int64_t D = c.encoder_embed_dim, H = c.encoder_attention_heads, d = c.head_dim();
+  layer_norm_rows(cur.data(), fin, w.feat_ln_w, w.feat_ln_b, cur.data(), fin, T);  // (T, C) frames fin apart
   Tensor out = Tensor::empty(Shape{T, D}, "wavlm_features");
   real* x = out.data();  // (T, D), the residual stream
-  if (w.proj) gemm_packed(T, cur.data(), C, *w.proj, w.proj_b.data(), x, D);
-  else std::memcpy(x, cur.data(), sizeof(real) * static_cast<size_t>(T * D));
+  if (w.proj) gemm_packed(T, cur.data(), fin, *w.proj, w.proj_b.data(), x, D);
+  else
+    for (int64_t t = 0; t < T; ++t) std::memcpy(x + t * D, cur.data() + t * fin, sizeof(real) * static_cast<size_t>(D));
   std::vector<real>().swap(cur);
   std::vector<real>().swap(next);
   lap(&WavLMStageTimes::front_end);
@@ -510,9 +545,12 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
   }
 
   const int64_t F = c.encoder_ffn_embed_dim;
-  std::vector<real> h(static_cast<size_t>(T * D)), q(h.size()), k(h.size()), v(h.size()), att(h.size());
-  std::vector<real> qh(h.size()), kh(h.size()), vh(h.size()), oh(h.size());  // (H, T, d)
-  std::vector<real> ff(static_cast<size_t>(T * F));                          // (T, F)
+  const int64_t ldd = D + kRowPad, ldf = F + kRowPad;
+  std::vector<real> h(static_cast<size_t>(T * ldd)), att(h.size());  // (T, D) rows ldd apart
+  std::vector<real> q(static_cast<size_t>(T * D));                    // (T, D)
+  std::vector<real> qkv(static_cast<size_t>(T * 3 * D));  // (T, 3D): q, k, v side by side
+  std::vector<real> qh(q.size()), kh(q.size()), vh(q.size()), oh(q.size());  // (H, T, d)
+  std::vector<real> ff(static_cast<size_t>(T * ldf));                        // (T, F) rows ldf apart
   std::vector<real> gate(static_cast<size_t>(H * T), real(1));               // (H, T)
   // Heads per score block, so the (heads, T, T) scores stay near 64 MB for long inputs.
   const int64_t per_block = std::clamp<int64_t>((int64_t(16) << 20) / std::max<int64_t>(1, T * T), 1, H);
@@ -520,21 +558,20 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
   const real scale = static_cast<real>(1.0 / std::sqrt(double(d)));
 
   for (const Weights::Layer& Lw : w.layers) {
-    const real* a_in = x;  // the attention's input: LN(x) pre-LN, x itself post-LN
+    const real* a_in = x;  // the attention's input: LN(x) pre-LN, x itself post-LN; rows lda apart
+    int64_t lda = D;
     if (c.layer_norm_first) {
-      layer_norm(x, Lw.ln1_w, Lw.ln1_b, h.data(), T);
-      a_in = h.data();
+      layer_norm_rows(x, D, Lw.ln1_w, Lw.ln1_b, h.data(), ldd, T);
+      a_in = h.data(), lda = ldd;
     }
-    gemm_packed(T, a_in, D, *Lw.q, Lw.bq.data(), q.data(), D);
-    gemm_packed(T, a_in, D, *Lw.k, Lw.bk.data(), k.data(), D);
-    gemm_packed(T, a_in, D, *Lw.v, Lw.bv.data(), v.data(), D);
+    gemm_packed(T, a_in, lda, *Lw.qkv, Lw.bqkv.data(), qkv.data(), 3 * D);
     // Gate G[n, i] = a (b·s_n − 1) + 2 with a, b = σ of the sums of grep_linear's outputs 0–3, 4–7
     // on the head's slice of the attention input.
     if (Lw.grep_w.defined()) {
       parallel_for(T, H * 8 * d, [&](int64_t t0, int64_t t1) {
         for (int64_t t = t0; t < t1; ++t)
           for (int64_t n = 0; n < H; ++n) {
-            const real* u = a_in + t * D + n * d;
+            const real* u = a_in + t * lda + n * d;
             real z[8];
             for (int j = 0; j < 8; ++j) {
               real acc = Lw.grep_b[j];
@@ -553,17 +590,18 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
       for (int64_t t = t0; t < t1; ++t)
         for (int64_t n = 0; n < H; ++n)
           for (int64_t e = 0; e < d; ++e) {
-            const int64_t src = t * D + n * d + e, dst = (n * T + t) * d + e;
-            qh[dst] = q[src] * scale;
-            kh[dst] = k[src];
-            vh[dst] = v[src];
+            const int64_t src = t * 3 * D + n * d + e, dst = (n * T + t) * d + e;
+            qh[dst] = qkv[src] * scale;
+            kh[dst] = qkv[src + D];
+            vh[dst] = qkv[src + 2 * D];
           }
     });
     for (int64_t n0 = 0; n0 < H; n0 += per_block) {
       const int64_t nb = std::min(per_block, H - n0);
       gemm_batched(nb, false, true, T, T, d, qh.data() + n0 * T * d, T * d, kh.data() + n0 * T * d, T * d, 0,
                    scores.data(), T * T);
-      parallel_for(nb * T, 4 * T, [&](int64_t r0, int64_t r1) {
+      // Bias and softmax over keys in place, row by row while the row is in L1 (one pass).
+      parallel_for(nb * T, 12 * T, [&](int64_t r0, int64_t r1) {
         for (int64_t r = r0; r < r1; ++r) {
           const int64_t n = n0 + r / T, i = r % T;
           real* s = scores.data() + r * T;
@@ -572,30 +610,31 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
             const real* rb = rel.data() + n * (2 * T - 1) + (T - 1) - i;  // rb[j] = bias(j − i)
             for (int64_t j = 0; j < T; ++j) s[j] += g * rb[j];
           }
+          softmax_forward(s, nullptr, 1, s, 1, T);
         }
       });
-      softmax_forward(scores.data(), nullptr, 1, scores.data(), nb * T, T);  // over keys, in place
       gemm_batched(nb, false, false, T, d, T, scores.data(), T * T, vh.data() + n0 * T * d, T * d, 0,
                    oh.data() + n0 * T * d, T * d);
     }
     parallel_for(T, D, [&](int64_t t0, int64_t t1) {
       for (int64_t t = t0; t < t1; ++t)
         for (int64_t n = 0; n < H; ++n)
-          std::memcpy(&att[t * D + n * d], &oh[(n * T + t) * d], sizeof(real) * static_cast<size_t>(d));
+          std::memcpy(&att[t * ldd + n * d], &oh[(n * T + t) * d], sizeof(real) * static_cast<size_t>(d));
     });
-    gemm_packed(T, att.data(), D, *Lw.out, Lw.bout.data(), q.data(), D);  // q reused: attention output
+    gemm_packed(T, att.data(), ldd, *Lw.out, Lw.bout.data(), q.data(), D);  // the attention's output
     add_inplace(x, q.data(), T * D);
     lap(&WavLMStageTimes::attention);
     const real* f_in = x;
+    int64_t ldi = D;
     if (c.layer_norm_first) {
-      layer_norm(x, Lw.ln2_w, Lw.ln2_b, h.data(), T);
-      f_in = h.data();
+      layer_norm_rows(x, D, Lw.ln2_w, Lw.ln2_b, h.data(), ldd, T);
+      f_in = h.data(), ldi = ldd;
     } else {
       layer_norm(x, Lw.ln1_w, Lw.ln1_b, x, T);
     }
-    gemm_packed(T, f_in, D, *Lw.fc1, Lw.b1.data(), ff.data(), F);
-    gelu_inplace(ff.data(), T * F);
-    gemm_packed(T, ff.data(), F, *Lw.fc2, Lw.b2.data(), q.data(), D);
+    gemm_packed(T, f_in, ldi, *Lw.fc1, Lw.b1.data(), ff.data(), ldf);
+    gelu_inplace(ff.data(), T * ldf);  // the zero padding stays zero
+    gemm_packed(T, ff.data(), ldf, *Lw.fc2, Lw.b2.data(), q.data(), D);
     add_inplace(x, q.data(), T * D);
     if (!c.layer_norm_first) layer_norm(x, Lw.ln2_w, Lw.ln2_b, x, T);
     lap(&WavLMStageTimes::ffn);

@@ -6,23 +6,29 @@
 
 #include <Eigen/Core>
 
+#include "tensor/lane_sum.hpp"
 #include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
 
 namespace {
 void softmax_row(const real* x, const real* m, real* y, int64_t cols) {
-  real mx = -std::numeric_limits<real>::max();
-  for (int64_t j = 0; j < cols; ++j) {
-    y[j] = m ? x[j] + m[j] : x[j];
-    mx = std::max(mx, y[j]);
+  if (cols <= 0) return;
+  if (m) {
+    for (int64_t j = 0; j < cols; ++j) y[j] = x[j] + m[j];
+  } else if (y != x) {
+    std::copy(x, x + cols, y);
   }
-  // Eigen's exp is vectorised (a few ulp from std::exp); the sum stays in double.
+  // Eigen's max and exp are vectorised (the max is exact in any order; exp is a few ulp from
+  // std::exp). A scalar max loop kept the running maximum in memory: 3/4 of the time here.
   Eigen::Map<Eigen::Array<real, Eigen::Dynamic, 1>> e(y, cols);
+  const real mx = e.maxCoeff();
   e = (e - mx).exp();
-  const double sum = e.template cast<double>().sum();
+  // The sum in double over 8 lanes (tensor/lane_sum.hpp: vectorised, where one serial chain of
+  // double additions took as long as the exp), in a fixed order whatever the threads.
+  const double sum = lane_sum(y, cols);
   const real inv = static_cast<real>(1.0 / sum);
-  for (int64_t j = 0; j < cols; ++j) y[j] *= inv;
+  for (int64_t i = 0; i < cols; ++i) y[i] *= inv;
 }
 }  // namespace
 
