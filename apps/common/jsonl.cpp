@@ -83,11 +83,9 @@ JsonlLog::JsonlLog(const std::string& path, int64_t resume_step) : path_(path) {
       const int64_t step = step_of_line(line);
       if (!line.empty() && step >= 0 && step <= resume_step) kept.push_back(line);
     }
-    write_atomically(path, [&](const std::string& tmp) {
-      std::ofstream out(tmp, std::ios::trunc);
-      for (const auto& line : kept) out << line << '\n';
-      DG_CHECK(out.good(), tmp, ": cannot write the log");
-    });
+    std::string text;
+    for (const auto& line : kept) text += line + '\n';
+    write_file_atomically(path, text);
   }
   file_ = std::fopen(path.c_str(), resume_step >= 0 ? "a" : "w");
   DG_CHECK(file_ != nullptr, path, ": cannot open the log for writing");

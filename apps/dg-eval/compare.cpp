@@ -13,7 +13,7 @@
 #include "gesture_encoder.hpp"
 #include "score_output.hpp"
 #include "tensor/error.hpp"
-#include "text_output.hpp"
+#include "tensor/atomic_file.hpp"
 
 namespace {
 using namespace dg;
@@ -103,7 +103,7 @@ int run(int argc, char** argv) {
   }
   const ScoreReport r = score_sets(real, gen, o);
   const std::string json = args["json"].as<std::string>();
-  if (!json.empty()) write_text_file(json, score_json(r));
+  if (!json.empty()) write_file_atomically(json, score_json(r));
   std::fputs(format_score(r).c_str(), stdout);
   return 0;
 }

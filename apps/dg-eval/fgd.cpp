@@ -7,7 +7,7 @@
 #include "eval/frechet.hpp"
 #include "feature_sets.hpp"
 #include "tensor/error.hpp"
-#include "text_output.hpp"
+#include "tensor/atomic_file.hpp"
 
 namespace {
 using namespace dg;
@@ -32,7 +32,7 @@ int run(int argc, char** argv) {
   const std::string json = args["json"].as<std::string>();
   char line[64];
   std::snprintf(line, sizeof line, "%.9g", fgd);
-  if (!json.empty()) write_text_file(json, std::string("{\"fgd\": ") + line + "}\n");
+  if (!json.empty()) write_file_atomically(json, std::string("{\"fgd\": ") + line + "}\n");
   std::printf("fgd=%s\n", line);
   return 0;
 }

@@ -10,7 +10,7 @@
 #include "settings_flags.hpp"
 #include "learning_eval.hpp"
 #include "tensor/error.hpp"
-#include "text_output.hpp"
+#include "tensor/atomic_file.hpp"
 
 namespace {
 using namespace dg;
@@ -47,7 +47,7 @@ int run(int argc, char** argv) {
 
   const SamplingModel model = load_sampling_model(h.checkpoint);
   const LearningReport r = run_learning_eval(model, h.dataset, o);
-  if (!h.json.empty()) write_text_file(h.json, learning_report_json(r));
+  if (!h.json.empty()) write_file_atomically(h.json, learning_report_json(r));
   std::fputs(format_learning_report(r).c_str(), stdout);
   return 0;
 }

@@ -13,7 +13,7 @@
 #include "settings_flags.hpp"
 #include "score_output.hpp"
 #include "tensor/error.hpp"
-#include "text_output.hpp"
+#include "tensor/atomic_file.hpp"
 
 namespace {
 using namespace dg;
@@ -92,7 +92,7 @@ int run(int argc, char** argv) {
   ScoreReport report = score_sets(real, gen, o);
   report.notes.emplace_back("beat_onsets", real.empty() || std::isnan(real[0].beat_consistency) ? "none" : "waveform");
   report.figures.emplace_back("skipped_clips", skipped);
-  if (!h.json.empty()) write_text_file(h.json, score_json(report));
+  if (!h.json.empty()) write_file_atomically(h.json, score_json(report));
   std::fputs(format_score(report).c_str(), stdout);
   return 0;
 }

@@ -3,7 +3,7 @@
 #include <cxxopts.hpp>
 #include <cmath>
 #include <cstdio>
-#include <fstream>
+#include <sstream>
 #include <iomanip>
 
 #include "cli.hpp"
@@ -17,14 +17,11 @@
 namespace {
 
 void write_csv(const std::string& path, const dg::FeatureMatrix& m) {
-  dg::write_atomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp);
-    DG_CHECK(out, "cannot write '", path, "'");
-    out << std::setprecision(9);
-    for (int64_t t = 0; t < m.rows(); ++t)
-      for (int64_t c = 0; c < m.cols(); ++c) out << m(t, c) << (c + 1 == m.cols() ? '\n' : ',');
-    DG_CHECK(out.good(), "writing '", path, "' failed");
-  });
+  std::ostringstream out;
+  out << std::setprecision(9);
+  for (int64_t t = 0; t < m.rows(); ++t)
+    for (int64_t c = 0; c < m.cols(); ++c) out << m(t, c) << (c + 1 == m.cols() ? '\n' : ',');
+  dg::write_file_atomically(path, out.str());
 }
 
 int write_wavlm_features(const std::string& model_path, const std::string& in, const std::string& out, bool windows) {

@@ -11,13 +11,11 @@
 // and the checkpoints, which are those of one process and resume at any rank count.
 #include <cxxopts.hpp>
 
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
 #include <iostream>
 #include <optional>
 
@@ -231,6 +229,15 @@ int train(const cxxopts::ParseResult& args, const std::vector<std::string>& over
             << precision_name(effective_precision(run_options.precision)) << "\n";
   if (const std::string note = precision_fallback_note(run_options.precision); !note.empty())
     std::cout << "train.precision: " << note << "\n";
+  {
+    // The rate schedule and the weight average in one line, so a log says how the run was optimised.
+    const LrSchedule& ls = run_options.lr_schedule;
+    std::cout << "optimizer: AdamW, lr " << tc.lr << ", " << lr_decay_name(ls.decay);
+    if (ls.decay == LrDecay::Cosine) std::cout << " to " << tc.lr * ls.final_fraction << " at step " << ls.steps;
+    if (ls.warmup_steps > 0) std::cout << " after " << ls.warmup_steps << " warm-up steps";
+    if (tc.ema_decay > 0) std::cout << "; checkpoints hold the weights averaged with decay " << tc.ema_decay;
+    std::cout << "\n";
+  }
 
   // Each emotion's mean seed travels in every checkpoint: dg-sample starts clip 0 from it.
   // Only rank 0 writes checkpoints, so only rank 0 reads every window for them.
@@ -263,16 +270,9 @@ int train(const cxxopts::ParseResult& args, const std::vector<std::string>& over
     std::cout << "resumed from " << resume_from << " at step " << start << "\n";
   }
   const std::string config_file = (fs::path(tc.output_dir) / "config.yaml").string();
-  if (root) write_atomically(config_file, [&](const std::string& tmp) {
-    errno = 0;
-    std::ofstream out(tmp);
-    out << "# the effective configuration of this run (" << config.source << " with the command line's --set)\n"
-        << to_yaml(config);
-    out.flush();
-    // The stream's failure keeps the write's errno (a full disk: "No space left on device").
-    DG_CHECK(out.good(), "cannot write ", config_file, ": ", errno != 0 ? std::strerror(errno) : "write failed",
-             " (free some space, or set another train.output_dir)");
-  });
+  if (root)
+    write_file_atomically(config_file, "# the effective configuration of this run (" + config.source +
+                                           " with the command line's --set)\n" + to_yaml(config));
   std::cout << "configuration: " << config_file << "\n";
   DG_CHECK(start <= tc.steps, "the checkpoint is at step ", start, ", beyond train.steps = ", tc.steps);
 

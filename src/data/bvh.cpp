@@ -410,14 +410,7 @@ std::string format_bvh(const Bvh& bvh) {
 }
 
 void write_bvh(const std::string& path, const Bvh& bvh) {
-  const std::string text = format_bvh(bvh);
-  write_atomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    DG_CHECK(out, "cannot create '", tmp, "'");
-    out.write(text.data(), static_cast<std::streamsize>(text.size()));
-    out.close();
-    DG_CHECK(out, "error writing '", tmp, "'");
-  });
+  write_file_atomically(path, format_bvh(bvh));
 }
 
 DG_NAMESPACE_END

@@ -59,13 +59,7 @@ void write_csv_matrix(const std::string& path, int64_t rows, int64_t cols, const
       text += c + 1 < cols ? ',' : '\n';
     }
   }
-  write_atomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    DG_CHECK(out, "cannot create '", tmp, "'");
-    out << text;
-    out.close();
-    DG_CHECK(out, "error writing '", tmp, "'");
-  });
+  write_file_atomically(path, text);
 }
 
 DG_NAMESPACE_END

@@ -3,7 +3,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <fstream>
+#include <sstream>
 
 #include "data/audio_io.hpp"
 #include "data/bvh.hpp"
@@ -377,11 +377,9 @@ int write_synthetic_dataset(const std::string& dir, const SyntheticOptions& o) {
       write_bvh((folder / (take.name + ".bvh")).string(), motion_to_bvh(take.motion));
       write_wav((folder / (take.name + ".wav")).string(), take.audio, o.audio_rate);
       const std::string words = (folder / (take.name + ".words.tsv")).string();
-      write_atomically(words, [&](const std::string& tmp) {
-        std::ofstream out(tmp);
-        for (const auto& w : take.words) out << w.start << ' ' << w.end << ' ' << w.text << '\n';
-        DG_CHECK(out.good(), "writing '", words, "' failed");
-      });
+      std::ostringstream lines;
+      for (const auto& w : take.words) lines << w.start << ' ' << w.end << ' ' << w.text << '\n';
+      write_file_atomically(words, lines.str());
       ++written;
     }
   }

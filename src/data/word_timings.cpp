@@ -229,13 +229,14 @@ std::vector<TimedWord> read_word_lines(const std::string& path) {
 
 void write_word_lines(const std::string& path, const std::vector<TimedWord>& words,
                       const std::vector<std::string>& comments) {
-  write_atomically(path, [&](const std::string& tmp) {
-    std::FILE* f = std::fopen(tmp.c_str(), "w");
-    DG_CHECK(f, "cannot write '", path, "'");
-    for (const std::string& c : comments) std::fprintf(f, "# %s\n", c.c_str());
-    for (const TimedWord& w : words) std::fprintf(f, "%.3f\t%.3f\t%s\n", w.start, w.end, w.text.c_str());
-    DG_CHECK(std::fclose(f) == 0, "writing '", path, "' failed");
-  });
+  std::string text;
+  for (const std::string& c : comments) text += "# " + c + "\n";
+  char times[64];
+  for (const TimedWord& w : words) {
+    std::snprintf(times, sizeof times, "%.3f\t%.3f\t", w.start, w.end);
+    text += times + w.text + "\n";
+  }
+  write_file_atomically(path, text);
 }
 
 std::vector<TimedWord> read_word_timings(const std::string& path, const std::string& tier) {

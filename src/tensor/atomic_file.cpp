@@ -103,4 +103,23 @@ void write_atomically(const std::string& path, const std::function<void(const st
   DG_CHECK(dir_unsynced.empty(), "wrote ", path, " but cannot flush its directory ", dir, ": ", dir_unsynced);
 }
 
+void write_file_atomically(const std::string& path, const std::string& bytes) {
+  write_atomically(path, [&](const std::string& tmp) {
+    const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+    if (fd < 0) DG_FAIL("cannot write ", path, ": ", std::strerror(errno));
+    // write() may take part of the buffer (a signal, a nearly full disk): loop until all is written.
+    for (size_t done = 0; done < bytes.size();) {
+      const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+      if (n < 0 && errno == EINTR) continue;
+      if (n <= 0) {
+        const std::string why = n < 0 ? std::strerror(errno) : "the disk took no more bytes";
+        ::close(fd);
+        DG_FAIL("cannot write ", path, ": ", why, " (free some space, or write elsewhere)");
+      }
+      done += static_cast<size_t>(n);
+    }
+    if (::close(fd) != 0) DG_FAIL("cannot write ", path, ": ", std::strerror(errno), " (free some space, or write elsewhere)");
+  });
+}
+
 DG_NAMESPACE_END

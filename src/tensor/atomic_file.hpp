@@ -17,6 +17,12 @@ DG_NAMESPACE_BEGIN
 // processes (see remove_stale_temporaries) are removed first.
 void write_atomically(const std::string& path, const std::function<void(const std::string& tmp_path)>& write);
 
+// Writes `bytes` (text or binary) to `path` through write_atomically. Every failing system call
+// is reported with its reason and names `path` ("cannot write runs/x.bvh: No space left on
+// device (free some space, or write elsewhere)"). The one writer of whole files held in memory:
+// formats build their bytes first, then call this.
+void write_file_atomically(const std::string& path, const std::string& bytes);
+
 // Removes the files "<name>.tmp.<pid>" in `dir` whose writer, process <pid>, no longer runs
 // (it was killed mid-write). With a non-empty `extension` (".h5"), only temporaries of names
 // ending in it. Returns the paths removed and notes each on stderr.

@@ -203,22 +203,19 @@ void write_npy(const std::string& path, const Shape& shape, const std::vector<do
   const size_t total = 10 + header.size() + 1;
   header.append((64 - total % 64) % 64, ' ');
   header.push_back('\n');
-  write_atomically(path, [&](const std::string& tmp) {
-    std::ofstream out(tmp, std::ios::binary);
-    DG_CHECK(out, "cannot write ", tmp);
-    out.write("\x93NUMPY\x01\x00", 8);
-    const uint16_t len = static_cast<uint16_t>(header.size());
-    const unsigned char lb[2] = {static_cast<unsigned char>(len & 0xff), static_cast<unsigned char>(len >> 8)};
-    out.write(reinterpret_cast<const char*>(lb), 2);
-    out.write(header.data(), header.size());
-    if (as_f64) {
-      out.write(reinterpret_cast<const char*>(values.data()), values.size() * 8);
-    } else {
-      std::vector<float> f(values.begin(), values.end());
-      out.write(reinterpret_cast<const char*>(f.data()), f.size() * 4);
-    }
-    DG_CHECK(out.good(), "write failed: ", tmp);
-  });
+  // magic, version 1.0, the header's length (little-endian uint16), the header, the data
+  std::string bytes("\x93NUMPY\x01\x00", 8);
+  const uint16_t len = static_cast<uint16_t>(header.size());
+  bytes.push_back(static_cast<char>(len & 0xff));
+  bytes.push_back(static_cast<char>(len >> 8));
+  bytes += header;
+  if (as_f64) {
+    bytes.append(reinterpret_cast<const char*>(values.data()), values.size() * 8);
+  } else {
+    const std::vector<float> f(values.begin(), values.end());
+    bytes.append(reinterpret_cast<const char*>(f.data()), f.size() * 4);
+  }
+  write_file_atomically(path, bytes);
 }
 
 void write_npy(const std::string& path, const Tensor& t) {

@@ -112,6 +112,7 @@ TEST_CASE("dg-train: train.lr_decay cosine logs each step's rate, and a resumed 
   const auto a = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "a"));
   INFO(a.output);
   REQUIRE(a.exit_code == 0);
+  CHECK_THAT(a.output, Catch::Contains("optimizer: AdamW, lr 0.001, cosine to 0.0001 at step 20 after 4 warm-up steps\n"));
   const auto b1 = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "b") + " --set train.steps=10");
   REQUIRE(b1.exit_code == 0);
   const auto b2 = dgtest::run_program("dg-train", cfg + " --set train.output_dir=" + (dir / "b") + " --resume");
@@ -156,9 +157,11 @@ TEST_CASE("dg-train: train.ema_decay checkpoints the averaged weights beside the
     const auto r = dgtest::run_program("dg-train", cfg + args);
     INFO(r.output);
     REQUIRE(r.exit_code == 0);
+    return r.output;
   };
-  run(" --set train.output_dir=" + (dir / "plain"));
-  run(ema + " --set train.output_dir=" + (dir / "ema"));
+  CHECK_THAT(run(" --set train.output_dir=" + (dir / "plain")), Catch::Contains("optimizer: AdamW, lr 0.001, constant\n"));
+  CHECK_THAT(run(ema + " --set train.output_dir=" + (dir / "ema")),
+             Catch::Contains("optimizer: AdamW, lr 0.001, constant; checkpoints hold the weights averaged with decay 0.8\n"));
   // 10 steps with the average, resumed for 10 more with it; and resumed without it / with it
   // after 10 steps the other way.
   run(ema + " --set train.output_dir=" + (dir / "ema_resumed") + " --set train.steps=10");

@@ -9,8 +9,12 @@
 #include <sstream>
 
 #include "robust_util.hpp"
+#include "data/bvh.hpp"
+#include "data/csv_matrix.hpp"
+#include "data/word_timings.hpp"
 #include "tensor/atomic_file.hpp"
 #include "tensor/h5.hpp"
+#include "tensor/npy.hpp"
 #include "apps/tiny_dataset.hpp"
 
 using namespace dgtest;
@@ -189,6 +193,61 @@ TEST_CASE("full disk: a dg-train checkpoint fails cleanly and the previous one s
     CHECK_FALSE(fs::exists(ckpt2));
   }
   CHECK(failures >= 4);
+  fs::remove(disk.dir + "/filler");
+}
+
+TEST_CASE("write_file_atomically: the exact bytes, binary included, and a missing folder named", "[robust][write]") {
+  const Scratch d("whole_file");
+  std::string bytes("a\0b\n\xff", 5);
+  bytes += std::string(70000, 'x');  // above one write() of a pipe-sized buffer
+  dg::write_file_atomically(d / "f.bin", bytes);
+  CHECK(read_all(d / "f.bin") == bytes);
+  dg::write_file_atomically(d / "f.bin", "short");  // replaces, never appends
+  CHECK(read_all(d / "f.bin") == "short");
+  CHECK(temporaries_in(d.path.string()).empty());
+  expect_error([&] { dg::write_file_atomically(d / "none/f.bin", "x"); }, {"none", "does not exist"});
+}
+
+TEST_CASE("full disk: every whole-file writer says why, names the file and leaves the old one", "[robust][disk][write]") {
+  const Scratch d("disk_writers");
+  SmallDisk disk(d / "disk", 2);
+  if (!disk.ok()) {
+    WARN("skipped: cannot mount a tmpfs here (needs root outside a sandbox): the disk-full case is untested");
+    return;
+  }
+  // Each writer with about 100 kB to write: a BVH of 2000 frames, a matrix, word timings, raw bytes.
+  std::string bvh_text = "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition "
+                         "Zrotation Yrotation Xrotation\n  End Site\n  {\n    OFFSET 0 10 0\n  }\n}\nMOTION\n"
+                         "Frames: 2000\nFrame Time: 0.05\n";
+  for (int f = 0; f < 2000; ++f) bvh_text += std::to_string(f) + ".125 1.5 -2.25 10.5 20.25 -30.125\n";
+  const dg::Bvh bvh = dg::parse_bvh(bvh_text, "test");
+  std::vector<double> values(16000);
+  for (size_t i = 0; i < values.size(); ++i) values[i] = 0.001 * static_cast<double>(i) - 3.7;
+  std::vector<dg::TimedWord> words;
+  for (int i = 0; i < 4000; ++i) words.push_back({0.25 * i, 0.25 * i + 0.2, "word" + std::to_string(i)});
+  const std::vector<std::pair<std::string, std::function<void(const std::string&)>>> writers = {
+      {"x.bvh", [&](const std::string& p) { dg::write_bvh(p, bvh); }},
+      {"x.npy", [&](const std::string& p) { dg::write_npy(p, dg::Shape{4000, 4}, values); }},
+      {"x.csv", [&](const std::string& p) { dg::write_csv_matrix(p, 4000, 4, values); }},
+      {"x.tsv", [&](const std::string& p) { dg::write_word_lines(p, words, {"timings"}); }},
+      {"x.bin", [&](const std::string& p) { dg::write_file_atomically(p, std::string(100000, 'b')); }}};
+  for (const auto& [name, write] : writers) {
+    INFO(name);
+    const std::string path = disk.dir + "/" + name;
+    fs::remove(disk.dir + "/filler");
+    dg::write_file_atomically(path, "previous");
+    REQUIRE(disk.free_bytes() > 200000);
+    write(path);  // there is room: the whole file
+    REQUIRE(fs::file_size(path) > 50000);
+    dg::write_file_atomically(path, "previous");
+    for (const uint64_t leave : {uint64_t{0}, uint64_t{4096}, uint64_t{32768}}) {
+      INFO("free bytes left: " << leave);
+      disk.fill_leaving(leave);
+      expect_error([&] { write(path); }, {path, "No space left on device"});
+      CHECK(read_all(path) == "previous");
+      CHECK(temporaries_in(disk.dir).empty());
+    }
+  }
   fs::remove(disk.dir + "/filler");
 }
 
