@@ -548,14 +548,13 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
   const int64_t ldd = D + kRowPad, ldf = F + kRowPad;
   std::vector<real> h(static_cast<size_t>(T * ldd)), att(h.size());  // (T, D) rows ldd apart
   std::vector<real> q(static_cast<size_t>(T * D));                    // (T, D)
-  std::vector<real> qkv(static_cast<size_t>(T * 3 * D));  // (T, 3D): q, k, v side by side
-  std::vector<real> qh(q.size()), kh(q.size()), vh(q.size()), oh(q.size());  // (H, T, d)
+  const int64_t ldqkv = 3 * D + kRowPad;  // rows 3D apart would be 4 KiB multiples (kRowPad)
+  std::vector<real> qkv(static_cast<size_t>(T * ldqkv));  // (T, 3D): q, k, v side by side, rows ldqkv apart
   std::vector<real> ff(static_cast<size_t>(T * ldf));                        // (T, F) rows ldf apart
   std::vector<real> gate(static_cast<size_t>(H * T), real(1));               // (H, T)
-  // Heads per score block, so the (heads, T, T) scores stay near 64 MB for long inputs.
-  const int64_t per_block = std::clamp<int64_t>((int64_t(16) << 20) / std::max<int64_t>(1, T * T), 1, H);
-  std::vector<real> scores(static_cast<size_t>(per_block * T * T));
   const real scale = static_cast<real>(1.0 / std::sqrt(double(d)));
+  // Query rows per block of scores: 512 KB of them (half of L2), whole tiles of the kernel.
+  const int64_t query_block = std::min<int64_t>(T, std::max<int64_t>(12, (int64_t(128) << 10) / T / 12 * 12));
 
   for (const Weights::Layer& Lw : w.layers) {
     const real* a_in = x;  // the attention's input: LN(x) pre-LN, x itself post-LN; rows lda apart
@@ -564,7 +563,7 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
       layer_norm_rows(x, D, Lw.ln1_w, Lw.ln1_b, h.data(), ldd, T);
       a_in = h.data(), lda = ldd;
     }
-    gemm_packed(T, a_in, lda, *Lw.qkv, Lw.bqkv.data(), qkv.data(), 3 * D);
+    gemm_packed(T, a_in, lda, *Lw.qkv, Lw.bqkv.data(), qkv.data(), ldqkv);
     // Gate G[n, i] = a (b·s_n − 1) + 2 with a, b = σ of the sums of grep_linear's outputs 0–3, 4–7
     // on the head's slice of the attention input.
     if (Lw.grep_w.defined()) {
@@ -585,41 +584,36 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
           }
       });
     }
-    // Heads to (H, T, d), q scaled first as PyTorch does.
-    parallel_for(T, 3 * D, [&](int64_t t0, int64_t t1) {
-      for (int64_t t = t0; t < t1; ++t)
-        for (int64_t n = 0; n < H; ++n)
-          for (int64_t e = 0; e < d; ++e) {
-            const int64_t src = t * 3 * D + n * d + e, dst = (n * T + t) * d + e;
-            qh[dst] = qkv[src] * scale;
-            kh[dst] = qkv[src + D];
-            vh[dst] = qkv[src + 2 * D];
+    // Per head, on one thread each (heads split over the team): scores = q kᵀ against k packed
+    // straight out of qkv's columns, then scale, bias and softmax row by row while the row is in
+    // L1, then scores · v against v packed the same way, written into the head's columns of att;
+    // in blocks of query rows whose scores stay in L2 (all 219 rows of a DSG window at once).
+    // Scaling the scores equals PyTorch's scaling of q first when the scale is a power of two
+    // (head_dim 64: 1/8); otherwise they differ by a rounding.
+    parallel_for(H, 4 * T * T * d, [&](int64_t n0, int64_t n1) {
+      std::vector<real> s_rows(static_cast<size_t>(query_block * T));  // (query_block, T keys)
+      for (int64_t n = n0; n < n1; ++n) {
+        const real* qn = qkv.data() + n * d;  // (T, d) rows ldqkv apart, and likewise k and v
+        const PackedMatrix kn(qn + D, T, d, ldqkv, 1, Precision::Float32);      // kᵀ: (keys T, d)
+        const PackedMatrix vn(qn + 2 * D, d, T, 1, ldqkv, Precision::Float32);  // vᵀ: (d, keys T)
+        for (int64_t i0 = 0; i0 < T; i0 += query_block) {
+          const int64_t rows = std::min(query_block, T - i0);
+          gemm_packed(rows, qn + i0 * ldqkv, ldqkv, kn, nullptr, s_rows.data(), T);
+          for (int64_t r = 0; r < rows; ++r) {
+            const int64_t i = i0 + r;
+            real* sr = s_rows.data() + r * T;
+            if (!rel.empty()) {
+              const real g = gate[n * T + i];
+              const real* rb = rel.data() + n * (2 * T - 1) + (T - 1) - i;  // rb[j] = bias(j − i)
+              for (int64_t j = 0; j < T; ++j) sr[j] = sr[j] * scale + g * rb[j];
+            } else {
+              for (int64_t j = 0; j < T; ++j) sr[j] *= scale;
+            }
+            softmax_forward(sr, nullptr, 1, sr, 1, T);
           }
-    });
-    for (int64_t n0 = 0; n0 < H; n0 += per_block) {
-      const int64_t nb = std::min(per_block, H - n0);
-      gemm_batched(nb, false, true, T, T, d, qh.data() + n0 * T * d, T * d, kh.data() + n0 * T * d, T * d, 0,
-                   scores.data(), T * T);
-      // Bias and softmax over keys in place, row by row while the row is in L1 (one pass).
-      parallel_for(nb * T, 12 * T, [&](int64_t r0, int64_t r1) {
-        for (int64_t r = r0; r < r1; ++r) {
-          const int64_t n = n0 + r / T, i = r % T;
-          real* s = scores.data() + r * T;
-          if (!rel.empty()) {
-            const real g = gate[n * T + i];
-            const real* rb = rel.data() + n * (2 * T - 1) + (T - 1) - i;  // rb[j] = bias(j − i)
-            for (int64_t j = 0; j < T; ++j) s[j] += g * rb[j];
-          }
-          softmax_forward(s, nullptr, 1, s, 1, T);
+          gemm_packed(rows, s_rows.data(), T, vn, nullptr, att.data() + i0 * ldd + n * d, ldd);
         }
-      });
-      gemm_batched(nb, false, false, T, d, T, scores.data(), T * T, vh.data() + n0 * T * d, T * d, 0,
-                   oh.data() + n0 * T * d, T * d);
-    }
-    parallel_for(T, D, [&](int64_t t0, int64_t t1) {
-      for (int64_t t = t0; t < t1; ++t)
-        for (int64_t n = 0; n < H; ++n)
-          std::memcpy(&att[t * ldd + n * d], &oh[(n * T + t) * d], sizeof(real) * static_cast<size_t>(d));
+      }
     });
     gemm_packed(T, att.data(), ldd, *Lw.out, Lw.bout.data(), q.data(), D);  // the attention's output
     add_inplace(x, q.data(), T * D);
@@ -632,8 +626,8 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
     } else {
       layer_norm(x, Lw.ln1_w, Lw.ln1_b, x, T);
     }
-    gemm_packed(T, f_in, ldi, *Lw.fc1, Lw.b1.data(), ff.data(), ldf);
-    gelu_inplace(ff.data(), T * ldf);  // the zero padding stays zero
+    // GELU on each output tile while it is in L1 (the zero padding of ff is never written).
+    gemm_packed(T, f_in, ldi, *Lw.fc1, Lw.b1.data(), ff.data(), ldf, PackedEpilogue::Gelu);
     gemm_packed(T, ff.data(), ldf, *Lw.fc2, Lw.b2.data(), q.data(), D);
     add_inplace(x, q.data(), T * D);
     if (!c.layer_norm_first) layer_norm(x, Lw.ln2_w, Lw.ln2_b, x, T);

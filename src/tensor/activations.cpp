@@ -16,6 +16,15 @@ constexpr int64_t kBlock = 1024;  // elements per vectorised block (stays in L1)
 using Arr = Eigen::Array<real, Eigen::Dynamic, 1>;
 using CArrMap = Eigen::Map<const Arr>;
 using ArrMap = Eigen::Map<Arr>;
+
+// y = GELU(x) over len values: the one expression gelu_forward and gelu_rows_inplace share.
+// Eigen evaluates the same polynomial for its vector lanes and its scalar head and tail
+// elements, so an element's value does not depend on where its segment starts.
+inline void gelu_segment(const real* x, real* y, int64_t len) {
+  CArrMap in(x, len);
+  ArrMap out(y, len);
+  out = real(0.5) * in * (real(1) + (in * real(kInvSqrt2)).erf());
+}
 }  // namespace
 
 void gelu_forward(const real* x, real* y, int64_t n, const DropoutMask& mask) {
@@ -23,15 +32,17 @@ void gelu_forward(const real* x, real* y, int64_t n, const DropoutMask& mask) {
     std::vector<real> m(mask.active ? kBlock : 0);  // (block,) mask values
     for (int64_t b = b0; b < b1; ++b) {
       const int64_t s = b * kBlock, len = std::min(kBlock, n - s);
-      CArrMap in(x + s, len);
-      ArrMap out(y + s, len);
-      out = real(0.5) * in * (real(1) + (in * real(kInvSqrt2)).erf());
+      gelu_segment(x + s, y + s, len);
       if (mask.active) {
         mask.fill(s, len, m.data());
-        out *= CArrMap(m.data(), len);
+        ArrMap(y + s, len) *= CArrMap(m.data(), len);
       }
     }
   });
+}
+
+void gelu_rows_inplace(real* x, int64_t ld, int64_t rows, int64_t cols) {
+  for (int64_t r = 0; r < rows; ++r) gelu_segment(x + r * ld, x + r * ld, cols);
 }
 
 void gelu_backward(const real* x, const real* dy, real* dx, int64_t n, const DropoutMask& mask) {

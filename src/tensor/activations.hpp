@@ -11,6 +11,10 @@ DG_NAMESPACE_BEGIN
 // one pass). The only GELU of the project: autograd, the fused layer, the inference kernel and
 // WavLM call it. Vectorised: Eigen's erf for float, std::erf for double.
 void gelu_forward(const real* x, real* y, int64_t n, const DropoutMask& mask = {});
+// The same in place over `rows` rows of `cols` values, rows `ld` apart, on the calling thread:
+// the epilogue that gemm_packed(…, PackedEpilogue::Gelu) applies to each output tile while it is
+// in L1. Each element gets the bits gelu_forward gives it.
+void gelu_rows_inplace(real* x, int64_t ld, int64_t rows, int64_t cols);
 // dx = dy ⊙ mask ⊙ (Φ(x) + x φ(x)).
 void gelu_backward(const real* x, const real* dy, real* dx, int64_t n, const DropoutMask& mask = {});
 // The same forward elementwise in double (the reference the kernel is tested against).

@@ -77,7 +77,8 @@ void gemm(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, cons
 namespace gemm_tile {
 
 void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const PackedMatrix* packed,
-                 const real* B, const real* bias, bool accumulate, real* C, int64_t ldc, Isa isa) {
+                 const real* B, const real* bias, bool accumulate, real* C, int64_t ldc, Isa isa,
+                 TileEpilogue epilogue) {
   using namespace packed_gemm;
   if (M <= 0 || N <= 0 || K <= 0) return;
   const Kernel& kernel = gemm_tile::kernel(isa);
@@ -127,6 +128,7 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
             const int64_t r0 = t * tile_rows, rows = std::min<int64_t>(tile_rows, M - r0);
             kernel.tile[rows - 1](kk, A + r0 * sr + k0 * sk, sr, sk, bp, ldb, init, accumulate || k0 > 0,
                              C + r0 * ldc + j0, ldc, static_cast<int>(cols));
+            if (epilogue && k0 + kk == K) epilogue(C + r0 * ldc + j0, ldc, rows, cols);
           }
         }
       }

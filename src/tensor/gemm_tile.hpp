@@ -43,8 +43,12 @@ const Kernel& kernel(Isa isa);
 // B is `packed` (its panels), or else the row-major (K, N) matrix at `B`, read in place.
 // accumulate: add to C's current values; bias: (N,) or nullptr. On the calling thread inside a
 // parallel region or for small products, else threads split the panels or the row tiles.
+// epilogue(C tile, ldc, rows, cols): applied to each tile of C once its last depth block is in,
+// by the thread that computed it (a pointwise function: any split gives the same bits).
+using TileEpilogue = void (*)(real* C, int64_t ldc, int64_t rows, int64_t cols);
 void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const PackedMatrix* packed,
-                 const real* B, const real* bias, bool accumulate, real* C, int64_t ldc, Isa isa);
+                 const real* B, const real* bias, bool accumulate, real* C, int64_t ldc, Isa isa,
+                 TileEpilogue epilogue = nullptr);
 
 }  // namespace gemm_tile
 DG_NAMESPACE_END

@@ -5,10 +5,12 @@
 #include <cstring>
 #include <new>
 
+#include "tensor/activations.hpp"
 #include "tensor/block_cache.hpp"
 #include "tensor/error.hpp"
 #include "tensor/gemm_bf16.hpp"
 #include "tensor/gemm_tile.hpp"
+#include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -82,11 +84,21 @@ void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, c
 
 void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, const real* bias, real* C,
                  int64_t ldc, Isa isa) {
+  gemm_packed(M, A, lda, W, bias, C, ldc, PackedEpilogue::None, isa);
+}
+
+void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, const real* bias, real* C,
+                 int64_t ldc, PackedEpilogue epilogue, Isa isa) {
   if (W.precision() == Precision::BF16) {
     gemm_bf16_kernel::run_blocked(M, W.rows(), W.cols(), A, lda, 1, W.bf16_panels(), bias, false, C, ldc);
+    if (epilogue == PackedEpilogue::Gelu)  // the bf16 loop has no epilogue: a pass over C
+      parallel_for(M, 40 * W.rows(), [&](int64_t r0, int64_t r1) {
+        gelu_rows_inplace(C + r0 * ldc, ldc, r1 - r0, W.rows());
+      });
     return;
   }
-  gemm_tile::run_blocked(M, W.rows(), W.cols(), A, lda, 1, &W, nullptr, bias, false, C, ldc, isa);
+  const gemm_tile::TileEpilogue tile_epilogue = epilogue == PackedEpilogue::Gelu ? &gelu_rows_inplace : nullptr;
+  gemm_tile::run_blocked(M, W.rows(), W.cols(), A, lda, 1, &W, nullptr, bias, false, C, ldc, isa, tile_epilogue);
 }
 
 void gemm_packed_ref(int64_t M, const real* A, int64_t lda, const real* W, int64_t N, int64_t K, const real* bias,

@@ -85,6 +85,12 @@ void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, c
 // The same on one variant of the float32 micro-kernel (tests, dg-bench; a bf16 pack ignores it).
 void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, const real* bias, real* C,
                  int64_t ldc, Isa isa);
+// What gemm_packed does to each finished output tile (its rows × up to kPanelCols columns)
+// while the tile is in L1, instead of a separate pass over C: Gelu = gelu_forward's exact erf
+// GELU after the bias, the same bits as gemm_packed then gelu_forward over C.
+enum class PackedEpilogue { None, Gelu };
+void gemm_packed(int64_t M, const real* A, int64_t lda, const PackedMatrix& W, const real* bias, real* C,
+                 int64_t ldc, PackedEpilogue epilogue, Isa isa = active_isa());
 // The same from the unpacked W (N, K), one multiply-add at a time in double.
 void gemm_packed_ref(int64_t M, const real* A, int64_t lda, const real* W, int64_t N, int64_t K, const real* bias,
                      real* C, int64_t ldc);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <tuple>
 
+#include "tensor/activations.hpp"
+#include "tensor/cpu_isa.hpp"
 #include "tensor/gemm.hpp"
 #include "tensor/packed_gemm.hpp"
 #include "tensor/rng.hpp"
@@ -58,4 +60,41 @@ TEST_CASE("packed gemm: strided rows of A and C, and agreement with the general 
 TEST_CASE("packed gemm: an empty weight is an error") {
   const Tensor W = Tensor::zeros({0, 4});
   CHECK_THROWS_WITH(PackedMatrix(W.data(), 0, 4), Catch::Contains("nothing to pack"));
+}
+
+TEST_CASE("packed gemm: the GELU epilogue gives the bits of the product followed by gelu_forward") {
+  // Tiles below, at and past the tile and panel sizes; rows of C wider than N (the gap stays
+  // untouched); WavLM's fc1 at a short window (N = 4096, rows padded by 16).
+  const std::tuple<int, int, int, int> shapes[] = {{1, 1, 1, 1},      {5, 31, 7, 40},    {12, 32, 9, 32},
+                                                   {13, 65, 260, 80}, {50, 300, 64, 316}, {30, 4096, 1024, 4112}};
+  for (auto [M, N, K, ldc] : shapes)
+    for (Isa isa : available_isas()) {
+      const Tensor A = random_normal({M, K}, 11), W = random_normal({N, K}, 12), b = random_normal({N}, 13);
+      const PackedMatrix P(W.data(), N, K);
+      Tensor fused = Tensor::full({M, ldc}, 7), two_pass = Tensor::full({M, ldc}, 7);
+      gemm_packed(M, A.data(), K, P, b.data(), fused.data(), ldc, PackedEpilogue::Gelu, isa);
+      gemm_packed(M, A.data(), K, P, b.data(), two_pass.data(), ldc, isa);
+      for (int i = 0; i < M; ++i) gelu_forward(two_pass.data() + i * ldc, two_pass.data() + i * ldc, N);
+      INFO(isa_name(isa) << " M=" << M << " N=" << N << " K=" << K << " ldc=" << ldc);
+      CHECK(max_abs_diff(fused, two_pass) == 0);  // the gaps too: both still 7
+      // And against the double reference: GELU of the naive product.
+      Tensor ref = Tensor::empty({M, N});
+      gemm_packed_ref(M, A.data(), K, W.data(), N, K, b.data(), ref.data(), N);
+      gelu_forward_ref(ref.data(), ref.data(), M * N);
+      double diff = 0;
+      for (int i = 0; i < M; ++i)
+        for (int j = 0; j < N; ++j) diff = std::max(diff, double(std::abs(fused[i * ldc + j] - ref[i * N + j])));
+      CHECK(diff < 2e-5 * std::sqrt(K));
+    }
+  // A bf16 pack (no epilogue in its loop: a pass over C after it) gives the same bits too.
+  if (bf16_supported()) {
+    const int M = 30, N = 300, K = 64, ldc = 316;
+    const Tensor A = random_normal({M, K}, 14), W = random_normal({N, K}, 15), b = random_normal({N}, 16);
+    const PackedMatrix P(W.data(), N, K, Precision::BF16);
+    Tensor fused = Tensor::full({M, ldc}, 7), two_pass = Tensor::full({M, ldc}, 7);
+    gemm_packed(M, A.data(), K, P, b.data(), fused.data(), ldc, PackedEpilogue::Gelu);
+    gemm_packed(M, A.data(), K, P, b.data(), two_pass.data(), ldc);
+    for (int i = 0; i < M; ++i) gelu_forward(two_pass.data() + i * ldc, two_pass.data() + i * ldc, N);
+    CHECK(max_abs_diff(fused, two_pass) == 0);
+  }
 }
