@@ -258,12 +258,31 @@ void layer_norm(const real* x, const Tensor& w, const Tensor& b, real* y, int64_
   layernorm_forward(x, w.data(), b.data(), y, nullptr, nullptr, rows, w.numel(), 1e-5);
 }
 
-// The same from rows of x ldx apart into rows of y ldy apart (padded rows, kRowPad).
+// The same from rows of x ldx apart into rows of y ldy apart (padded rows, kRowPad); with
+// `then_gelu`, GELU on each row while it is in L1 (the front end's LayerNorm → GELU).
 void layer_norm_rows(const real* x, int64_t ldx, const Tensor& w, const Tensor& b, real* y, int64_t ldy,
-                     int64_t rows) {
+                     int64_t rows, bool then_gelu = false) {
   const int64_t C = w.numel();
   parallel_for(rows, 6 * C, [&](int64_t r0, int64_t r1) {
-    for (int64_t r = r0; r < r1; ++r) layer_norm(x + r * ldx, w, b, y + r * ldy, 1);
+    for (int64_t r = r0; r < r1; ++r) {
+      layer_norm(x + r * ldx, w, b, y + r * ldy, 1);
+      if (then_gelu) gelu_rows_inplace(y + r * ldy, ldy, 1, C);
+    }
+  });
+}
+
+// The pre-LN residual step in one pass over the rows: x += r (both (rows, C) compact), then
+// y = LN(x) into rows ldy apart.
+void add_then_layer_norm(real* x, const real* r, const Tensor& w, const Tensor& b, real* y, int64_t ldy,
+                         int64_t rows) {
+  const int64_t C = w.numel();
+  parallel_for(rows, 7 * C, [&](int64_t r0, int64_t r1) {
+    for (int64_t i = r0; i < r1; ++i) {
+      real* xi = x + i * C;
+      const real* ri = r + i * C;
+      for (int64_t j = 0; j < C; ++j) xi[j] += ri[j];
+      layer_norm(xi, w, b, y + i * ldy, 1);
+    }
   });
 }
 
@@ -284,7 +303,8 @@ struct WavLM::Weights {
     Pack qkv, out, fc1, fc2;  // qkv: q_proj, k_proj, v_proj's rows stacked, (3D, D): one product
     Tensor bqkv, bout, b1, b2;  // bqkv (3D)
     Tensor ln1_w, ln1_b, ln2_w, ln2_b;  // self_attn_layer_norm, final_layer_norm
-    Tensor grep_w, grep_b, grep_a;      // (8, d), (8), (1, H, 1, 1); undefined without gru_rel_pos
+    Pack grep;                          // grep_linear (8, d); null without gru_rel_pos
+    Tensor grep_b, grep_a;              // (8), (1, H, 1, 1); undefined without gru_rel_pos
   };
   std::vector<Conv> convs;
   Tensor feat_ln_w, feat_ln_b;     // layer_norm (C)
@@ -378,7 +398,7 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
     L.out = packed(p + "self_attn.out_proj.weight", 0);
     L.bout = keep(p + "self_attn.out_proj.bias");
     if (c.gru_rel_pos) {
-      L.grep_w = keep(p + "self_attn.grep_linear.weight");
+      L.grep = packed(p + "self_attn.grep_linear.weight", 0);
       L.grep_b = keep(p + "self_attn.grep_linear.bias");
     }
     L.ln1_w = keep(p + "self_attn_layer_norm.weight");
@@ -475,7 +495,8 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
     });
     gemm_packed(Lout, in, s.stride * fin, *cv.w, cv.bias.defined() ? cv.bias.data() : nullptr, next.data(), fs);
     if (c.extractor_mode == "layer_norm") {
-      layer_norm_rows(next.data(), fs, cv.norm_w, cv.norm_b, next.data(), fs, Lout);  // over channels, per frame
+      // Over the channels of each frame, then GELU on the frame (the padding is not touched).
+      layer_norm_rows(next.data(), fs, cv.norm_w, cv.norm_b, next.data(), fs, Lout, true);
     } else if (i == 0) {
       // GroupNorm(dim groups, dim channels): each channel over the whole input's time axis.
       // Threads take channel ranges; a channel's sums run in time order whatever the split.
@@ -497,7 +518,7 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
           }
       });
     }
-    gelu_inplace(next.data(), Lout * fs);  // GELU(0) = 0: the padding stays zero
+    if (c.extractor_mode != "layer_norm") gelu_inplace(next.data(), Lout * fs);  // GELU(0) = 0: the padding stays zero
     cur.swap(next);
     in = cur.data();
     L = Lout;
@@ -556,32 +577,35 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
   // Query rows per block of scores: 512 KB of them (half of L2), whole tiles of the kernel.
   const int64_t query_block = std::min<int64_t>(T, std::max<int64_t>(12, (int64_t(128) << 10) / T / 12 * 12));
 
+  // Pre-LN, the residual of each sublayer (its output in q) is added to x in the same pass as
+  // the next LayerNorm reads x: `pending` says q holds a residual not yet added.
+  bool pending = false;
   for (const Weights::Layer& Lw : w.layers) {
     const real* a_in = x;  // the attention's input: LN(x) pre-LN, x itself post-LN; rows lda apart
     int64_t lda = D;
     if (c.layer_norm_first) {
-      layer_norm_rows(x, D, Lw.ln1_w, Lw.ln1_b, h.data(), ldd, T);
+      if (pending) add_then_layer_norm(x, q.data(), Lw.ln1_w, Lw.ln1_b, h.data(), ldd, T);
+      else layer_norm_rows(x, D, Lw.ln1_w, Lw.ln1_b, h.data(), ldd, T);
+      pending = false;
       a_in = h.data(), lda = ldd;
     }
     gemm_packed(T, a_in, lda, *Lw.qkv, Lw.bqkv.data(), qkv.data(), ldqkv);
     // Gate G[n, i] = a (b·s_n − 1) + 2 with a, b = σ of the sums of grep_linear's outputs 0–3, 4–7
     // on the head's slice of the attention input.
-    if (Lw.grep_w.defined()) {
+    // The 8 outputs of every head of frame t are one small product: the frame's H slices of d
+    // channels as H rows d apart against the packed (8, d) weight.
+    if (Lw.grep) {
       parallel_for(T, H * 8 * d, [&](int64_t t0, int64_t t1) {
-        for (int64_t t = t0; t < t1; ++t)
+        std::vector<real> z(static_cast<size_t>(H * 8));  // (H, 8): grep_linear of each head's slice
+        for (int64_t t = t0; t < t1; ++t) {
+          gemm_packed(H, a_in + t * lda, d, *Lw.grep, Lw.grep_b.data(), z.data(), 8);
           for (int64_t n = 0; n < H; ++n) {
-            const real* u = a_in + t * lda + n * d;
-            real z[8];
-            for (int j = 0; j < 8; ++j) {
-              real acc = Lw.grep_b[j];
-              const real* wr = Lw.grep_w.data() + j * d;
-              for (int64_t e = 0; e < d; ++e) acc += wr[e] * u[e];
-              z[j] = acc;
-            }
-            const real sa = z[0] + z[1] + z[2] + z[3], sb = z[4] + z[5] + z[6] + z[7];
+            const real* zn = z.data() + n * 8;
+            const real sa = zn[0] + zn[1] + zn[2] + zn[3], sb = zn[4] + zn[5] + zn[6] + zn[7];
             const real ga = real(1) / (real(1) + std::exp(-sa)), gb = real(1) / (real(1) + std::exp(-sb));
             gate[n * T + t] = ga * (gb * Lw.grep_a[n] - real(1)) + real(2);
           }
+        }
       });
     }
     // Per head, on one thread each (heads split over the team): scores = q kᵀ against k packed
@@ -616,23 +640,28 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
       }
     });
     gemm_packed(T, att.data(), ldd, *Lw.out, Lw.bout.data(), q.data(), D);  // the attention's output
-    add_inplace(x, q.data(), T * D);
-    lap(&WavLMStageTimes::attention);
     const real* f_in = x;
     int64_t ldi = D;
     if (c.layer_norm_first) {
-      layer_norm_rows(x, D, Lw.ln2_w, Lw.ln2_b, h.data(), ldd, T);
+      add_then_layer_norm(x, q.data(), Lw.ln2_w, Lw.ln2_b, h.data(), ldd, T);
       f_in = h.data(), ldi = ldd;
     } else {
+      add_inplace(x, q.data(), T * D);
       layer_norm(x, Lw.ln1_w, Lw.ln1_b, x, T);
     }
+    lap(&WavLMStageTimes::attention);
     // GELU on each output tile while it is in L1 (the zero padding of ff is never written).
     gemm_packed(T, f_in, ldi, *Lw.fc1, Lw.b1.data(), ff.data(), ldf, PackedEpilogue::Gelu);
     gemm_packed(T, ff.data(), ldf, *Lw.fc2, Lw.b2.data(), q.data(), D);
-    add_inplace(x, q.data(), T * D);
-    if (!c.layer_norm_first) layer_norm(x, Lw.ln2_w, Lw.ln2_b, x, T);
+    if (c.layer_norm_first) {
+      pending = true;  // added by the next layer's first LayerNorm, or below
+    } else {
+      add_inplace(x, q.data(), T * D);
+      layer_norm(x, Lw.ln2_w, Lw.ln2_b, x, T);
+    }
     lap(&WavLMStageTimes::ffn);
   }
+  if (pending) add_inplace(x, q.data(), T * D);
   if (c.layer_norm_first) layer_norm(x, w.enc_ln_w, w.enc_ln_b, x, T);
   for (int64_t i = 0; i < T * D; ++i)
     DG_CHECK(std::isfinite(x[i]), "WavLM: the features are not finite (frame ", i / D, "); a damaged model file?");

@@ -71,8 +71,8 @@ int64_t wavlm_relative_bucket(int64_t relative, int64_t num_buckets, int64_t max
 struct WavLMStageTimes {
   double front_end = 0;      // the conv stack, its LayerNorms and GELUs, the frame LayerNorm and projection
   double position_conv = 0;  // the weight-normed grouped conv, GELU and residual
-  double attention = 0;      // LN, q/k/v, gate, scores + bias, softmax, A·V, out_proj, residual (all layers)
-  double ffn = 0;            // LN, fc1, GELU, fc2, residual (all layers)
+  double attention = 0;      // LN, q/k/v, gate, scores + bias, softmax, A·V, out_proj, residual, the FFN's LN (all layers)
+  double ffn = 0;            // fc1 + GELU, fc2 (all layers; pre-LN, its residual is added with the next LN)
   double total() const { return front_end + position_conv + attention + ffn; }
 };
 

@@ -84,6 +84,10 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
   const Kernel& kernel = gemm_tile::kernel(isa);
   const int64_t tile_rows = kernel.rows;
   const int64_t panels = (N + kPanelCols - 1) / kPanelCols, tiles = (M + tile_rows - 1) / tile_rows;
+  // Row tile t is rows [t·M/tiles, (t+1)·M/tiles): as many tiles as whole ones would take, the
+  // rows shared out evenly (219 = 10·12 + 9·11, not 18·12 + 3), since a short tile has too few
+  // accumulators to hide the FMA latency. Each row's sums do not depend on its tile.
+  auto tile_start = [&](int64_t t) { return t * M / tiles; };
   // Depth blocks keep a strided B's slice in L1. A packed panel is contiguous and streams well
   // whole, and one pass over the depth saves re-reading C between blocks.
   const int64_t kDepthBlock = packed ? K : 256;
@@ -125,7 +129,7 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
             init = bias_panel;
           }
           for (int64_t t = tb0; t < tb1; ++t) {
-            const int64_t r0 = t * tile_rows, rows = std::min<int64_t>(tile_rows, M - r0);
+            const int64_t r0 = tile_start(t), rows = tile_start(t + 1) - r0;
             kernel.tile[rows - 1](kk, A + r0 * sr + k0 * sk, sr, sk, bp, ldb, init, accumulate || k0 > 0,
                              C + r0 * ldc + j0, ldc, static_cast<int>(cols));
             if (epilogue && k0 + kk == K) epilogue(C + r0 * ldc + j0, ldc, rows, cols);
