@@ -482,15 +482,17 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
   // kRowPad apart (zero padding; the wave itself is frames of 1): a conv of kernel k and stride
   // s is a GEMM whose row t reads the k·fs contiguous values from frame s·t on, against a weight
   // that is zero at the padding (pack_conv).
-  std::vector<real> cur, next;
+  // Scratch buffers are Tensor::empty: not zeroed (every value read is written first), and from
+  // the block cache once large, so a forward does not page-fault fresh memory in.
+  Tensor cur, next;
   const real* in = wav;
   int64_t L = n, fin = 1;  // frames in `in`, their stride
   for (size_t i = 0; i < c.conv_layers.size(); ++i) {
     const WavLMConvSpec& s = c.conv_layers[i];
     const Weights::Conv& cv = w.convs[i];
     const int64_t Lout = (L - s.kernel) / s.stride + 1, fs = s.dim + kRowPad;
-    next.resize(static_cast<size_t>(Lout * fs));  // (Lout, dim) frames fs apart
-    parallel_for(Lout, kRowPad, [&](int64_t t0, int64_t t1) {  // a reused buffer: zero the padding
+    next = Tensor::empty(Shape{Lout * fs});  // (Lout, dim) frames fs apart
+    parallel_for(Lout, kRowPad, [&](int64_t t0, int64_t t1) {  // the next conv reads the padding: zero it
       for (int64_t t = t0; t < t1; ++t) std::fill_n(next.data() + t * fs + s.dim, kRowPad, real(0));
     });
     gemm_packed(Lout, in, s.stride * fin, *cv.w, cv.bias.defined() ? cv.bias.data() : nullptr, next.data(), fs);
@@ -519,7 +521,7 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
       });
     }
     if (c.extractor_mode != "layer_norm") gelu_inplace(next.data(), Lout * fs);  // GELU(0) = 0: the padding stays zero
-    cur.swap(next);
+    cur = std::move(next);
     in = cur.data();
     L = Lout;
     fin = fs;
@@ -532,24 +534,27 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
   if (w.proj) gemm_packed(T, cur.data(), fin, *w.proj, w.proj_b.data(), x, D);
   else
     for (int64_t t = 0; t < T; ++t) std::memcpy(x + t * D, cur.data() + t * fin, sizeof(real) * static_cast<size_t>(D));
-  std::vector<real>().swap(cur);
-  std::vector<real>().swap(next);
+  cur = Tensor();
   lap(&WavLMStageTimes::front_end);
 
   // Position convolution: groups of D/G channels, kernel K, zero padding K/2 both sides, the
-  // last output dropped for even K; as a GEMM per group over windows of a padded copy.
+  // last output dropped for even K; as a GEMM per group over windows of a padded copy, GELU in
+  // its epilogue, then added to the group's channels of x. Threads take whole groups (a group
+  // reads and writes only its own channels).
   {
     const int64_t G = c.conv_pos_groups, Cg = D / G, K = c.conv_pos, pad = K / 2;
     const int64_t Tp = T + 2 * pad;
-    std::vector<real> xg(static_cast<size_t>(Tp * Cg));  // (T + 2·pad, Cg): one group, zero-padded
-    std::vector<real> pos(static_cast<size_t>(T * D));   // (T, D)
-    for (int64_t g = 0; g < G; ++g) {
-      std::fill(xg.begin(), xg.end(), real(0));
-      for (int64_t t = 0; t < T; ++t) std::memcpy(&xg[(t + pad) * Cg], x + t * D + g * Cg, sizeof(real) * Cg);
-      gemm_packed(T, xg.data(), Cg, *w.pos[g], w.pos_b.data() + g * Cg, pos.data() + g * Cg, D);
-    }
-    gelu_inplace(pos.data(), T * D);
-    add_inplace(x, pos.data(), T * D);
+    parallel_for(G, T * Cg * K * Cg, [&](int64_t g0, int64_t g1) {
+      std::vector<real> xg(static_cast<size_t>(Tp * Cg));  // (T + 2·pad, Cg): one group, zero-padded
+      std::vector<real> pos(static_cast<size_t>(T * Cg));  // (T, Cg): GELU(conv) of the group
+      for (int64_t g = g0; g < g1; ++g) {
+        std::fill(xg.begin(), xg.end(), real(0));
+        for (int64_t t = 0; t < T; ++t) std::memcpy(&xg[(t + pad) * Cg], x + t * D + g * Cg, sizeof(real) * Cg);
+        gemm_packed(T, xg.data(), Cg, *w.pos[g], w.pos_b.data() + g * Cg, pos.data(), Cg, PackedEpilogue::Gelu);
+        for (int64_t t = 0; t < T; ++t)
+          for (int64_t e = 0; e < Cg; ++e) x[t * D + g * Cg + e] += pos[t * Cg + e];
+      }
+    });
   }
   if (!c.layer_norm_first) layer_norm(x, w.enc_ln_w, w.enc_ln_b, x, T);
   lap(&WavLMStageTimes::position_conv);
@@ -567,11 +572,12 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
 
   const int64_t F = c.encoder_ffn_embed_dim;
   const int64_t ldd = D + kRowPad, ldf = F + kRowPad;
-  std::vector<real> h(static_cast<size_t>(T * ldd)), att(h.size());  // (T, D) rows ldd apart
-  std::vector<real> q(static_cast<size_t>(T * D));                    // (T, D)
+  // The padding columns of these rows are never read (the products read D or F columns).
+  Tensor h = Tensor::empty(Shape{T * ldd}), att = Tensor::empty(Shape{T * ldd});  // (T, D) rows ldd apart
+  Tensor q = Tensor::empty(Shape{T * D});                                          // (T, D)
   const int64_t ldqkv = 3 * D + kRowPad;  // rows 3D apart would be 4 KiB multiples (kRowPad)
-  std::vector<real> qkv(static_cast<size_t>(T * ldqkv));  // (T, 3D): q, k, v side by side, rows ldqkv apart
-  std::vector<real> ff(static_cast<size_t>(T * ldf));                        // (T, F) rows ldf apart
+  Tensor qkv = Tensor::empty(Shape{T * ldqkv});  // (T, 3D): q, k, v side by side, rows ldqkv apart
+  Tensor ff = Tensor::empty(Shape{T * ldf});     // (T, F) rows ldf apart
   std::vector<real> gate(static_cast<size_t>(H * T), real(1));               // (H, T)
   const real scale = static_cast<real>(1.0 / std::sqrt(double(d)));
   // Query rows per block of scores: 512 KB of them (half of L2), whole tiles of the kernel.
@@ -615,7 +621,7 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
     // Scaling the scores equals PyTorch's scaling of q first when the scale is a power of two
     // (head_dim 64: 1/8); otherwise they differ by a rounding.
     parallel_for(H, 4 * T * T * d, [&](int64_t n0, int64_t n1) {
-      std::vector<real> s_rows(static_cast<size_t>(query_block * T));  // (query_block, T keys)
+      Tensor s_rows = Tensor::empty(Shape{query_block * T});  // (query_block, T keys)
       for (int64_t n = n0; n < n1; ++n) {
         const real* qn = qkv.data() + n * d;  // (T, d) rows ldqkv apart, and likewise k and v
         const PackedMatrix kn(qn + D, T, d, ldqkv, 1, Precision::Float32);      // kᵀ: (keys T, d)
