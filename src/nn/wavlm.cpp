@@ -258,12 +258,31 @@ void layer_norm(const real* x, const Tensor& w, const Tensor& b, real* y, int64_
   layernorm_forward(x, w.data(), b.data(), y, nullptr, nullptr, rows, w.numel(), 1e-5);
 }
 
-// The same from rows of x ldx apart into rows of y ldy apart (padded rows, kRowPad).
+// The same from rows of x ldx apart into rows of y ldy apart (padded rows, kRowPad); with
+// `then_gelu`, GELU on each row while it is in L1 (the front end's LayerNorm → GELU).
 void layer_norm_rows(const real* x, int64_t ldx, const Tensor& w, const Tensor& b, real* y, int64_t ldy,
-                     int64_t rows) {
+                     int64_t rows, bool then_gelu = false) {
   const int64_t C = w.numel();
   parallel_for(rows, 6 * C, [&](int64_t r0, int64_t r1) {
-    for (int64_t r = r0; r < r1; ++r) layer_norm(x + r * ldx, w, b, y + r * ldy, 1);
+    for (int64_t r = r0; r < r1; ++r) {
+      layer_norm(x + r * ldx, w, b, y + r * ldy, 1);
+      if (then_gelu) gelu_rows_inplace(y + r * ldy, ldy, 1, C);
+    }
+  });
+}
+
+// The pre-LN residual step in one pass over the rows: x += r (both (rows, C) compact), then
+// y = LN(x) into rows ldy apart.
+void add_then_layer_norm(real* x, const real* r, const Tensor& w, const Tensor& b, real* y, int64_t ldy,
+                         int64_t rows) {
+  const int64_t C = w.numel();
+  parallel_for(rows, 7 * C, [&](int64_t r0, int64_t r1) {
+    for (int64_t i = r0; i < r1; ++i) {
+      real* xi = x + i * C;
+      const real* ri = r + i * C;
+      for (int64_t j = 0; j < C; ++j) xi[j] += ri[j];
+      layer_norm(xi, w, b, y + i * ldy, 1);
+    }
   });
 }
 
@@ -284,7 +303,8 @@ struct WavLM::Weights {
     Pack qkv, out, fc1, fc2;  // qkv: q_proj, k_proj, v_proj's rows stacked, (3D, D): one product
     Tensor bqkv, bout, b1, b2;  // bqkv (3D)
     Tensor ln1_w, ln1_b, ln2_w, ln2_b;  // self_attn_layer_norm, final_layer_norm
-    Tensor grep_w, grep_b, grep_a;      // (8, d), (8), (1, H, 1, 1); undefined without gru_rel_pos
+    Pack grep;                          // grep_linear (8, d); null without gru_rel_pos
+    Tensor grep_b, grep_a;              // (8), (1, H, 1, 1); undefined without gru_rel_pos
   };
   std::vector<Conv> convs;
   Tensor feat_ln_w, feat_ln_b;     // layer_norm (C)
@@ -378,7 +398,7 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
     L.out = packed(p + "self_attn.out_proj.weight", 0);
     L.bout = keep(p + "self_attn.out_proj.bias");
     if (c.gru_rel_pos) {
-      L.grep_w = keep(p + "self_attn.grep_linear.weight");
+      L.grep = packed(p + "self_attn.grep_linear.weight", 0);
       L.grep_b = keep(p + "self_attn.grep_linear.bias");
     }
     L.ln1_w = keep(p + "self_attn_layer_norm.weight");
@@ -462,20 +482,23 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
   // kRowPad apart (zero padding; the wave itself is frames of 1): a conv of kernel k and stride
   // s is a GEMM whose row t reads the k·fs contiguous values from frame s·t on, against a weight
   // that is zero at the padding (pack_conv).
-  std::vector<real> cur, next;
+  // Scratch buffers are Tensor::empty: not zeroed (every value read is written first), and from
+  // the block cache once large, so a forward does not page-fault fresh memory in.
+  Tensor cur, next;
   const real* in = wav;
   int64_t L = n, fin = 1;  // frames in `in`, their stride
   for (size_t i = 0; i < c.conv_layers.size(); ++i) {
     const WavLMConvSpec& s = c.conv_layers[i];
     const Weights::Conv& cv = w.convs[i];
     const int64_t Lout = (L - s.kernel) / s.stride + 1, fs = s.dim + kRowPad;
-    next.resize(static_cast<size_t>(Lout * fs));  // (Lout, dim) frames fs apart
-    parallel_for(Lout, kRowPad, [&](int64_t t0, int64_t t1) {  // a reused buffer: zero the padding
+    next = Tensor::empty(Shape{Lout * fs});  // (Lout, dim) frames fs apart
+    parallel_for(Lout, kRowPad, [&](int64_t t0, int64_t t1) {  // the next conv reads the padding: zero it
       for (int64_t t = t0; t < t1; ++t) std::fill_n(next.data() + t * fs + s.dim, kRowPad, real(0));
     });
     gemm_packed(Lout, in, s.stride * fin, *cv.w, cv.bias.defined() ? cv.bias.data() : nullptr, next.data(), fs);
     if (c.extractor_mode == "layer_norm") {
-      layer_norm_rows(next.data(), fs, cv.norm_w, cv.norm_b, next.data(), fs, Lout);  // over channels, per frame
+      // Over the channels of each frame, then GELU on the frame (the padding is not touched).
+      layer_norm_rows(next.data(), fs, cv.norm_w, cv.norm_b, next.data(), fs, Lout, true);
     } else if (i == 0) {
       // GroupNorm(dim groups, dim channels): each channel over the whole input's time axis.
       // Threads take channel ranges; a channel's sums run in time order whatever the split.
@@ -497,8 +520,8 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
           }
       });
     }
-    gelu_inplace(next.data(), Lout * fs);  // GELU(0) = 0: the padding stays zero
-    cur.swap(next);
+    if (c.extractor_mode != "layer_norm") gelu_inplace(next.data(), Lout * fs);  // GELU(0) = 0: the padding stays zero
+    cur = std::move(next);
     in = cur.data();
     L = Lout;
     fin = fs;
@@ -511,24 +534,27 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
   if (w.proj) gemm_packed(T, cur.data(), fin, *w.proj, w.proj_b.data(), x, D);
   else
     for (int64_t t = 0; t < T; ++t) std::memcpy(x + t * D, cur.data() + t * fin, sizeof(real) * static_cast<size_t>(D));
-  std::vector<real>().swap(cur);
-  std::vector<real>().swap(next);
+  cur = Tensor();
   lap(&WavLMStageTimes::front_end);
 
   // Position convolution: groups of D/G channels, kernel K, zero padding K/2 both sides, the
-  // last output dropped for even K; as a GEMM per group over windows of a padded copy.
+  // last output dropped for even K; as a GEMM per group over windows of a padded copy, GELU in
+  // its epilogue, then added to the group's channels of x. Threads take whole groups (a group
+  // reads and writes only its own channels).
   {
     const int64_t G = c.conv_pos_groups, Cg = D / G, K = c.conv_pos, pad = K / 2;
     const int64_t Tp = T + 2 * pad;
-    std::vector<real> xg(static_cast<size_t>(Tp * Cg));  // (T + 2·pad, Cg): one group, zero-padded
-    std::vector<real> pos(static_cast<size_t>(T * D));   // (T, D)
-    for (int64_t g = 0; g < G; ++g) {
-      std::fill(xg.begin(), xg.end(), real(0));
-      for (int64_t t = 0; t < T; ++t) std::memcpy(&xg[(t + pad) * Cg], x + t * D + g * Cg, sizeof(real) * Cg);
-      gemm_packed(T, xg.data(), Cg, *w.pos[g], w.pos_b.data() + g * Cg, pos.data() + g * Cg, D);
-    }
-    gelu_inplace(pos.data(), T * D);
-    add_inplace(x, pos.data(), T * D);
+    parallel_for(G, T * Cg * K * Cg, [&](int64_t g0, int64_t g1) {
+      std::vector<real> xg(static_cast<size_t>(Tp * Cg));  // (T + 2·pad, Cg): one group, zero-padded
+      std::vector<real> pos(static_cast<size_t>(T * Cg));  // (T, Cg): GELU(conv) of the group
+      for (int64_t g = g0; g < g1; ++g) {
+        std::fill(xg.begin(), xg.end(), real(0));
+        for (int64_t t = 0; t < T; ++t) std::memcpy(&xg[(t + pad) * Cg], x + t * D + g * Cg, sizeof(real) * Cg);
+        gemm_packed(T, xg.data(), Cg, *w.pos[g], w.pos_b.data() + g * Cg, pos.data(), Cg, PackedEpilogue::Gelu);
+        for (int64_t t = 0; t < T; ++t)
+          for (int64_t e = 0; e < Cg; ++e) x[t * D + g * Cg + e] += pos[t * Cg + e];
+      }
+    });
   }
   if (!c.layer_norm_first) layer_norm(x, w.enc_ln_w, w.enc_ln_b, x, T);
   lap(&WavLMStageTimes::position_conv);
@@ -546,99 +572,102 @@ Tensor WavLM::extract_features(const real* wav, int64_t n, WavLMStageTimes* time
 
   const int64_t F = c.encoder_ffn_embed_dim;
   const int64_t ldd = D + kRowPad, ldf = F + kRowPad;
-  std::vector<real> h(static_cast<size_t>(T * ldd)), att(h.size());  // (T, D) rows ldd apart
-  std::vector<real> q(static_cast<size_t>(T * D));                    // (T, D)
-  std::vector<real> qkv(static_cast<size_t>(T * 3 * D));  // (T, 3D): q, k, v side by side
-  std::vector<real> qh(q.size()), kh(q.size()), vh(q.size()), oh(q.size());  // (H, T, d)
-  std::vector<real> ff(static_cast<size_t>(T * ldf));                        // (T, F) rows ldf apart
+  // The padding columns of these rows are never read (the products read D or F columns).
+  Tensor h = Tensor::empty(Shape{T * ldd}), att = Tensor::empty(Shape{T * ldd});  // (T, D) rows ldd apart
+  Tensor q = Tensor::empty(Shape{T * D});                                          // (T, D)
+  const int64_t ldqkv = 3 * D + kRowPad;  // rows 3D apart would be 4 KiB multiples (kRowPad)
+  Tensor qkv = Tensor::empty(Shape{T * ldqkv});  // (T, 3D): q, k, v side by side, rows ldqkv apart
+  Tensor ff = Tensor::empty(Shape{T * ldf});     // (T, F) rows ldf apart
   std::vector<real> gate(static_cast<size_t>(H * T), real(1));               // (H, T)
-  // Heads per score block, so the (heads, T, T) scores stay near 64 MB for long inputs.
-  const int64_t per_block = std::clamp<int64_t>((int64_t(16) << 20) / std::max<int64_t>(1, T * T), 1, H);
-  std::vector<real> scores(static_cast<size_t>(per_block * T * T));
   const real scale = static_cast<real>(1.0 / std::sqrt(double(d)));
+  // Query rows per block of scores: 512 KB of them (half of L2), whole tiles of the kernel.
+  const int64_t query_block = std::min<int64_t>(T, std::max<int64_t>(12, (int64_t(128) << 10) / T / 12 * 12));
 
+  // Pre-LN, the residual of each sublayer (its output in q) is added to x in the same pass as
+  // the next LayerNorm reads x: `pending` says q holds a residual not yet added.
+  bool pending = false;
   for (const Weights::Layer& Lw : w.layers) {
     const real* a_in = x;  // the attention's input: LN(x) pre-LN, x itself post-LN; rows lda apart
     int64_t lda = D;
     if (c.layer_norm_first) {
-      layer_norm_rows(x, D, Lw.ln1_w, Lw.ln1_b, h.data(), ldd, T);
+      if (pending) add_then_layer_norm(x, q.data(), Lw.ln1_w, Lw.ln1_b, h.data(), ldd, T);
+      else layer_norm_rows(x, D, Lw.ln1_w, Lw.ln1_b, h.data(), ldd, T);
+      pending = false;
       a_in = h.data(), lda = ldd;
     }
-    gemm_packed(T, a_in, lda, *Lw.qkv, Lw.bqkv.data(), qkv.data(), 3 * D);
+    gemm_packed(T, a_in, lda, *Lw.qkv, Lw.bqkv.data(), qkv.data(), ldqkv);
     // Gate G[n, i] = a (b·s_n − 1) + 2 with a, b = σ of the sums of grep_linear's outputs 0–3, 4–7
     // on the head's slice of the attention input.
-    if (Lw.grep_w.defined()) {
+    // The 8 outputs of every head of frame t are one small product: the frame's H slices of d
+    // channels as H rows d apart against the packed (8, d) weight.
+    if (Lw.grep) {
       parallel_for(T, H * 8 * d, [&](int64_t t0, int64_t t1) {
-        for (int64_t t = t0; t < t1; ++t)
+        std::vector<real> z(static_cast<size_t>(H * 8));  // (H, 8): grep_linear of each head's slice
+        for (int64_t t = t0; t < t1; ++t) {
+          gemm_packed(H, a_in + t * lda, d, *Lw.grep, Lw.grep_b.data(), z.data(), 8);
           for (int64_t n = 0; n < H; ++n) {
-            const real* u = a_in + t * lda + n * d;
-            real z[8];
-            for (int j = 0; j < 8; ++j) {
-              real acc = Lw.grep_b[j];
-              const real* wr = Lw.grep_w.data() + j * d;
-              for (int64_t e = 0; e < d; ++e) acc += wr[e] * u[e];
-              z[j] = acc;
-            }
-            const real sa = z[0] + z[1] + z[2] + z[3], sb = z[4] + z[5] + z[6] + z[7];
+            const real* zn = z.data() + n * 8;
+            const real sa = zn[0] + zn[1] + zn[2] + zn[3], sb = zn[4] + zn[5] + zn[6] + zn[7];
             const real ga = real(1) / (real(1) + std::exp(-sa)), gb = real(1) / (real(1) + std::exp(-sb));
             gate[n * T + t] = ga * (gb * Lw.grep_a[n] - real(1)) + real(2);
           }
-      });
-    }
-    // Heads to (H, T, d), q scaled first as PyTorch does.
-    parallel_for(T, 3 * D, [&](int64_t t0, int64_t t1) {
-      for (int64_t t = t0; t < t1; ++t)
-        for (int64_t n = 0; n < H; ++n)
-          for (int64_t e = 0; e < d; ++e) {
-            const int64_t src = t * 3 * D + n * d + e, dst = (n * T + t) * d + e;
-            qh[dst] = qkv[src] * scale;
-            kh[dst] = qkv[src + D];
-            vh[dst] = qkv[src + 2 * D];
-          }
-    });
-    for (int64_t n0 = 0; n0 < H; n0 += per_block) {
-      const int64_t nb = std::min(per_block, H - n0);
-      gemm_batched(nb, false, true, T, T, d, qh.data() + n0 * T * d, T * d, kh.data() + n0 * T * d, T * d, 0,
-                   scores.data(), T * T);
-      // Bias and softmax over keys in place, row by row while the row is in L1 (one pass).
-      parallel_for(nb * T, 12 * T, [&](int64_t r0, int64_t r1) {
-        for (int64_t r = r0; r < r1; ++r) {
-          const int64_t n = n0 + r / T, i = r % T;
-          real* s = scores.data() + r * T;
-          if (!rel.empty()) {
-            const real g = gate[n * T + i];
-            const real* rb = rel.data() + n * (2 * T - 1) + (T - 1) - i;  // rb[j] = bias(j − i)
-            for (int64_t j = 0; j < T; ++j) s[j] += g * rb[j];
-          }
-          softmax_forward(s, nullptr, 1, s, 1, T);
         }
       });
-      gemm_batched(nb, false, false, T, d, T, scores.data(), T * T, vh.data() + n0 * T * d, T * d, 0,
-                   oh.data() + n0 * T * d, T * d);
     }
-    parallel_for(T, D, [&](int64_t t0, int64_t t1) {
-      for (int64_t t = t0; t < t1; ++t)
-        for (int64_t n = 0; n < H; ++n)
-          std::memcpy(&att[t * ldd + n * d], &oh[(n * T + t) * d], sizeof(real) * static_cast<size_t>(d));
+    // Per head, on one thread each (heads split over the team): scores = q kᵀ against k packed
+    // straight out of qkv's columns, then scale, bias and softmax row by row while the row is in
+    // L1, then scores · v against v packed the same way, written into the head's columns of att;
+    // in blocks of query rows whose scores stay in L2 (all 219 rows of a DSG window at once).
+    // Scaling the scores equals PyTorch's scaling of q first when the scale is a power of two
+    // (head_dim 64: 1/8); otherwise they differ by a rounding.
+    parallel_for(H, 4 * T * T * d, [&](int64_t n0, int64_t n1) {
+      Tensor s_rows = Tensor::empty(Shape{query_block * T});  // (query_block, T keys)
+      for (int64_t n = n0; n < n1; ++n) {
+        const real* qn = qkv.data() + n * d;  // (T, d) rows ldqkv apart, and likewise k and v
+        const PackedMatrix kn(qn + D, T, d, ldqkv, 1, Precision::Float32);      // kᵀ: (keys T, d)
+        const PackedMatrix vn(qn + 2 * D, d, T, 1, ldqkv, Precision::Float32);  // vᵀ: (d, keys T)
+        for (int64_t i0 = 0; i0 < T; i0 += query_block) {
+          const int64_t rows = std::min(query_block, T - i0);
+          gemm_packed(rows, qn + i0 * ldqkv, ldqkv, kn, nullptr, s_rows.data(), T);
+          for (int64_t r = 0; r < rows; ++r) {
+            const int64_t i = i0 + r;
+            real* sr = s_rows.data() + r * T;
+            if (!rel.empty()) {
+              const real g = gate[n * T + i];
+              const real* rb = rel.data() + n * (2 * T - 1) + (T - 1) - i;  // rb[j] = bias(j − i)
+              for (int64_t j = 0; j < T; ++j) sr[j] = sr[j] * scale + g * rb[j];
+            } else {
+              for (int64_t j = 0; j < T; ++j) sr[j] *= scale;
+            }
+            softmax_forward(sr, nullptr, 1, sr, 1, T);
+          }
+          gemm_packed(rows, s_rows.data(), T, vn, nullptr, att.data() + i0 * ldd + n * d, ldd);
+        }
+      }
     });
     gemm_packed(T, att.data(), ldd, *Lw.out, Lw.bout.data(), q.data(), D);  // the attention's output
-    add_inplace(x, q.data(), T * D);
-    lap(&WavLMStageTimes::attention);
     const real* f_in = x;
     int64_t ldi = D;
     if (c.layer_norm_first) {
-      layer_norm_rows(x, D, Lw.ln2_w, Lw.ln2_b, h.data(), ldd, T);
+      add_then_layer_norm(x, q.data(), Lw.ln2_w, Lw.ln2_b, h.data(), ldd, T);
       f_in = h.data(), ldi = ldd;
     } else {
+      add_inplace(x, q.data(), T * D);
       layer_norm(x, Lw.ln1_w, Lw.ln1_b, x, T);
     }
-    gemm_packed(T, f_in, ldi, *Lw.fc1, Lw.b1.data(), ff.data(), ldf);
-    gelu_inplace(ff.data(), T * ldf);  // the zero padding stays zero
+    lap(&WavLMStageTimes::attention);
+    // GELU on each output tile while it is in L1 (the zero padding of ff is never written).
+    gemm_packed(T, f_in, ldi, *Lw.fc1, Lw.b1.data(), ff.data(), ldf, PackedEpilogue::Gelu);
     gemm_packed(T, ff.data(), ldf, *Lw.fc2, Lw.b2.data(), q.data(), D);
-    add_inplace(x, q.data(), T * D);
-    if (!c.layer_norm_first) layer_norm(x, Lw.ln2_w, Lw.ln2_b, x, T);
+    if (c.layer_norm_first) {
+      pending = true;  // added by the next layer's first LayerNorm, or below
+    } else {
+      add_inplace(x, q.data(), T * D);
+      layer_norm(x, Lw.ln2_w, Lw.ln2_b, x, T);
+    }
     lap(&WavLMStageTimes::ffn);
   }
+  if (pending) add_inplace(x, q.data(), T * D);
   if (c.layer_norm_first) layer_norm(x, w.enc_ln_w, w.enc_ln_b, x, T);
   for (int64_t i = 0; i < T * D; ++i)
     DG_CHECK(std::isfinite(x[i]), "WavLM: the features are not finite (frame ", i / D, "); a damaged model file?");
