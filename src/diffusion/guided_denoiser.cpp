@@ -49,18 +49,18 @@ GuidedDenoiser::GuidedDenoiser(const Denoiser& model, const ClipCondition& c, co
              cfg.style_dim(), " values");
     std::memcpy(input_.style.data() + cfg.style_dim(), g.style2.data(), sizeof(real) * cfg.style_dim());
   }
-  model.check_input(input_);
+  clip_ = std::make_unique<DenoiserClip>(model, input_, precision);  // the per-clip part, once
 }
 
 Tensor GuidedDenoiser::operator()(const Tensor& x_t, int64_t t) {
+  const DenoiserConfig& cfg = model_.config();
   const int64_t row = input_.x_t.numel() / batch_;
   DG_CHECK(x_t.numel() == row, "guided denoiser: x_t ", x_t.describe(), " is not one clip of ", row, " values");
-  for (int64_t b = 0; b < batch_; ++b) std::memcpy(input_.x_t.data() + b * row, x_t.data(), sizeof(real) * row);
   std::fill(input_.t.begin(), input_.t.end(), t);
-  NoGradGuard no_grad;
-  const Tensor out = model_.forward(input_, unused_).value();  // (B, M, D)
   const Shape one = x_t.shape();
-  if (batch_ == 1) return out.reshape(one);
+  if (batch_ == 1) return clip_->forward(x_t.reshape(Shape{1, cfg.n_poses, cfg.motion_dim}), input_.t).reshape(one);
+  for (int64_t b = 0; b < batch_; ++b) std::memcpy(input_.x_t.data() + b * row, x_t.data(), sizeof(real) * row);
+  const Tensor out = clip_->forward(input_.x_t, input_.t);  // (B, M, D)
   return guide(out.rows(0, 1).reshape(one), out.rows(1, 1).reshape(one), gamma_);
 }
 

@@ -12,10 +12,12 @@
 //                   gestures), and nothing where the speech is silent anyway. Silence is a
 //                   condition the model has seen (every pause), unlike a zeroed feature.
 //   Interpolation:  c' = c with the second emotion; γ = 1 gives the first, γ = 0 the second.
-// The condition tensors are assembled once per clip and reused at every step; the forward runs
-// in eval mode without building a graph.
+// The condition tensors are assembled once per clip, and what depends on them alone (the style,
+// seed and speech embeddings: DenoiserClip) is computed once; every step runs the rest in eval
+// mode without building a graph.
 #pragma once
 #include <cstdint>
+#include <memory>
 #include <string>
 
 #include "nn/denoiser.hpp"
@@ -54,8 +56,8 @@ class GuidedDenoiser {
   const Denoiser& model_;
   double gamma_;
   int64_t batch_;
-  DenoiserInput input_;  // x_t (B, M, D) rewritten per step; the condition rows fixed
-  Generator unused_;     // the eval forward draws nothing
+  DenoiserInput input_;  // x_t (B, M, D) rewritten per step (B = 2); the condition rows fixed
+  std::unique_ptr<DenoiserClip> clip_;  // what the steps share, computed once from input_
 };
 
 DG_NAMESPACE_END

@@ -2,6 +2,9 @@
 
 #include "autograd/ops.hpp"
 #include "autograd/ops_attention.hpp"
+#include "tensor/packed_accumulate.hpp"
+
+#include <cstring>
 
 DG_NAMESPACE_BEGIN
 
@@ -72,22 +75,28 @@ void check_denoiser_input(const DenoiserConfig& c, const DenoiserInput& in, cons
 
 void Denoiser::check_input(const DenoiserInput& in) const { check_denoiser_input(config_, in); }
 
-Var Denoiser::forward(const DenoiserInput& in, Generator& gen) const {
-  check_input(in);
+Var Denoiser::global_condition(const DenoiserInput& in) const {
   const DenoiserConfig& c = config_;
-  const int64_t B = in.x_t.dim(0), M = c.n_poses, N = c.n_seed, D = c.motion_dim, C = c.latent_dim;
+  const int64_t B = in.x_t.dim(0), N = c.n_seed, D = c.motion_dim;
   Tensor style_keep = condition_keep(in.style_keep, B, in.force_mask, "style");
   Tensor seed_keep = condition_keep(in.seed_keep, B, in.force_mask, "seed");
-
-  // 1-4: the global token z (B, C) = concat(E, S) + T
-  Var T = embed_timestep.forward(in.t);                                          // (B, C)
   Var E = mul(embed_style.forward(Var(in.style)), Var(style_keep.reshape(Shape{B, 1})));  // (B, Cs), masked output
   Tensor seed_fm = Tensor::empty(Shape{B, D * N}, "seed_feature_major");        // (B, D·N), index d·N + n
   for (int64_t b = 0; b < B; ++b)
     for (int64_t n = 0; n < N; ++n)
       for (int64_t d = 0; d < D; ++d) seed_fm[b * D * N + d * N + n] = in.seed[(b * N + n) * D + d] * seed_keep[b];
   Var S = embed_text.forward(Var(seed_fm));                                      // (B, C − Cs)
-  Var z = concat({E, S}, 1) + T;                                                 // (B, C)
+  return concat({E, S}, 1);                                                      // (B, C)
+}
+
+Var Denoiser::forward(const DenoiserInput& in, Generator& gen) const {
+  check_input(in);
+  const DenoiserConfig& c = config_;
+  const int64_t B = in.x_t.dim(0), M = c.n_poses, C = c.latent_dim;
+
+  // 1-4: the global token z (B, C) = concat(E, S) + T
+  Var T = embed_timestep.forward(in.t);                                          // (B, C)
+  Var z = global_condition(in) + T;                                              // (B, C)
 
   // 5-7: per-frame fusion concat(z, X, A' + V') -> m (B, M, C)
   Var A = audio_feature_map.forward(Var(in.audio));                              // (B, M, Ca)
@@ -95,9 +104,14 @@ Var Denoiser::forward(const DenoiserInput& in, Generator& gen) const {
   Var X = pose_embedding.forward(Var(in.x_t));                                   // (B, M, C)
   Var Z = mul(Var(Tensor::full(Shape{B, M, 1}, 1)), reshape(z, Shape{B, 1, C}));  // (B, M, C)
   Var m = input_process2.forward(concat({Z, X, A}, 2));                          // (B, M, C)
+  return forward_from_fusion(z, m, gen);
+}
 
+Var Denoiser::forward_from_fusion(const Var& z, const Var& fused, Generator& gen) const {
+  const DenoiserConfig& c = config_;
+  const int64_t B = fused.dim(0), M = c.n_poses, C = c.latent_dim;
   // 8-9: rotary, cross-local attention
-  m = rotary(m, c.local_heads, 0);
+  Var m = rotary(fused, c.local_heads, 0);
   Var h = local_self_attention(m, c.local_heads, c.attention_window, c.dropout, training(), gen);  // (B, M, C)
   if (c.local_residual) h = h + m;
 
@@ -107,6 +121,50 @@ Var Denoiser::forward(const DenoiserInput& in, Generator& gen) const {
 
   // 12: drop the token, project to motion
   return pose_final.forward(narrow(s, 1, 1, M));                                 // (B, M, D)
+}
+
+namespace {
+// Columns [k0, k0 + width) of the Linear weight W (N, K), packed as a weight of its own.
+std::unique_ptr<PackedMatrix> column_block(const Tensor& W, int64_t k0, int64_t width, Precision precision) {
+  return std::make_unique<PackedMatrix>(W.data() + k0, W.dim(0), width, W.dim(1), 1, precision);
+}
+}  // namespace
+
+DenoiserClip::DenoiserClip(const Denoiser& model, const DenoiserInput& in, Precision precision)
+    : model_(model), batch_(in.x_t.defined() ? in.x_t.dim(0) : 0) {
+  DG_CHECK(!model.training(), "DenoiserClip: the denoiser must be in eval mode");
+  model.check_input(in);
+  const DenoiserConfig& c = model.config();
+  const int64_t C = c.latent_dim;
+  NoGradGuard no_grad;
+  zc_ = model.global_condition(in).value();                                      // (B, C)
+  Var A = model.audio_feature_map.forward(Var(in.audio));                        // (B, M, Ca)
+  if (model.text_feature_map) A = A + model.text_feature_map->forward(Var(in.text));
+  audio_ = A.value();
+  const Tensor& W = model.input_process2.weight.value();                         // (C, 2C + Ca)
+  w_z_ = column_block(W, 0, C, precision);
+  w_x_ = column_block(W, C, C, precision);
+  w_a_ = column_block(W, 2 * C, c.audio_latent, precision);
+}
+
+Tensor DenoiserClip::forward(const Tensor& x_t, const std::vector<int64_t>& t) const {
+  const DenoiserConfig& c = model_.config();
+  const int64_t B = batch_, M = c.n_poses, D = c.motion_dim, C = c.latent_dim, Ca = c.audio_latent;
+  DG_CHECK(x_t.defined() && x_t.shape() == Shape({B, M, D}) && static_cast<int64_t>(t.size()) == B,
+           "DenoiserClip: x_t must be (", B, ", ", M, ", ", D, ") with ", B, " steps, got ",
+           x_t.defined() ? x_t.describe() : std::string("nothing"));
+  NoGradGuard no_grad;
+  Generator unused;  // eval mode draws nothing
+  Var z = Var(zc_) + model_.embed_timestep.forward(t);                            // (B, C)
+  Var X = model_.pose_embedding.forward(Var(x_t));                               // (B, M, C)
+  Tensor token = Tensor::empty(Shape{B, C}, "token_fusion");                     // (B, C) b + z · W_zᵀ
+  gemm_packed(B, z.value().data(), C, *w_z_, model_.input_process2.bias.value().data(), token.data(), C);
+  Tensor m = Tensor::empty(Shape{B, M, C}, "fusion");                            // (B, M, C)
+  for (int64_t b = 0; b < B; ++b)
+    for (int64_t i = 0; i < M; ++i) std::memcpy(m.data() + (b * M + i) * C, token.data() + b * C, sizeof(real) * C);
+  gemm_packed_accumulate(B * M, X.value().data(), C, *w_x_, m.data(), C);      // + X · W_xᵀ
+  gemm_packed_accumulate(B * M, audio_.data(), Ca, *w_a_, m.data(), C);        // + A · W_aᵀ
+  return model_.forward_from_fusion(z, Var(m), unused).value();
 }
 
 DG_NAMESPACE_END

@@ -195,7 +195,11 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
   gemm_split::over_team(panel_count, tiles, static_cast<double>(M) * N * K, [&](int64_t p0, int64_t p1, int64_t t0,
                                                                               int64_t t1) {
     const int64_t depth = std::min(kDepthBlock, Kp);
-    std::vector<uint16_t> pairs_bf16(in_place ? 0 : static_cast<size_t>(kBlockTiles * kTileRows * depth));  // block rows × kkp
+    // block rows × kkp, every pair written before it is read. Kept per thread and never zeroed:
+    // a fresh zero-filled vector here (up to 196 KB) cost 2% of a batch-1 bf16 forward in memset.
+    thread_local std::vector<uint16_t> scratch;
+    if (!in_place) scratch.resize(std::max(scratch.size(), static_cast<size_t>(kBlockTiles * kTileRows * depth)));
+    uint16_t* const pairs_bf16 = scratch.data();
     // (p1 − p0, kkp / 2, kPanelCols, 2), 64-byte aligned
     const PanelBuffer b_slice(b.f ? (p1 - p0) * depth * kPanelCols * int64_t(sizeof(uint16_t)) : 0);
     for (int64_t k0 = 0; k0 < K; k0 += kDepthBlock) {
@@ -204,16 +208,16 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
       for (int64_t tb0 = t0; tb0 < t1; tb0 += kBlockTiles) {
         const int64_t tb1 = std::min(t1, tb0 + kBlockTiles);
         const int64_t r0 = tb0 * kTileRows, r1 = std::min(M, tb1 * kTileRows);
-        const uint16_t* block = pairs_bf16.data();  // the block's rows: pair (r, kp) at 2·(r·rs + kp·ps)
+        const uint16_t* block = pairs_bf16;  // the block's rows: pair (r, kp) at 2·(r·rs + kp·ps)
         int64_t rs = 0, ps = 0;
         if (in_place) {
           block = a.b + r0 * a.ld + k0;
           rs = a.ld / 2, ps = 1;
         } else if (a.b) {
-          pairs_of_rows<uint16_t, BF16Lanes>(a.b, a.ld, r0, r1 - r0, k0, kk, pairs_bf16.data());
+          pairs_of_rows<uint16_t, BF16Lanes>(a.b, a.ld, r0, r1 - r0, k0, kk, pairs_bf16);
           rs = 1, ps = r1 - r0;
         } else {
-          convert_rows(a.f, a.sr, a.sk, r0, r1 - r0, k0, kk, pairs_bf16.data(), rs, ps);
+          convert_rows(a.f, a.sr, a.sk, r0, r1 - r0, k0, kk, pairs_bf16, rs, ps);
         }
         for (int64_t p = p0; p < p1; ++p) {
           const int64_t j0 = p * kPanelCols;
