@@ -275,6 +275,15 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
   run(M, N, K, a, b, bias, accumulate, C, ldc);
 }
 
+void run_blocked_streamed(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const real* B,
+                          int64_t ldb, real* C, int64_t ldc) {
+  ASource a;
+  a.f = A, a.sr = sr, a.sk = sk;
+  BSource b;
+  b.f = B, b.ldb = ldb;
+  run(M, N, K, a, b, nullptr, false, C, ldc);
+}
+
 void run_blocked_rows(int64_t M, int64_t N, int64_t K, const BF16Rows& A, bool ta, const uint16_t* panels,
                       const real* B, int64_t ldb, real* C, int64_t ldc) {
   ASource a;
@@ -291,6 +300,10 @@ void run_blocked_rows(int64_t, int64_t, int64_t, const BF16Rows&, bool, const ui
 }
 void pack_panels(const real*, int64_t, int64_t, int64_t, int64_t, uint16_t*) {
   DG_FAIL("bf16 packing is built for float32 only");
+}
+void run_blocked_streamed(int64_t, int64_t, int64_t, const real*, int64_t, int64_t, const real*, int64_t, real*,
+                          int64_t) {
+  DG_FAIL("the bf16 GEMM is built for float32 only");
 }
 void run_blocked(int64_t, int64_t, int64_t, const real*, int64_t, int64_t, const uint16_t*, const real*, bool, real*,
                  int64_t) {
@@ -334,6 +347,11 @@ void gemm_bf16_rows(bool ta, const BF16Rows& A, const PackedMatrix& B, real* C) 
 void gemm_bf16_rows(bool ta, const BF16Rows& A, const real* B, int64_t N, real* C) {
   const int64_t M = ta ? A.cols() : A.rows(), K = ta ? A.rows() : A.cols();
   gemm_bf16_kernel::run_blocked_rows(M, N, K, A, ta, nullptr, B, N, C, N);
+}
+
+void gemm_bf16_streamed(bool ta, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real* C) {
+  DG_CHECK(bf16_supported(), "gemm_bf16_streamed: ", precision_fallback_note(Precision::BF16));
+  gemm_bf16_kernel::run_blocked_streamed(M, N, K, A, ta ? 1 : K, ta ? M : 1, B, N, C, N);
 }
 
 void gemm_in(Precision precision, bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B,

@@ -55,6 +55,12 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
 void run_blocked_rows(int64_t M, int64_t N, int64_t K, const BF16Rows& A, bool ta, const uint16_t* panels,
                       const real* B, int64_t ldb, real* C, int64_t ldc);
 
+// The same with op(A) and B both float32, neither copied: op(A)[i][k] = A[i·sr + k·sk] rounded
+// block by block as run_blocked() does, B (K, N) row-major with rows ldb apart rounded slice by
+// slice as run_blocked_rows() does; C = the product, overwritten.
+void run_blocked_streamed(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const real* B,
+                          int64_t ldb, real* C, int64_t ldc);
+
 // x (n,) -> bf16 (n,), round to nearest even, vectorised; equal to bf16_bits() element by element.
 void to_bf16(const real* x, uint16_t* out, int64_t n);
 // The (N, K) matrix with element (j, k) at W[j·sn + k·sk] -> its bf16 panels (the layout above),
@@ -75,6 +81,11 @@ void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real
 // for bit to gemm_bf16() on the float32 operands.
 void gemm_bf16_rows(bool ta, const BF16Rows& A, const PackedMatrix& B, real* C);
 void gemm_bf16_rows(bool ta, const BF16Rows& A, const real* B, int64_t N, real* C);
+// C (M, N) = op(A) · B, op(A) = A (M, K), or Aᵀ with A (K, M) when ta, B (K, N) row-major, all
+// float32, with no bf16 copy of either: each is rounded as the loop reaches it (the weight
+// gradient gᵀ · X of mixed-precision training, whose operands are the largest of a step).
+// Equal bit for bit to gemm_bf16() on the same operands.
+void gemm_bf16_streamed(bool ta, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real* C);
 // gemm() in float32, gemm_bf16() in bf16 where the CPU has it (effective_precision()).
 void gemm_in(Precision precision, bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B,
              real beta, real* C);

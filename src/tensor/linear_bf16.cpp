@@ -11,15 +11,17 @@ bool linear_bf16_applies(Precision precision, const Tensor& W, int64_t rows) {
 }
 
 void linear_bf16_forward(int64_t rows, const real* X, const Tensor& W, const real* bias, real* out) {
-  // X's rows are rounded as the loop reaches them, each by the one thread that owns them.
-  gemm_packed(rows, X, W.dim(1), *W.bf16_product_pack(false), bias, out, W.dim(0));
+  // X's rows are rounded as the loop reaches them, each by the one thread that owns them. The
+  // weight's pack lives for this call only: a training step runs each Linear's forward once,
+  // so a pack cached beside the weight would be used no more, only held.
+  gemm_packed(rows, X, W.dim(1), PackedMatrix(W.data(), W.dim(0), W.dim(1), Precision::BF16), bias, out, W.dim(0));
 }
 
 void linear_bf16_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw) {
-  if (!dx && !dw) return;
-  const BF16Rows grad(g, rows, W.dim(0));  // (rows, N), for both products
-  if (dx) gemm_bf16_rows(false, grad, *W.bf16_product_pack(true), dx);
-  if (dw) gemm_bf16_rows(true, grad, X, W.dim(1), dw);
+  const int64_t N = W.dim(0), K = W.dim(1);
+  // g is rounded by each product as its loop reaches it, W packed for dX's call only.
+  if (dx) gemm_bf16(false, false, rows, K, N, g, W.data(), 0, dx);  // g (rows, N) · W (N, K)
+  if (dw) gemm_bf16_streamed(true, N, K, rows, g, X, dw);            // gᵀ (N, rows) · X (rows, K)
 }
 
 DG_NAMESPACE_END

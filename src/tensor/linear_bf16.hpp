@@ -1,14 +1,18 @@
 // The three products of a Linear layer in mixed-precision training (autograd/autocast.hpp),
-// each operand rounded to bf16 once per product at most, and the weight once per step:
+// each operand rounded to bf16 once per product at most:
 //   forward      out (rows, N) = X (rows, K) · Wᵀ + bias
 //   input grad   dX  (rows, K) = g (rows, N) · W
 //   weight grad  dW  (N, K)    = gᵀ · X
-// W comes from its cached bf16 packs (Tensor::bf16_product_pack: rounded once per optimizer
-// step, the forward's and the input gradient's layout). g is rounded once for both backward
-// products (BF16Rows). X is rounded as the loops reach it, each element by one thread, in the
-// forward and again in dW: keeping its bf16 copy from the forward would hold half the bytes of
-// every Linear input until the backward pass on top of the float32 X, which the graph keeps
-// anyway (peak memory would then exceed float32 training's). No whole-matrix copy of X is made.
+// No operand is copied to bf16 beyond the call that reads it, and no copy outlives its call:
+// W is packed for each product (W for the forward, Wᵀ for dX), and g and X are rounded as the
+// loops reach them, each element by one thread per product (run_blocked_streamed). Before, W's
+// two packs were cached beside it until the optimizer step (Tensor::bf16_product_pack; a
+// step runs each product once, so they were only held) and g was rounded once into a copy for
+// both backward products: together 30 MB above float32 training's peak RSS for the DSG model
+// at batch 64, the first backward product's rounded gradient (13 MB) coming while every
+// activation is still alive. Keeping X's bf16 copy from the forward would hold half the bytes
+// of every Linear input until the backward pass on top of the float32 X, which the graph keeps
+// anyway.
 // The results equal gemm_bf16() on the float32 operands bit for bit.
 #pragma once
 #include <cstdint>

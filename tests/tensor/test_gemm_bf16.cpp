@@ -205,6 +205,26 @@ TEST_CASE("bf16 gemm: 1 and 2 threads, and any split of the rows, give the same 
   set_num_threads(saved);
 }
 
+TEST_CASE("bf16 streamed gemm: both operands rounded in the loop equal gemm_bf16, 1 and 2 threads") {
+  SKIP_WITHOUT_BF16();
+  const int saved = num_threads();
+  // op(A) = Aᵀ (the weight gradient gᵀ · X) and A; a depth past one block (1024), odd sizes.
+  for (bool ta : {true, false})
+    for (auto [M, N, K] : {std::tuple<int, int, int>{33, 70, 1500}, std::tuple<int, int, int>{200, 300, 257}}) {
+      const Tensor A = ta ? random_normal({K, M}, 21) : random_normal({M, K}, 21), B = random_normal({K, N}, 22);
+      Tensor want = Tensor::empty({M, N});
+      gemm_bf16(ta, false, M, N, K, A.data(), B.data(), 0, want.data());
+      for (int threads : {1, 2}) {
+        set_num_threads(threads);
+        Tensor got = Tensor::full({M, N}, 7);  // overwritten
+        gemm_bf16_streamed(ta, M, N, K, A.data(), B.data(), got.data());
+        INFO("ta=" << ta << " M=" << M << " N=" << N << " K=" << K << " threads " << threads);
+        CHECK(std::memcmp(got.data(), want.data(), sizeof(real) * M * N) == 0);
+      }
+    }
+  set_num_threads(saved);
+}
+
 TEST_CASE("bf16: precision names parse, and unknown ones are errors naming the option") {
   CHECK(parse_precision("float32", "--precision") == Precision::Float32);
   CHECK(parse_precision("bf16", "--precision") == Precision::BF16);
