@@ -22,9 +22,10 @@
 
 DG_NAMESPACE_BEGIN
 
-// A (rows, cols) float32 matrix rounded to bf16 once, for the mixed-precision training products
-// that read it twice (autograd/autocast.hpp): a Linear's gradient g feeds both g · W (dX) and
-// gᵀ · X (dW). Row-major with an even stride `ld` (a zero column pads an odd width), so a row is
+// A (rows, cols) float32 matrix rounded to bf16 once, for products that read it twice (a
+// Linear's gradient g feeds both g · W and gᵀ · X). Since 2026-12-24 mixed-precision training
+// no longer uses it (linear_bf16.hpp: the copy raised its peak memory; each product rounds g
+// itself); kept with gemm_bf16_rows() for callers that trade memory for one rounding. Row-major with an even stride `ld` (a zero column pads an odd width), so a row is
 // a run of k-pairs. Converted on the team (thread-invariant: element by element).
 class BF16Rows {
  public:
@@ -74,9 +75,9 @@ void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
 // Its reference: the naive triple loop in double on the bf16-rounded inputs.
 void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,
                    real* C);
-// The backward products of a Linear layer in mixed-precision training, on the gradient rounded once:
+// Products on bf16 rows rounded once (BF16Rows):
 //   C (M, N) = op(A) · B,  op(A) = A (M, K), or Aᵀ with A (K, M) when ta;
-// B packed as op(B)ᵀ (N, K) in bf16 (a weight's cached pack, Tensor::bf16_product_pack), or the
+// B packed as op(B)ᵀ (N, K) in bf16 (e.g. Tensor::bf16_product_pack), or the
 // float32 B (K, N) row-major, rounded as the loop reaches it (no copy of it is made). Equal bit
 // for bit to gemm_bf16() on the float32 operands.
 void gemm_bf16_rows(bool ta, const BF16Rows& A, const PackedMatrix& B, real* C);

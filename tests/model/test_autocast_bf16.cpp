@@ -131,7 +131,7 @@ TEST_CASE("autocast bf16: a weight's cached bf16 pack is dropped when the optimi
   Var y0 = forward();
   CHECK(dgtest::max_abs_diff(y0.value(), expected()) == 0);
   sum(y0).backward();
-  const auto cached_t = cw.value().bf16_product_pack(true);  // dX's pack, made by the backward pass
+  const auto cached_t = cw.value().bf16_product_pack(true);  // Wᵀ's pack (linear's backward packs its own per call)
   CHECK(cw.value().bf16_product_pack(true) == cached_t);     // kept
   CHECK(dgtest::max_abs_diff(forward().value(), y0.value()) == 0);  // the forward's pack again
   const auto cached_f = cw.value().bf16_product_pack(false);
