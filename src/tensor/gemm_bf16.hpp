@@ -22,9 +22,10 @@
 
 DG_NAMESPACE_BEGIN
 
-// A (rows, cols) float32 matrix rounded to bf16 once, for the mixed-precision training products
-// that read it twice (autograd/autocast.hpp): a Linear's gradient g feeds both g · W (dX) and
-// gᵀ · X (dW). Row-major with an even stride `ld` (a zero column pads an odd width), so a row is
+// A (rows, cols) float32 matrix rounded to bf16 once, for products that read it twice (a
+// Linear's gradient g feeds both g · W and gᵀ · X). Since 2026-12-24 mixed-precision training
+// no longer uses it (linear_bf16.hpp: the copy raised its peak memory; each product rounds g
+// itself); kept with gemm_bf16_rows() for callers that trade memory for one rounding. Row-major with an even stride `ld` (a zero column pads an odd width), so a row is
 // a run of k-pairs. Converted on the team (thread-invariant: element by element).
 class BF16Rows {
  public:
@@ -55,6 +56,12 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
 void run_blocked_rows(int64_t M, int64_t N, int64_t K, const BF16Rows& A, bool ta, const uint16_t* panels,
                       const real* B, int64_t ldb, real* C, int64_t ldc);
 
+// The same with op(A) and B both float32, neither copied: op(A)[i][k] = A[i·sr + k·sk] rounded
+// block by block as run_blocked() does, B (K, N) row-major with rows ldb apart rounded slice by
+// slice as run_blocked_rows() does; C = the product, overwritten.
+void run_blocked_streamed(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const real* B,
+                          int64_t ldb, real* C, int64_t ldc);
+
 // x (n,) -> bf16 (n,), round to nearest even, vectorised; equal to bf16_bits() element by element.
 void to_bf16(const real* x, uint16_t* out, int64_t n);
 // The (N, K) matrix with element (j, k) at W[j·sn + k·sk] -> its bf16 panels (the layout above),
@@ -68,13 +75,18 @@ void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
 // Its reference: the naive triple loop in double on the bf16-rounded inputs.
 void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,
                    real* C);
-// The backward products of a Linear layer in mixed-precision training, on the gradient rounded once:
+// Products on bf16 rows rounded once (BF16Rows):
 //   C (M, N) = op(A) · B,  op(A) = A (M, K), or Aᵀ with A (K, M) when ta;
-// B packed as op(B)ᵀ (N, K) in bf16 (a weight's cached pack, Tensor::bf16_product_pack), or the
+// B packed as op(B)ᵀ (N, K) in bf16 (e.g. Tensor::bf16_product_pack), or the
 // float32 B (K, N) row-major, rounded as the loop reaches it (no copy of it is made). Equal bit
 // for bit to gemm_bf16() on the float32 operands.
 void gemm_bf16_rows(bool ta, const BF16Rows& A, const PackedMatrix& B, real* C);
 void gemm_bf16_rows(bool ta, const BF16Rows& A, const real* B, int64_t N, real* C);
+// C (M, N) = op(A) · B, op(A) = A (M, K), or Aᵀ with A (K, M) when ta, B (K, N) row-major, all
+// float32, with no bf16 copy of either: each is rounded as the loop reaches it (the weight
+// gradient gᵀ · X of mixed-precision training, whose operands are the largest of a step).
+// Equal bit for bit to gemm_bf16() on the same operands.
+void gemm_bf16_streamed(bool ta, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real* C);
 // gemm() in float32, gemm_bf16() in bf16 where the CPU has it (effective_precision()).
 void gemm_in(Precision precision, bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B,
              real beta, real* C);
