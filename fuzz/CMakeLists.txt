@@ -8,8 +8,8 @@ endif()
 # a few minutes on 2 cores (the whole library would take most of an hour). A target that needs
 # another file fails to link; add the file here.
 set(DG_FUZZ_READER_SOURCES
-  src/tensor/atomic_file.cpp src/tensor/block_cache.cpp src/tensor/cpu_isa.cpp src/tensor/gemm.cpp src/tensor/gemm_tile.cpp src/tensor/h5.cpp src/tensor/h5_checked_reader.cpp src/tensor/memory_limit.cpp
-  src/tensor/bf16.cpp src/tensor/gemm_bf16.cpp src/tensor/npy.cpp src/tensor/packed_gemm.cpp src/tensor/shape.cpp src/tensor/storage.cpp src/tensor/tensor.cpp src/tensor/threads.cpp
+  src/tensor/activations.cpp src/tensor/atomic_file.cpp src/tensor/block_cache.cpp src/tensor/cpu_isa.cpp src/tensor/dropout_mask.cpp src/tensor/gemm.cpp src/tensor/gemm_tile.cpp src/tensor/h5.cpp src/tensor/h5_checked_reader.cpp src/tensor/memory_limit.cpp
+  src/tensor/bf16.cpp src/tensor/gemm_bf16.cpp src/tensor/npy.cpp src/tensor/rng.cpp src/tensor/packed_gemm.cpp src/tensor/shape.cpp src/tensor/storage.cpp src/tensor/tensor.cpp src/tensor/threads.cpp
   src/data/audio_io.cpp src/data/bvh.cpp src/data/csv_matrix.cpp src/data/dataset_file.cpp src/data/norm_stats.cpp src/data/rotation.cpp
   src/data/skeleton.cpp src/data/word_timings.cpp
   src/nn/checkpoint_config.cpp src/nn/config_json.cpp src/nn/denoiser_config.cpp
