@@ -67,6 +67,8 @@ std::vector<float> resample(const std::vector<float>& samples, double from_rate,
 
 Audio load_speech(const std::string& path, int rate) {
   Audio a = read_audio(path);
+  DG_CHECK(a.rate >= kMinSpeechRate && a.rate <= kMaxSpeechRate, "audio file '", path, "': sample rate ", a.rate,
+           " Hz is not one of speech (expected ", kMinSpeechRate, " to ", kMaxSpeechRate, " Hz; ", rate, " Hz is used)");
   if (a.rate != rate) {
     try {
       a.samples = resample(a.samples, a.rate, rate);

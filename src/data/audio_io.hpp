@@ -23,7 +23,11 @@ Audio read_audio(const std::string& path);
 // samples. from == to returns the input unchanged.
 std::vector<float> resample(const std::vector<float>& samples, double from_rate, double to_rate);
 
-// read_audio + resample to `rate` (16 kHz for every speech feature of the project).
+// read_audio + resample to `rate` (16 kHz for every speech feature of the project). A file
+// whose sample rate lies outside [kMinSpeechRate, kMaxSpeechRate] is an error naming the file:
+// below it there is no speech to hear (and resampling 1 Hz to 16 kHz would take minutes), above
+// it the header is more likely wrong than the recording.
+constexpr int kMinSpeechRate = 4000, kMaxSpeechRate = 768000;
 Audio load_speech(const std::string& path, int rate = 16000);
 
 // 16-bit PCM wav, mono, written atomically. Samples are clipped to [-1, 1].

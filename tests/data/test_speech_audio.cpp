@@ -49,6 +49,22 @@ TEST_CASE("audio: unreadable, empty and missing files are errors naming the file
   CHECK_THROWS_WITH(read_audio(empty), Catch::Contains("empty.wav") && Catch::Contains("no samples"));
 }
 
+TEST_CASE("audio: load_speech refuses sample rates no speech has, naming the file and the rate", "[audio]") {
+  const auto dir = scratch_dir("audio_rates");
+  const std::vector<float> x = dg_test::sine(50, 0.5, 8000, 0.5);
+  for (const int bad : {1, 100, 3999, 1000000}) {
+    const std::string path = (dir / ("r" + std::to_string(bad) + ".wav")).string();
+    dg_test::write_sound(path, x, 1, bad, SF_FORMAT_WAV | SF_FORMAT_PCM_16);
+    REQUIRE(read_audio(path).rate == bad);  // the file itself is readable
+    CHECK_THROWS_WITH(load_speech(path), Catch::Contains(path) && Catch::Contains("sample rate " + std::to_string(bad) + " Hz"));
+  }
+  const std::string low = (dir / "r4000.wav").string();  // the lowest accepted: upsampled to 16 kHz
+  dg_test::write_sound(low, x, 1, 4000, SF_FORMAT_WAV | SF_FORMAT_PCM_16);
+  const Audio a = load_speech(low);
+  CHECK(a.rate == 16000);
+  CHECK(a.samples.size() == 4 * x.size());
+}
+
 TEST_CASE("audio: write_wav round trip at 16-bit precision", "[audio]") {
   const auto dir = scratch_dir("audio_wav");
   std::vector<float> x = dg_test::sine(300, 0.25, 16000, 0.8);
