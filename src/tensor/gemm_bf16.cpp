@@ -91,24 +91,19 @@ using TileFn = void (*)(int64_t, const uint16_t*, int64_t, int64_t, const uint16
 constexpr TileFn kTiles[kTileRows] = {&tile<1>, &tile<2>, &tile<3>, &tile<4>,  &tile<5>,  &tile<6>,
                                       &tile<7>, &tile<8>, &tile<9>, &tile<10>, &tile<11>, &tile<12>};
 
-// 16 values of a k-row as bf16 in the low halves of 32-bit lanes, the masked-off lanes zero: from
-// float32 (rounded here) or from bf16 rounded before.
+// 16 float32 values of a k-row rounded to bf16 in the low halves of 32-bit lanes, the
+// masked-off lanes zero.
 struct RoundedLanes {
   DG_BF16 __m512i operator()(const float* p, __mmask16 m) const { return bf16_lanes(_mm512_maskz_loadu_ps(m, p)); }
-};
-struct BF16Lanes {
-  DG_BF16 __m512i operator()(const uint16_t* p, __mmask16 m) const {
-    return _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
-  }
 };
 
 // A (K, ·) with rows sk apart, op(A) = Aᵀ: k-rows 2kp and 2kp + 1 of op(A)'s rows [r0, r0 + rows)
 // -> pairs of rows, out[2·(kp·rows + i) + h] = A[k0 + 2kp + h][r0 + i]; the pair past kk is zero.
-template <class T, class Lanes>
-DG_BF16 void pairs_of_rows(const T* A, int64_t sk, int64_t r0, int64_t rows, int64_t k0, int64_t kk, uint16_t* out) {
-  const Lanes lanes;
+DG_BF16 void pairs_of_rows(const float* A, int64_t sk, int64_t r0, int64_t rows, int64_t k0, int64_t kk,
+                           uint16_t* out) {
+  const RoundedLanes lanes;
   for (int64_t kp = 0; kp < (kk + 1) / 2; ++kp) {
-    const T* even = A + (k0 + 2 * kp) * sk + r0;
+    const float* even = A + (k0 + 2 * kp) * sk + r0;
     const bool has_odd = 2 * kp + 1 < kk;
     for (int64_t i = 0; i < rows; i += 16) {
       const __mmask16 m = lanes_mask(static_cast<int>(rows - i));
@@ -131,7 +126,7 @@ void convert_rows(const float* A, int64_t sr, int64_t sk, int64_t r0, int64_t ro
     }
     rs = pairs, ps = 1;
   } else if (sr == 1) {  // Aᵀ stored (K, M): pairs of rows, converted 16 rows at a time
-    pairs_of_rows<float, RoundedLanes>(A, sk, r0, rows, k0, kk, out);
+    pairs_of_rows(A, sk, r0, rows, k0, kk, out);
     rs = 1, ps = rows;
   } else {  // any other strides (not used by the products here): one element at a time
     for (int64_t i = 0; i < rows; ++i)
@@ -165,14 +160,11 @@ DG_BF16 void pack_slice_of_float_rows(const real* W, int64_t N, int64_t sk, int6
   }
 }
 
-// Where the loop reads op(A): float32 rounded block by block as it reaches them, or bf16 rows
-// rounded once before (BF16Rows), read in place (op(A) = b) or interleaved by row pairs (bᵀ).
+// Where the loop reads op(A): float32, op(A)[i][k] = f[i·sr + k·sk], rounded block by block as
+// the loop reaches it.
 struct ASource {
-  const real* f = nullptr;  // float32: op(A)[i][k] = f[i·sr + k·sk]
+  const real* f = nullptr;
   int64_t sr = 0, sk = 0;
-  const uint16_t* b = nullptr;  // bf16 (·, ld), ld even: op(A)[i][k] = b[i·ld + k], or b[k·ld + i] when bt
-  int64_t ld = 0;
-  bool bt = false;
 };
 
 // Where it reads B: packed panels (PackedMatrix), or float32 B (K, N) row-major with rows ldb
@@ -189,16 +181,15 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
   if (M <= 0 || N <= 0 || K <= 0) return;
   const int64_t panel_count = (N + kPanelCols - 1) / kPanelCols, tiles = (M + kTileRows - 1) / kTileRows;
   const int64_t Kp = (K + 1) / 2 * 2;  // the panels' padded depth
-  const bool in_place = a.b && !a.bt;  // bf16 rows: already the tile's rows of pairs
-  // Split the rows when this loop rounds A and B is packed already: each row is then rounded once.
-  const bool rows_first = !in_place && !b.f;
+  // Split the rows when B is packed already: each row of A is then rounded once.
+  const bool rows_first = !b.f;
   gemm_split::over_team(panel_count, tiles, static_cast<double>(M) * N * K, [&](int64_t p0, int64_t p1, int64_t t0,
                                                                               int64_t t1) {
     const int64_t depth = std::min(kDepthBlock, Kp);
     // block rows × kkp, every pair written before it is read. Kept per thread and never zeroed:
     // a fresh zero-filled vector here (up to 196 KB) cost 2% of a batch-1 bf16 forward in memset.
     thread_local std::vector<uint16_t> scratch;
-    if (!in_place) scratch.resize(std::max(scratch.size(), static_cast<size_t>(kBlockTiles * kTileRows * depth)));
+    scratch.resize(std::max(scratch.size(), static_cast<size_t>(kBlockTiles * kTileRows * depth)));
     uint16_t* const pairs_bf16 = scratch.data();
     // (p1 − p0, kkp / 2, kPanelCols, 2), 64-byte aligned
     const PanelBuffer b_slice(b.f ? (p1 - p0) * depth * kPanelCols * int64_t(sizeof(uint16_t)) : 0);
@@ -210,15 +201,7 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
         const int64_t r0 = tb0 * kTileRows, r1 = std::min(M, tb1 * kTileRows);
         const uint16_t* block = pairs_bf16;  // the block's rows: pair (r, kp) at 2·(r·rs + kp·ps)
         int64_t rs = 0, ps = 0;
-        if (in_place) {
-          block = a.b + r0 * a.ld + k0;
-          rs = a.ld / 2, ps = 1;
-        } else if (a.b) {
-          pairs_of_rows<uint16_t, BF16Lanes>(a.b, a.ld, r0, r1 - r0, k0, kk, pairs_bf16);
-          rs = 1, ps = r1 - r0;
-        } else {
-          convert_rows(a.f, a.sr, a.sk, r0, r1 - r0, k0, kk, pairs_bf16, rs, ps);
-        }
+        convert_rows(a.f, a.sr, a.sk, r0, r1 - r0, k0, kk, pairs_bf16, rs, ps);
         for (int64_t p = p0; p < p1; ++p) {
           const int64_t j0 = p * kPanelCols;
           const int cols = static_cast<int>(std::min<int64_t>(kPanelCols, N - j0));
@@ -284,20 +267,8 @@ void run_blocked_streamed(int64_t M, int64_t N, int64_t K, const real* A, int64_
   run(M, N, K, a, b, nullptr, false, C, ldc);
 }
 
-void run_blocked_rows(int64_t M, int64_t N, int64_t K, const BF16Rows& A, bool ta, const uint16_t* panels,
-                      const real* B, int64_t ldb, real* C, int64_t ldc) {
-  ASource a;
-  a.b = A.data(), a.ld = A.ld(), a.bt = ta;
-  BSource b;
-  b.panels = panels, b.f = B, b.ldb = ldb;
-  run(M, N, K, a, b, nullptr, false, C, ldc);
-}
 #else   // real = double: bf16_supported() is false, nothing calls these
 void to_bf16(const real*, uint16_t*, int64_t) { DG_FAIL("bf16 conversion is built for float32 only"); }
-void run_blocked_rows(int64_t, int64_t, int64_t, const BF16Rows&, bool, const uint16_t*, const real*, int64_t, real*,
-                      int64_t) {
-  DG_FAIL("the bf16 GEMM is built for float32 only");
-}
 void pack_panels(const real*, int64_t, int64_t, int64_t, int64_t, uint16_t*) {
   DG_FAIL("bf16 packing is built for float32 only");
 }
@@ -323,30 +294,6 @@ void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
   const PackedMatrix packed(B, N, K, tb ? K : 1, tb ? 1 : N, Precision::BF16);
   gemm_bf16_kernel::run_blocked(M, N, K, A, ta ? 1 : K, ta ? M : 1, packed.bf16_panels(), nullptr, beta != real(0), C,
                                 N);
-}
-
-BF16Rows::BF16Rows(const real* x, int64_t rows, int64_t cols)
-    : rows_(rows), cols_(cols), ld_(cols + cols % 2), buffer_(rows * (cols + cols % 2) * int64_t(sizeof(uint16_t))) {
-  DG_CHECK(bf16_supported(), "BF16Rows: ", precision_fallback_note(Precision::BF16));
-  uint16_t* out = buffer_.as<uint16_t>();
-  parallel_for(rows, ld_, [&](int64_t r0, int64_t r1) {
-    for (int64_t r = r0; r < r1; ++r) {
-      gemm_bf16_kernel::to_bf16(x + r * cols_, out + r * ld_, cols_);
-      if (ld_ != cols_) out[r * ld_ + cols_] = 0;  // the odd width's zero pair half
-    }
-  });
-}
-
-void gemm_bf16_rows(bool ta, const BF16Rows& A, const PackedMatrix& B, real* C) {
-  DG_CHECK(B.precision() == Precision::BF16, "gemm_bf16_rows: B is not packed in bf16");
-  const int64_t M = ta ? A.cols() : A.rows(), K = ta ? A.rows() : A.cols(), N = B.rows();
-  DG_CHECK(K == B.cols(), "gemm_bf16_rows: depths differ: ", K, " and ", B.cols());
-  gemm_bf16_kernel::run_blocked_rows(M, N, K, A, ta, B.bf16_panels(), nullptr, 0, C, N);
-}
-
-void gemm_bf16_rows(bool ta, const BF16Rows& A, const real* B, int64_t N, real* C) {
-  const int64_t M = ta ? A.cols() : A.rows(), K = ta ? A.rows() : A.cols();
-  gemm_bf16_kernel::run_blocked_rows(M, N, K, A, ta, nullptr, B, N, C, N);
 }
 
 void gemm_bf16_streamed(bool ta, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real* C) {

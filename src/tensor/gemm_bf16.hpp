@@ -22,24 +22,6 @@
 
 DG_NAMESPACE_BEGIN
 
-// A (rows, cols) float32 matrix rounded to bf16 once, for products that read it twice (a
-// Linear's gradient g feeds both g · W and gᵀ · X). Since 2026-12-24 mixed-precision training
-// no longer uses it (linear_bf16.hpp: the copy raised its peak memory; each product rounds g
-// itself); kept with gemm_bf16_rows() for callers that trade memory for one rounding. Row-major with an even stride `ld` (a zero column pads an odd width), so a row is
-// a run of k-pairs. Converted on the team (thread-invariant: element by element).
-class BF16Rows {
- public:
-  BF16Rows(const real* x, int64_t rows, int64_t cols);  // x (rows, cols) row-major
-  int64_t rows() const { return rows_; }
-  int64_t cols() const { return cols_; }
-  int64_t ld() const { return ld_; }
-  const uint16_t* data() const { return buffer_.as<uint16_t>(); }  // (rows, ld)
-
- private:
-  int64_t rows_, cols_, ld_;
-  PanelBuffer buffer_;
-};
-
 namespace gemm_bf16_kernel {
 inline constexpr int kPanelCols = 32;  // two vectors of 16 float32 lanes
 inline constexpr int kTileRows = 12;   // 24 accumulators + 2 panel vectors + 1 broadcast of 32 registers
@@ -50,15 +32,9 @@ inline constexpr int kTileRows = 12;   // 24 accumulators + 2 panel vectors + 1 
 void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const uint16_t* panels,
                  const real* bias, bool accumulate, real* C, int64_t ldc);
 
-// The same with op(A) from bf16 rows rounded once: A (M, K), or Aᵀ with A (K, M) when ta; and B
-// from `panels`, or (panels null) from the float32 B (K, N) with rows ldb apart, each thread
-// rounding its own panels' slices as it reaches them; C = the product, overwritten.
-void run_blocked_rows(int64_t M, int64_t N, int64_t K, const BF16Rows& A, bool ta, const uint16_t* panels,
-                      const real* B, int64_t ldb, real* C, int64_t ldc);
-
 // The same with op(A) and B both float32, neither copied: op(A)[i][k] = A[i·sr + k·sk] rounded
 // block by block as run_blocked() does, B (K, N) row-major with rows ldb apart rounded slice by
-// slice as run_blocked_rows() does; C = the product, overwritten.
+// slice by each thread for its own panels; C = the product, overwritten.
 void run_blocked_streamed(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const real* B,
                           int64_t ldb, real* C, int64_t ldc);
 
@@ -75,13 +51,6 @@ void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
 // Its reference: the naive triple loop in double on the bf16-rounded inputs.
 void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,
                    real* C);
-// Products on bf16 rows rounded once (BF16Rows):
-//   C (M, N) = op(A) · B,  op(A) = A (M, K), or Aᵀ with A (K, M) when ta;
-// B packed as op(B)ᵀ (N, K) in bf16 (e.g. Tensor::bf16_product_pack), or the
-// float32 B (K, N) row-major, rounded as the loop reaches it (no copy of it is made). Equal bit
-// for bit to gemm_bf16() on the float32 operands.
-void gemm_bf16_rows(bool ta, const BF16Rows& A, const PackedMatrix& B, real* C);
-void gemm_bf16_rows(bool ta, const BF16Rows& A, const real* B, int64_t N, real* C);
 // C (M, N) = op(A) · B, op(A) = A (M, K), or Aᵀ with A (K, M) when ta, B (K, N) row-major, all
 // float32, with no bf16 copy of either: each is rounded as the loop reaches it (the weight
 // gradient gᵀ · X of mixed-precision training, whose operands are the largest of a step).

@@ -6,8 +6,8 @@
 // No operand is copied to bf16 beyond the call that reads it, and no copy outlives its call:
 // W is packed for each product (W for the forward, Wᵀ for dX), and g and X are rounded as the
 // loops reach them, each element by one thread per product (run_blocked_streamed). Before, W's
-// two packs were cached beside it until the optimizer step (Tensor::bf16_product_pack; a
-// step runs each product once, so they were only held) and g was rounded once into a copy for
+// two packs were cached beside it until the optimizer step (a step runs each product once, so
+// they were only held) and g was rounded once into a copy for
 // both backward products: together 30 MB above float32 training's peak RSS for the DSG model
 // at batch 64, the first backward product's rounded gradient (13 MB) coming while every
 // activation is still alive. Keeping X's bf16 copy from the forward would hold half the bytes

@@ -59,16 +59,13 @@ Storage::~Storage() {
   g_live.fetch_sub(count_ * static_cast<int64_t>(sizeof(real)));
 }
 
-void Storage::set_pack(std::shared_ptr<const PackedMatrix> pack, int64_t offset, PackSlot slot) const {
-  const int i = static_cast<int>(slot);
-  has_pack_ = has_pack_ || pack;
-  packs_[i] = std::move(pack);
-  pack_offsets_[i] = offset;
+void Storage::set_pack(std::shared_ptr<const PackedMatrix> pack, int64_t offset) const {
+  pack_ = std::move(pack);
+  pack_offset_ = offset;
 }
 
 void Storage::drop_pack() const {
-  for (auto& p : packs_) p.reset();
-  has_pack_ = false;
+  pack_.reset();
 }
 
 int64_t Storage::live_bytes() { return g_live.load(); }

@@ -2,10 +2,9 @@
 // reshape/view never copy. Live bytes are counted so tests can prove that a no_grad forward
 // retains nothing and benchmarks can report the model's own footprint.
 //
-// A weight's storage may also carry packed copies of it: for the inference GEMM
-// (Tensor::pack_for_gemm), and the two bf16 packs of mixed-precision training
-// (Tensor::bf16_product_pack). Every mutable access to the data drops them all, so a pack can
-// never be stale: whatever writes the weights (the optimizer, a checkpoint load, a test
+// A weight's storage may also carry a packed copy of it for the inference GEMM
+// (Tensor::pack_for_gemm). Every mutable access to the data drops it, so a pack can never be
+// stale: whatever writes the weights (the optimizer, a checkpoint load, a test
 // poking values) has to ask for a non-const pointer first.
 #pragma once
 #include <atomic>
@@ -19,10 +18,6 @@ DG_NAMESPACE_BEGIN
 
 class PackedMatrix;
 
-// What a cached pack is for (one slot each).
-enum class PackSlot { Gemm, ProductBF16, ProductBF16Transposed };
-inline constexpr int kPackSlots = 3;
-
 class Storage {
  public:
   explicit Storage(int64_t count);  // uninitialised
@@ -31,7 +26,7 @@ class Storage {
   Storage& operator=(const Storage&) = delete;
 
   real* data() {
-    if (has_pack_) [[unlikely]] drop_pack();
+    if (pack_) [[unlikely]] drop_pack();
     return data_;
   }
   const real* data() const { return data_; }
@@ -42,18 +37,16 @@ class Storage {
   static int64_t peak_bytes();
   static void reset_peak();
 
-  // The packed copy of the elements from `offset` on for `slot`, or nullptr.
-  const std::shared_ptr<const PackedMatrix>* pack(int64_t offset, PackSlot slot = PackSlot::Gemm) const {
-    const int i = static_cast<int>(slot);
-    return packs_[i] && pack_offsets_[i] == offset ? &packs_[i] : nullptr;
+  // The packed copy of the elements from `offset` on, or nullptr.
+  const std::shared_ptr<const PackedMatrix>* pack(int64_t offset) const {
+    return pack_ && pack_offset_ == offset ? &pack_ : nullptr;
   }
-  void set_pack(std::shared_ptr<const PackedMatrix> pack, int64_t offset, PackSlot slot = PackSlot::Gemm) const;
-  void drop_pack() const;  // every slot
+  void set_pack(std::shared_ptr<const PackedMatrix> pack, int64_t offset) const;
+  void drop_pack() const;
 
  private:
-  mutable std::shared_ptr<const PackedMatrix> packs_[kPackSlots];  // caches of the values: logically const
-  mutable int64_t pack_offsets_[kPackSlots] = {};
-  mutable bool has_pack_ = false;
+  mutable std::shared_ptr<const PackedMatrix> pack_;  // a cache of the values: logically const
+  mutable int64_t pack_offset_ = 0;
   real* data_ = nullptr;
   int64_t count_ = 0;
 };

@@ -153,20 +153,6 @@ const PackedMatrix* Tensor::packed() const {
   return p && ndim() == 2 && (*p)->rows() == dim(0) && (*p)->cols() == dim(1) ? p->get() : nullptr;
 }
 
-std::shared_ptr<const PackedMatrix> Tensor::bf16_product_pack(bool transposed) const {
-  DG_CHECK(ndim() == 2, "bf16_product_pack: ", describe(), " is not a 2-D weight");
-  DG_CHECK(bf16_supported(), "bf16_product_pack: ", precision_fallback_note(Precision::BF16));
-  const PackSlot slot = transposed ? PackSlot::ProductBF16Transposed : PackSlot::ProductBF16;
-  const int64_t N = transposed ? dim(1) : dim(0), K = transposed ? dim(0) : dim(1);  // of op(B)ᵀ
-  if (const auto* p = storage_->pack(offset_, slot); p && (*p)->rows() == N && (*p)->cols() == K) return *p;
-  // The backward pass needs no forward pack: dropped, so Wᵀ's pack can take its block.
-  if (transposed) storage_->set_pack(nullptr, offset_, PackSlot::ProductBF16);
-  // Element (j, k) of the pack: W[j][k], or W[k][j] when transposed.
-  auto pack = std::make_shared<const PackedMatrix>(data(), N, K, transposed ? 1 : K, transposed ? N : 1, Precision::BF16);
-  storage_->set_pack(pack, offset_, slot);
-  return pack;
-}
-
 void Tensor::fill(real value) { std::fill(data(), data() + numel(), value); }
 
 void Tensor::copy_from(const Tensor& src) {

@@ -66,12 +66,6 @@ class Tensor {
   // replaced.
   void pack_for_gemm(Precision precision = Precision::Float32) const;
   const PackedMatrix* packed() const;
-  // A Linear weight W (out, in) in bf16 for the products of mixed-precision training
-  // (autograd/autocast.hpp), rounded once per optimizer step: packed on first use and cached
-  // beside the values, in slots of their own (the inference pack above is untouched), until the
-  // next mutable access, as that pack is. `transposed` false packs W, the B of the forward
-  // X · Wᵀ; true packs Wᵀ (in, out), the B of the input gradient g · W. Needs bf16_supported().
-  std::shared_ptr<const PackedMatrix> bf16_product_pack(bool transposed) const;
 
   void fill(real value);
   void copy_from(const Tensor& src);  // same numel, any shapes

@@ -111,7 +111,7 @@ TEST_CASE("autocast bf16: the operands rounded once give the bits of the product
   CHECK(dgtest::max_abs_diff(g.dw, dw) == 0);  // the cached activation's dW, bit for bit
 }
 
-TEST_CASE("autocast bf16: a weight's cached bf16 pack is dropped when the optimizer writes the weight") {
+TEST_CASE("autocast bf16: the products read the weight as it is, before and after the optimizer writes it") {
   SKIP_WITHOUT_BF16();
   const int64_t rows = 9, in = 40, out = 33;
   Var vx(dgtest::random_normal({rows, in}, 31), true), vw(dgtest::random_normal({out, in}, 32), true);
@@ -122,7 +122,7 @@ TEST_CASE("autocast bf16: a weight's cached bf16 pack is dropped when the optimi
     AutocastGuard autocast(Precision::BF16);
     return linear(vx, vw, Var());
   };
-  const Var& cw = vw;  // reads through it never drop a pack (Storage::data() const)
+  const Var& cw = vw;  // reads the weight without a mutable access
   auto expected = [&] {  // the bf16 product of the weight as it is now, rounded afresh
     Tensor y = Tensor::empty({rows, out});
     gemm_bf16(false, true, rows, out, in, vx.value().data(), cw.value().data(), 0, y.data());
@@ -131,17 +131,11 @@ TEST_CASE("autocast bf16: a weight's cached bf16 pack is dropped when the optimi
   Var y0 = forward();
   CHECK(dgtest::max_abs_diff(y0.value(), expected()) == 0);
   sum(y0).backward();
-  const auto cached_t = cw.value().bf16_product_pack(true);  // Wᵀ's pack (linear's backward packs its own per call)
-  CHECK(cw.value().bf16_product_pack(true) == cached_t);     // kept
-  CHECK(dgtest::max_abs_diff(forward().value(), y0.value()) == 0);  // the forward's pack again
-  const auto cached_f = cw.value().bf16_product_pack(false);
-  CHECK(cw.value().bf16_product_pack(false) == cached_f);
+  CHECK(dgtest::max_abs_diff(forward().value(), y0.value()) == 0);  // the same weight, the same bits
   opt.step();  // writes the weight
   const Tensor y1 = forward().value();
-  CHECK(dgtest::max_abs_diff(y1, expected()) == 0);  // the new weight's result, not the cached pack's
+  CHECK(dgtest::max_abs_diff(y1, expected()) == 0);  // the new weight's result
   CHECK(dgtest::max_abs_diff(y1, y0.value()) > 1e-3);
-  CHECK(cw.value().bf16_product_pack(false) != cached_f);
-  CHECK(cw.value().bf16_product_pack(true) != cached_t);
 }
 
 TEST_CASE("autocast bf16: the denoiser's loss and every parameter gradient stay near float32's") {

@@ -28,8 +28,8 @@ std::string read_all(const std::string& path) {
   return ss.str();
 }
 
-// A tmpfs of `mib` MiB mounted for the test's lifetime; ok() is false where mounting is not
-// allowed (not root, or a sandbox), and the test then skips its disk-full part with a note.
+// A tmpfs of `mib` MiB mounted for the test's lifetime. Where mounting is not allowed (not
+// root, or a sandbox) unavailable() is true and the test skips its disk-full part with a note.
 struct SmallDisk {
   std::string dir;
   bool mounted = false;
@@ -41,7 +41,11 @@ struct SmallDisk {
   ~SmallDisk() {
     if (mounted) ::umount2(dir.c_str(), MNT_DETACH);
   }
-  bool ok() const { return mounted; }
+  // True, with a warning naming why the test skips, where the tmpfs could not be mounted.
+  bool unavailable() const {
+    if (!mounted) WARN("skipped: cannot mount a tmpfs here (needs root outside a sandbox): the disk-full case is untested");
+    return !mounted;
+  }
   uint64_t free_bytes() const {
     struct statvfs s{};
     ::statvfs(dir.c_str(), &s);
@@ -155,10 +159,7 @@ TEST_CASE("dg-train removes a killed run's checkpoint temporary from its run fol
 TEST_CASE("full disk: a dg-train checkpoint fails cleanly and the previous one stays intact", "[robust][disk][dg-train]") {
   const Scratch d("disk_train");
   SmallDisk disk(d / "disk", 24);
-  if (!disk.ok()) {
-    WARN("skipped: cannot mount a tmpfs here (needs root outside a sandbox): the disk-full case is untested");
-    return;
-  }
+  if (disk.unavailable()) return;
   dgtest::write_tiny_dataset(d / "data.h5");
   const std::string run = disk.dir + "/run";
   write_text(d / "c.yaml", tiny_train_config(d / "data.h5", run));
@@ -211,10 +212,7 @@ TEST_CASE("write_file_atomically: the exact bytes, binary included, and a missin
 TEST_CASE("full disk: every whole-file writer says why, names the file and leaves the old one", "[robust][disk][write]") {
   const Scratch d("disk_writers");
   SmallDisk disk(d / "disk", 2);
-  if (!disk.ok()) {
-    WARN("skipped: cannot mount a tmpfs here (needs root outside a sandbox): the disk-full case is untested");
-    return;
-  }
+  if (disk.unavailable()) return;
   // Each writer with about 100 kB to write: a BVH of 2000 frames, a matrix, word timings, raw bytes.
   std::string bvh_text = "HIERARCHY\nROOT Hips\n{\n  OFFSET 0 0 0\n  CHANNELS 6 Xposition Yposition Zposition "
                          "Zrotation Yrotation Xrotation\n  End Site\n  {\n    OFFSET 0 10 0\n  }\n}\nMOTION\n"
@@ -254,10 +252,7 @@ TEST_CASE("full disk: every whole-file writer says why, names the file and leave
 TEST_CASE("full disk: dg-prepare's dataset fails cleanly with no output", "[robust][disk][dg-prepare]") {
   const Scratch d("disk_prepare");
   SmallDisk disk(d / "disk", 24);
-  if (!disk.ok()) {
-    WARN("skipped: cannot mount a tmpfs here (needs root outside a sandbox): the disk-full case is untested");
-    return;
-  }
+  if (disk.unavailable()) return;
   const auto syn = run_program("dg-prepare", "--synthetic " + (d / "syn") + " --train-takes 1 --valid-takes 1 --seconds 6");
   INFO(syn.output);
   REQUIRE(syn.exit_code == 0);
