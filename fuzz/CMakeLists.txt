@@ -8,7 +8,7 @@ endif()
 # a few minutes on 2 cores (the whole library would take most of an hour). A target that needs
 # another file fails to link; add the file here.
 set(DG_FUZZ_READER_SOURCES
-  src/tensor/activations.cpp src/tensor/atomic_file.cpp src/tensor/block_cache.cpp src/tensor/cpu_isa.cpp src/tensor/dropout_mask.cpp src/tensor/gemm.cpp src/tensor/gemm_tile.cpp src/tensor/h5.cpp src/tensor/h5_checked_reader.cpp src/tensor/memory_limit.cpp
+  src/tensor/activations.cpp src/tensor/atomic_file.cpp src/tensor/block_cache.cpp src/tensor/cpu_isa.cpp src/tensor/dropout_mask.cpp src/tensor/gemm.cpp src/tensor/gemm_tile.cpp src/tensor/h5.cpp src/tensor/h5_checked_reader.cpp src/tensor/h5_object_header_check.cpp src/tensor/memory_limit.cpp
   src/tensor/bf16.cpp src/tensor/gemm_bf16.cpp src/tensor/npy.cpp src/tensor/rng.cpp src/tensor/packed_gemm.cpp src/tensor/shape.cpp src/tensor/storage.cpp src/tensor/tensor.cpp src/tensor/threads.cpp
   src/data/audio_io.cpp src/data/bvh.cpp src/data/csv_matrix.cpp src/data/dataset_file.cpp src/data/norm_stats.cpp src/data/rotation.cpp
   src/data/skeleton.cpp src/data/word_timings.cpp
@@ -22,6 +22,9 @@ target_link_libraries(dg_fuzz_readers PUBLIC yaml-cpp)
 
 # Seconds per target; the ctest `fuzz` (tests/CMakeLists.txt) passes its own.
 set(DG_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs in its ctest")
+# libFuzzer's -seed for the ctest runs: fixed, so that a commit's fuzz test tries the same inputs
+# on every machine (fuzz/run_fuzz.cmake); 0 draws one (scripts/fuzz.sh with DG_FUZZ_SEED=0).
+set(DG_FUZZ_SEED 1 CACHE STRING "libFuzzer -seed of the fuzz ctests (0: random)")
 set(DG_FUZZ_TARGETS bvh npy wav word_timings yaml_config h5)
 # The seed corpus: written by dg-fuzz-seeds of the test build (scripts/fuzz.sh passes its folder).
 set(DG_FUZZ_SEEDS "" CACHE PATH "folder with the seed corpus (<target>/ inside), from dg-fuzz-seeds")
@@ -46,9 +49,13 @@ foreach(t ${DG_FUZZ_TARGETS})
   else()
     set(_len 8192)
   endif()
+  set(_regressions "")
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
+    set(_regressions ${CMAKE_CURRENT_SOURCE_DIR}/regressions/${t})
+  endif()
   add_test(NAME fuzz:${t}
            COMMAND ${CMAKE_COMMAND} -DFUZZER=$<TARGET_FILE:fuzz_${t}> -DSEEDS=${DG_FUZZ_SEEDS}/${t}
-                   -DCORPUS=${CMAKE_CURRENT_BINARY_DIR}/corpus/${t} -DSECONDS=${DG_FUZZ_SECONDS} -DMAX_LEN=${_len}
+                   -DCORPUS=${CMAKE_CURRENT_BINARY_DIR}/corpus/${t} -DSECONDS=${DG_FUZZ_SECONDS} -DSEED=${DG_FUZZ_SEED} -DREGRESSIONS=${_regressions} -DMAX_LEN=${_len}
                    -DFIXTURES=${_fixtures} -DFIXTURE_GLOB=${_glob_${t}} -P ${CMAKE_CURRENT_SOURCE_DIR}/run_fuzz.cmake)
   math(EXPR _timeout "${DG_FUZZ_SECONDS} * 3 + 60")
   set(_asan detect_leaks=1)

@@ -1,8 +1,15 @@
 # One bounded fuzz run, as a ctest: cmake -DFUZZER=exe -DSEEDS=dir -DCORPUS=dir -DSECONDS=n
-#   [-DFIXTURES=dir -DFIXTURE_GLOB=*.bvh] -P run_fuzz.cmake
+#   [-DSEED=n] [-DREGRESSIONS=dir] [-DFIXTURES=dir -DFIXTURE_GLOB=*.bvh] -P run_fuzz.cmake
+# REGRESSIONS: earlier findings (fuzz/regressions/<target>), run first with the corpus.
+# SEED is libFuzzer's -seed: a fixed one makes a run from the same corpus try the same inputs
+# (a slower machine a prefix of them), so CI does not fail by chance on what another run of the
+# same commit passed; 0 is a random seed (long runs by hand).
 # Copies up to 20 small fixture files matching FIXTURE_GLOB into the corpus (when present),
 # runs the fuzzer for SECONDS and fails on any crash, leak or timeout it reports.
 file(MAKE_DIRECTORY ${CORPUS})
+if(NOT DEFINED SEED)
+  set(SEED 0)
+endif()
 if(FIXTURES AND FIXTURE_GLOB AND EXISTS ${FIXTURES})
   file(GLOB_RECURSE _fx ${FIXTURES}/${FIXTURE_GLOB})
   set(_n 0)
@@ -19,8 +26,8 @@ separate_arguments(_extra UNIX_COMMAND "${EXTRA}")
 # (libhdf5 converting a corrupt variable-length string of hundreds of MB: a second natively,
 # 45 s under ASan with other builds running).
 execute_process(
-  COMMAND ${FUZZER} ${_extra} -max_total_time=${SECONDS} -timeout=60 -rss_limit_mb=3072 -max_len=${MAX_LEN}
-          -print_final_stats=1 -artifact_prefix=${CORPUS}/../ ${CORPUS} ${SEEDS}
+  COMMAND ${FUZZER} ${_extra} -seed=${SEED} -max_total_time=${SECONDS} -timeout=60 -rss_limit_mb=3072 -max_len=${MAX_LEN}
+          -print_final_stats=1 -artifact_prefix=${CORPUS}/../ ${CORPUS} ${SEEDS} ${REGRESSIONS}
   RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
 string(REGEX MATCHALL "#[0-9]+:?[\t ]+(DONE|cov:)[^\n]*" done "${err}")
 string(REGEX MATCHALL "stat::[^\n]*" stats "${err}")

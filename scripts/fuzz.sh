@@ -3,7 +3,8 @@
 # readers they exercise: a few minutes on 2 cores, ccache when present) and runs each for
 # SECONDS from the seed corpus that dg-fuzz-seeds (built by the test build) writes.
 #   scripts/fuzz.sh [SECONDS]   default $DG_FUZZ_SECONDS or 15 (the ctest `fuzz`); e.g. scripts/fuzz.sh 600 by hand
-# Environment: FUZZ_BUILD_DIR (build-fuzz), FUZZ_SEEDS_PROGRAM (the dg-fuzz-seeds to use; else
+# Environment: DG_FUZZ_SEED (libFuzzer's -seed, 1; 0 draws one: for long runs looking for new
+# findings), FUZZ_BUILD_DIR (build-fuzz), FUZZ_SEEDS_PROGRAM (the dg-fuzz-seeds to use; else
 # it is built in ${BUILD_DIR:-build}), JOBS (2). Exit 77 (ctest: skipped) without clang.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -27,7 +28,7 @@ if [ ! -f "$FUZZ_DIR/CMakeCache.txt" ]; then
     "${launcher[@]}" -DDG_FUZZ=ON -DDG_SANITIZE=address,undefined -DDG_BUILD_TESTS=OFF -DDG_NATIVE=OFF >/dev/null
 fi
 SEEDS=$(cd "$FUZZ_DIR" && pwd)/fuzz/seeds
-cmake -S . -B "$FUZZ_DIR" -DDG_FUZZ_SECONDS="$SECONDS_EACH" -DDG_FUZZ_SEEDS="$SEEDS" >/dev/null
+cmake -S . -B "$FUZZ_DIR" -DDG_FUZZ_SECONDS="$SECONDS_EACH" -DDG_FUZZ_SEED="${DG_FUZZ_SEED:-1}" -DDG_FUZZ_SEEDS="$SEEDS" >/dev/null
 cmake --build "$FUZZ_DIR" -j "${JOBS:-2}" --target fuzz_bvh fuzz_npy fuzz_wav fuzz_word_timings fuzz_yaml_config fuzz_h5
 "$SEEDS_PROGRAM" "$SEEDS"
 cd "$FUZZ_DIR"

@@ -1,5 +1,5 @@
-# The fuzz classifier (fuzz/libhdf5_internal.cmake) on out-of-memory reports in libFuzzer's real
-# layout (clang 14, Debian 12): libFuzzer's and ASan's frames first, then the allocating one.
+# The fuzz classifier (fuzz/libhdf5_internal.cmake) on reports in libFuzzer's real layout (clang
+# 14, Debian 12). Out of memory: libFuzzer's and ASan's frames first, then the allocating one.
 # An allocation libhdf5 makes is upstream's; the same report with the allocation in our code
 # fails the run.
 include(${CMAKE_CURRENT_LIST_DIR}/../fuzz/libhdf5_internal.cmake)
@@ -33,4 +33,31 @@ endif()
 if(b)
   message(FATAL_ERROR "an out-of-memory in our own allocation was classified as upstream")
 endif()
-message(STATUS "fuzz classifier: libhdf5's allocation upstream, ours not")
+
+# A read through a wild pointer (no allocation to name; clang 14's layout): libhdf5's memcpy
+# from its own decoding is upstream's; the same read from our code is not.
+set(wild_head "==7675==ERROR: AddressSanitizer: heap-buffer-overflow on address 0x611000008658 at pc 0x559b76efbbe4 bp 0x7fffe3d93d90 sp 0x7fffe3d93558
+READ of size 16 at 0x611000008658 thread T0
+    #0 0x559b76efbbe3 in __interceptor_memcpy (/b/fuzz/fuzz_h5+0x172be3) (BuildId: a62d)
+")
+set(wild_tail "
+Address 0x611000008658 is a wild pointer inside of access range of size 0x000000000010.
+SUMMARY: AddressSanitizer: heap-buffer-overflow (/b/fuzz/fuzz_h5+0x172be3) (BuildId: a62d) in __interceptor_memcpy
+")
+set(wild_upstream "${wild_head}    #1 0x7f80d0990f18  (/lib/x86_64-linux-gnu/libhdf5_serial.so.103+0x190f18) (BuildId: e923)
+    #2 0x7f80d09b4ca4 in H5O__msg_iterate_real (/lib/x86_64-linux-gnu/libhdf5_serial.so.103+0x1b4ca4) (BuildId: e923)
+    #3 0x559b76fccaa6 in dg::f32::H5File::has_attr(std::string const&, std::string const&) const /src/tensor/h5.cpp:434:22
+${wild_tail}")
+set(wild_ours "${wild_head}    #1 0x559b76fccaa6 in dg::f32::H5File::has_attr(std::string const&, std::string const&) const /src/tensor/h5.cpp:434:22
+${wild_tail}")
+string(REPLACE "heap-buffer-overflow on" "unknown-crash on" unknown_upstream "${wild_upstream}")
+libhdf5_internal("${wild_upstream}" c)
+libhdf5_internal("${wild_ours}" d)
+libhdf5_internal("${unknown_upstream}" e)
+if(NOT c OR NOT e)
+  message(FATAL_ERROR "a wild read by libhdf5's own decoding was not classified as upstream")
+endif()
+if(d)
+  message(FATAL_ERROR "a wild read in our code was classified as upstream")
+endif()
+message(STATUS "fuzz classifier: libhdf5's allocation and wild reads upstream, ours not")

@@ -55,6 +55,15 @@ Handle link_props() {
   return lcpl;
 }
 
+// Creation properties (H5P_DATASET_CREATE, H5P_GROUP_CREATE) without timestamps: the same
+// content makes the same bytes (a checkpoint's or dataset's hash says what it holds, not when
+// it was written), and a time is not ours to record in a file the user diffs.
+Handle untimed_props(hid_t cls) {
+  Handle p(H5Pcreate(cls), H5Pclose);
+  DG_CHECK(p.ok() && H5Pset_obj_track_times(p.get(), false) >= 0, "HDF5: cannot make creation properties");
+  return p;
+}
+
 // A variable-length UTF-8 string type.
 Handle utf8_string_type() {
   Handle type(H5Tcopy(H5T_C_S1), H5Tclose);
@@ -93,10 +102,18 @@ Handle variable_string_type(hid_t file_type) {
   return type;
 }
 
-// ": <why>" when the checking driver refused a global heap collection during the last read.
-std::string heap_note() {
-  const std::string why = take_heap_complaint();
+// ": <why>" when the checking driver refused a read (a corrupt global heap collection or
+// object header) since the last call.
+std::string read_note() {
+  const std::string why = take_read_complaint();
   return why.empty() ? "" : ": " + why;
+}
+
+// A failed lookup (a link, an attribute) means "missing" unless the checking driver refused a
+// read on the way: then the file is corrupt, and the error says where.
+void fail_if_refused(const std::string& where) {
+  const std::string why = take_read_complaint();
+  DG_CHECK(why.empty(), where, ": ", why);
 }
 
 std::vector<hsize_t> to_dims(const Shape& s) { return std::vector<hsize_t>(s.dims().begin(), s.dims().end()); }
@@ -116,9 +133,11 @@ H5File::H5File(const std::string& filename, Mode mode) : filename_(filename) {
     // Reading goes through the checking driver (tensor/h5_checked_reader.hpp): libhdf5 would
     // hang on some corrupt files.
     Handle fapl(mode == Mode::Read ? static_cast<hid_t>(checked_read_fapl()) : -1, H5Pclose);
+    take_read_complaint();
     id = H5Fopen(filename.c_str(), mode == Mode::Read ? H5F_ACC_RDONLY : H5F_ACC_RDWR,
                  fapl.ok() ? fapl.get() : H5P_DEFAULT);
-    DG_CHECK(id >= 0, "cannot open HDF5 file ", filename, " (corrupt or truncated?)");
+    const std::string note = read_note();
+    DG_CHECK(id >= 0, "cannot open HDF5 file ", filename, note.empty() ? " (corrupt or truncated?)" : note);
   }
   id_ = id;
 }
@@ -160,9 +179,14 @@ bool H5File::exists(const std::string& path) const {
   // Check each prefix: H5Lexists fails on a missing intermediate group.
   size_t pos = 0;
   while ((pos = path.find('/', pos + 1)) != std::string::npos) {
-    if (H5Lexists(id_, path.substr(0, pos).c_str(), H5P_DEFAULT) <= 0) return false;
+    if (H5Lexists(id_, path.substr(0, pos).c_str(), H5P_DEFAULT) <= 0) {
+      fail_if_refused(where(path));
+      return false;
+    }
   }
-  return H5Lexists(id_, path.c_str(), H5P_DEFAULT) > 0;
+  if (H5Lexists(id_, path.c_str(), H5P_DEFAULT) > 0) return true;
+  fail_if_refused(where(path));
+  return false;
 }
 
 bool H5File::is_dataset(const std::string& path) const {
@@ -175,7 +199,7 @@ bool H5File::is_dataset(const std::string& path) const {
 std::vector<std::string> H5File::children(const std::string& group) const {
   DG_CHECK(exists(group), "missing group ", where(group));
   Handle g(H5Gopen2(id_, group.c_str(), H5P_DEFAULT), H5Gclose);
-  DG_CHECK(g.ok(), where(group), " is not a group");
+  DG_CHECK(g.ok(), where(group), " is not a group", read_note());
   std::vector<std::string> names;
   const herr_t rc = H5Literate(
       g.get(), H5_INDEX_NAME, H5_ITER_INC, nullptr,
@@ -184,7 +208,7 @@ std::vector<std::string> H5File::children(const std::string& group) const {
         return 0;
       },
       &names);
-  DG_CHECK(rc >= 0, "cannot list group ", where(group), " (corrupt file?)");
+  DG_CHECK(rc >= 0, "cannot list group ", where(group), " (corrupt file?)", read_note());
   std::sort(names.begin(), names.end());
   return names;
 }
@@ -208,7 +232,8 @@ std::vector<std::string> H5File::datasets_below(const std::string& group) const 
 void H5File::create_group(const std::string& path) {
   if (exists(path)) return;
   Handle lcpl = link_props();
-  Handle g(H5Gcreate2(id_, path.c_str(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+  Handle gcpl = untimed_props(H5P_GROUP_CREATE);
+  Handle g(H5Gcreate2(id_, path.c_str(), lcpl.get(), gcpl.get(), H5P_DEFAULT), H5Gclose);
   DG_CHECK(g.ok(), "cannot create group ", where(path));
 }
 
@@ -219,7 +244,8 @@ void write_raw(hid_t file, const std::string& where, const std::string& path, hi
                H5Sclose);
   DG_CHECK(space.ok(), "cannot write dataset ", where, ": bad shape");
   Handle lcpl = link_props();
-  Handle ds(H5Dcreate2(file, path.c_str(), file_type, space.get(), lcpl.get(), H5P_DEFAULT, H5P_DEFAULT), H5Dclose);
+  Handle dcpl = untimed_props(H5P_DATASET_CREATE);
+  Handle ds(H5Dcreate2(file, path.c_str(), file_type, space.get(), lcpl.get(), dcpl.get(), H5P_DEFAULT), H5Dclose);
   DG_CHECK(ds.ok(), "cannot create dataset ", where, " (does it exist already? is the disk full?)");
   DG_CHECK(H5Dwrite(ds.get(), mem_type, H5S_ALL, H5S_ALL, H5P_DEFAULT, data) >= 0, "cannot write dataset ", where,
            " (is the disk full?)");
@@ -251,7 +277,7 @@ void check_data_in_file(hid_t ds, const std::string& where, uint64_t numel) {
 
 Opened open_dataset(hid_t file, const std::string& where, const std::string& path) {
   Handle ds(H5Dopen2(file, path.c_str(), H5P_DEFAULT), H5Dclose);
-  DG_CHECK(ds.ok(), "cannot open dataset ", where, " (missing, or a corrupt file?)");
+  DG_CHECK(ds.ok(), "cannot open dataset ", where, " (missing, or a corrupt file?)", read_note());
   Handle space(H5Dget_space(ds.get()), H5Sclose);
   const int nd = space.ok() ? H5Sget_simple_extent_ndims(space.get()) : -1;
   DG_CHECK(nd >= 0, "cannot read the shape of ", where);
@@ -369,9 +395,9 @@ std::vector<std::string> H5File::read_strings(const std::string& path) const {
         for (char* p : ptrs) H5free_memory(p);
       }
     } strings{std::vector<char*>(n, nullptr)};
-    take_heap_complaint();
+    take_read_complaint();
     DG_CHECK(H5Dread(o.ds.get(), mtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, strings.ptrs.data()) >= 0, "cannot read ",
-             where(path), heap_note());
+             where(path), read_note());
     out.reserve(n);
     for (const char* p : strings.ptrs) out.emplace_back(p ? p : "");
   } else {
@@ -400,10 +426,12 @@ void write_attr(hid_t file, const std::string& where, const std::string& path, c
 
 Handle open_attr(hid_t file, const std::string& where, const std::string& path, const std::string& name) {
   Handle obj(H5Oopen(file, path.c_str(), H5P_DEFAULT), H5Oclose);
-  DG_CHECK(obj.ok(), "cannot open ", where);
-  DG_CHECK(H5Aexists(obj.get(), name.c_str()) > 0, "missing attribute '", name, "' on ", where);
+  DG_CHECK(obj.ok(), "cannot open ", where, read_note());
+  const htri_t exists = H5Aexists(obj.get(), name.c_str());
+  DG_CHECK(exists >= 0, "cannot look up attribute '", name, "' on ", where, read_note());
+  DG_CHECK(exists > 0, "missing attribute '", name, "' on ", where);
   Handle attr(H5Aopen(obj.get(), name.c_str(), H5P_DEFAULT), H5Aclose);
-  DG_CHECK(attr.ok(), "cannot open attribute '", name, "' on ", where);
+  DG_CHECK(attr.ok(), "cannot open attribute '", name, "' on ", where, read_note());
   // Every attribute we read is one value, read into one variable: H5Aread would write an
   // attribute of n values (a corrupt or foreign file) past it.
   Handle space(H5Aget_space(attr.get()), H5Sclose);
@@ -431,7 +459,10 @@ void H5File::set_attr(const std::string& path, const std::string& name, double v
 bool H5File::has_attr(const std::string& path, const std::string& name) const {
   if (!exists(path)) return false;
   Handle obj(H5Oopen(id_, path.c_str(), H5P_DEFAULT), H5Oclose);
-  return obj.ok() && H5Aexists(obj.get(), name.c_str()) > 0;
+  DG_CHECK(obj.ok(), "cannot open ", where(path), read_note());
+  const htri_t exists = H5Aexists(obj.get(), name.c_str());
+  DG_CHECK(exists >= 0, "cannot look up attribute '", name, "' on ", where(path), read_note());
+  return exists > 0;
 }
 
 std::string H5File::attr_string(const std::string& path, const std::string& name) const {
@@ -442,9 +473,9 @@ std::string H5File::attr_string(const std::string& path, const std::string& name
   if (H5Tis_variable_str(ftype.get()) > 0) {
     Handle mtype = variable_string_type(ftype.get());
     char* p = nullptr;
-    take_heap_complaint();
+    take_read_complaint();
     DG_CHECK(H5Aread(attr.get(), mtype.get(), &p) >= 0, "cannot read attribute '", name, "' of ", where(path),
-             heap_note());
+             read_note());
     std::string s = p ? p : "";
     H5free_memory(p);
     return s;
@@ -478,7 +509,7 @@ namespace {
 // The names of the attributes on an object, sorted.
 std::vector<std::string> attribute_names(hid_t file, const std::string& where, const std::string& path) {
   Handle obj(H5Oopen(file, path.c_str(), H5P_DEFAULT), H5Oclose);
-  DG_CHECK(obj.ok(), "cannot open ", where);
+  DG_CHECK(obj.ok(), "cannot open ", where, read_note());
   std::vector<std::string> names;
   hsize_t idx = 0;
   const herr_t rc = H5Aiterate2(
@@ -488,7 +519,7 @@ std::vector<std::string> attribute_names(hid_t file, const std::string& where, c
         return 0;
       },
       &names);
-  DG_CHECK(rc >= 0, "cannot list the attributes of ", where);
+  DG_CHECK(rc >= 0, "cannot list the attributes of ", where, read_note());
   std::sort(names.begin(), names.end());
   return names;
 }

@@ -7,15 +7,20 @@
 
 #include <cerrno>
 #include <cstring>
+#include <map>
 #include <vector>
 
 #include "tensor/error.hpp"
+#include "tensor/h5_object_header_check.hpp"
 
 DG_NAMESPACE_BEGIN
 
 namespace {
 
-thread_local std::string g_heap_complaint;
+thread_local std::string g_complaint;  // why the driver last refused a read
+
+// Our files hold a handful of string attributes; a file with more keeps its first ones checked.
+constexpr size_t kMaxHeapReferences = 4096;
 
 uint64_t decode_le(const uint8_t* p, unsigned n) {
   uint64_t v = 0;
@@ -31,13 +36,37 @@ struct CheckedFile {
   haddr_t eof = 0;
   dev_t device = 0;
   ino_t inode = 0;
-  unsigned size_of_lengths = 8;  // from the superblock once it has been read
+  H5FieldSizes sizes;  // from the superblock once it has been read
   // A global heap collection larger than libhdf5's first, speculative read: libhdf5 reads the
   // rest separately (at the address where the first part ended), so the collection is checked
   // once its parts are together. Empty when none is pending.
   haddr_t pending_end = 0;
   std::vector<uint8_t> pending;
+  // The same for an object header whose first chunk is larger than libhdf5's first read.
+  haddr_t header_pending_end = 0;
+  std::vector<uint8_t> header_pending;
+  // Continuation chunks announced by the object headers checked so far: libhdf5 reads a
+  // header's start before the chunks it points to, and only then can a read be told apart
+  // from a header's start.
+  std::vector<HeaderChunkRef> continuations;
+  // The global heap collections checked so far (address -> object sizes by index) and the heap
+  // objects the attributes checked so far refer to: each reference is checked once both are known.
+  std::map<uint64_t, std::vector<uint64_t>> heap_objects;
+  std::vector<HeapReference> heap_references;
 };
+
+// Whether the collection holds the object an attribute's value refers to, at the size libhdf5
+// allocates for it; false with the complaint set if not.
+bool check_heap_reference(const HeapReference& r, const std::vector<uint64_t>& objects) {
+  const uint64_t size = r.index < objects.size() ? objects[r.index] : kNoHeapObject;
+  if (size == r.bytes) return true;
+  g_complaint = "attribute '" + r.attribute + "' refers to object " + std::to_string(r.index) +
+                " of the global heap collection at byte " + std::to_string(r.collection) + ", which " +
+                (size == kNoHeapObject ? std::string("it does not hold")
+                                       : "holds " + std::to_string(size) + " bytes, not the value's " +
+                                             std::to_string(r.bytes));
+  return false;
+}
 
 H5FD_t* checked_open(const char* name, unsigned flags, hid_t, haddr_t maxaddr) {
   if ((flags & H5F_ACC_RDWR) || !name || maxaddr == 0 || maxaddr == HADDR_UNDEF) return nullptr;  // read-only driver
@@ -93,13 +122,60 @@ herr_t checked_get_handle(H5FD_t* file, hid_t, void** handle) {
   return 0;
 }
 
-// Remembers the superblock's size of lengths (byte 14 of a version 0/1 superblock, byte 10 of
-// version 2/3) when HDF5 reads it.
+// Remembers the superblock's sizes of offsets and lengths (bytes 13 and 14 of a version 0/1
+// superblock, 9 and 10 of version 2/3) when HDF5 reads it.
 void note_superblock(CheckedFile* f, const uint8_t* p, size_t len) {
   static const uint8_t kSignature[8] = {0x89, 'H', 'D', 'F', '\r', '\n', 0x1a, '\n'};
   if (len < 11 || std::memcmp(p, kSignature, 8) != 0) return;
-  const unsigned at = p[8] < 2 ? 14 : 10;
-  if (len > at && (p[at] == 2 || p[at] == 4 || p[at] == 8)) f->size_of_lengths = p[at];
+  const unsigned at = p[8] < 2 ? 13 : 9;
+  const auto valid = [](unsigned w) { return w == 2 || w == 4 || w == 8; };
+  if (len > at + 1 && valid(p[at]) && valid(p[at + 1])) f->sizes = {p[at], p[at + 1]};
+}
+
+// Checks an object header chunk (H5FD_MEM_OHDR) before libhdf5 decodes it: false, with the
+// complaint set, to refuse the read.
+bool check_header_read(CheckedFile* f, haddr_t addr, const uint8_t* out, size_t size) {
+  const uint8_t* chunk = out;
+  size_t chunk_len = size;
+  haddr_t chunk_addr = addr;
+  HeaderChunkKind kind = HeaderChunkKind::Start;
+  bool creation_order = false;
+  if (!f->header_pending.empty() && addr == f->header_pending_end) {  // the rest of a pending first chunk
+    f->header_pending.insert(f->header_pending.end(), out, out + size);
+    chunk = f->header_pending.data();
+    chunk_len = f->header_pending.size();
+    chunk_addr = f->header_pending_end - (chunk_len - size);
+  } else {
+    f->header_pending.clear();
+    for (const HeaderChunkRef& c : f->continuations)
+      if (c.address == addr) {
+        kind = c.kind;
+        creation_order = c.creation_order;
+        break;
+      }
+  }
+  HeaderChunkVerdict v = check_object_header_chunk(chunk, chunk_len, kind, creation_order, f->sizes);
+  if (v.problem.empty() && v.needed > chunk_len && chunk == out) {  // the speculative first part
+    f->header_pending.assign(out, out + size);
+    f->header_pending_end = addr + size;
+    return true;
+  }
+  f->header_pending.clear();
+  if (!v.problem.empty()) {
+    g_complaint = "the object header chunk at byte " + std::to_string(chunk_addr) + " is corrupt (" + v.problem + ")";
+    return false;
+  }
+  for (const HeaderChunkRef& c : v.continuations) {
+    bool known = false;
+    for (const HeaderChunkRef& k : f->continuations) known = known || k.address == c.address;
+    if (!known) f->continuations.push_back(c);
+  }
+  for (HeapReference& r : v.heap_references) {
+    const auto heap = f->heap_objects.find(r.collection);
+    if (heap != f->heap_objects.end() && !check_heap_reference(r, heap->second)) return false;
+    if (f->heap_references.size() < kMaxHeapReferences) f->heap_references.push_back(std::move(r));
+  }
+  return true;
 }
 
 herr_t checked_read(H5FD_t* file, H5FD_mem_t type, hid_t, haddr_t addr, size_t size, void* buffer) {
@@ -118,6 +194,7 @@ herr_t checked_read(H5FD_t* file, H5FD_mem_t type, hid_t, haddr_t addr, size_t s
     done += static_cast<size_t>(n);
   }
   if (type == H5FD_MEM_SUPER) note_superblock(f, out, size);
+  if (type == H5FD_MEM_OHDR) return check_header_read(f, addr, out, size) ? 0 : -1;
   // libhdf5 reads a global heap collection as raw data (H5F_block_read maps GHEAP to DRAW).
   if (type != H5FD_MEM_DRAW && type != H5FD_MEM_GHEAP) return 0;
   const uint8_t* collection = nullptr;
@@ -127,7 +204,7 @@ herr_t checked_read(H5FD_t* file, H5FD_mem_t type, hid_t, haddr_t addr, size_t s
     collection = out;
     collection_len = size;
     f->pending.clear();
-    const unsigned L = f->size_of_lengths;
+    const unsigned L = f->sizes.lengths;
     if (size >= 8 + L && decode_le(out + 8, L) > size) {  // the speculative first part
       f->pending.assign(out, out + size);
       f->pending_end = addr + size;
@@ -140,13 +217,17 @@ herr_t checked_read(H5FD_t* file, H5FD_mem_t type, hid_t, haddr_t addr, size_t s
     collection_addr = f->pending_end - (f->pending.size() - size);
   }
   if (!collection) return 0;
-  std::string problem = global_heap_problem(collection, collection_len, f->size_of_lengths);
+  std::vector<uint64_t> objects;
+  std::string problem = global_heap_problem(collection, collection_len, f->sizes.lengths, &objects);
   f->pending.clear();
   if (!problem.empty()) {
-    g_heap_complaint =
+    g_complaint =
         "the global heap collection at byte " + std::to_string(collection_addr) + " is corrupt (" + problem + ")";
     return -1;
   }
+  for (const HeapReference& r : f->heap_references)
+    if (r.collection == collection_addr && !check_heap_reference(r, objects)) return -1;
+  f->heap_objects[collection_addr] = std::move(objects);
   return 0;
 }
 
@@ -179,7 +260,7 @@ hid_t register_driver() {
 
 }  // namespace
 
-std::string global_heap_problem(const uint8_t* p, size_t len, unsigned L) {
+std::string global_heap_problem(const uint8_t* p, size_t len, unsigned L, std::vector<uint64_t>* object_sizes) {
   // Layout (HDF5 file format, "Global Heap Collection"): "GCOL", version 1, 3 reserved bytes,
   // the collection's size (L bytes, counting this header); then objects, each: index (2),
   // reference count (2), reserved (4), size (L), data padded to 8 bytes. Index 0 is the free
@@ -204,6 +285,10 @@ std::string global_heap_problem(const uint8_t* p, size_t len, unsigned L) {
                std::to_string(object_size) + " bytes, past the collection's end";
       need = object_header + ((object_size + 7) & ~uint64_t{7});
       if (need > left) need = left;  // alignment padding cut by the end: nothing follows
+      if (object_sizes) {
+        if (object_sizes->size() <= index) object_sizes->resize(index + 1, kNoHeapObject);
+        (*object_sizes)[index] = object_size;
+      }
     } else {
       need = object_size;  // the free space, its header included
       if (need == 0 || need > left)
@@ -228,9 +313,9 @@ int64_t checked_read_fapl() {
   return fapl;
 }
 
-std::string take_heap_complaint() {
+std::string take_read_complaint() {
   std::string s;
-  s.swap(g_heap_complaint);
+  s.swap(g_complaint);
   return s;
 }
 

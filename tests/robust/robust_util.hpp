@@ -80,6 +80,46 @@ inline std::string with_root_continuation_length(const std::string& good, const 
   return out;
 }
 
+// Where the parts of a version 1 attribute message (as libhdf5 writes by default) start in a
+// file's bytes, found by the attribute's name: the message (version, reserved, the three
+// sizes), its datatype, dataspace and data (each part padded to 8 bytes).
+struct AttributeBytes {
+  size_t message = 0, datatype = 0, dataspace = 0, data = 0;
+};
+
+inline AttributeBytes find_attribute(const std::string& bytes, const std::string& name) {
+  const auto le = [&](size_t at) {
+    return static_cast<size_t>(static_cast<unsigned char>(bytes.at(at))) |
+           static_cast<size_t>(static_cast<unsigned char>(bytes.at(at + 1))) << 8;
+  };
+  const auto pad = [](size_t n) { return (n + 7) & ~size_t{7}; };
+  for (size_t at = bytes.find(name + '\0'); at != std::string::npos; at = bytes.find(name + '\0', at + 1)) {
+    if (at < 8) continue;
+    const size_t m = at - 8;
+    if (bytes[m] != 1 || le(m + 2) != name.size() + 1) continue;
+    AttributeBytes a;
+    a.message = m;
+    a.datatype = at + pad(le(m + 2));
+    a.dataspace = a.datatype + pad(le(m + 4));
+    a.data = a.dataspace + pad(le(m + 6));
+    return a;
+  }
+  FAIL("no version 1 attribute message named " << name);
+  return {};
+}
+
+// A copy of `good` with `width` bytes at `at` (little-endian `value`) replaced; returns its path.
+inline std::string with_bytes(const std::string& good, const std::string& out,
+                              const std::function<size_t(const std::string&)>& at, int width, uint64_t value) {
+  std::ifstream in(good, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t where = at(bytes);
+  REQUIRE(where + width <= bytes.size());
+  for (int i = 0; i < width; ++i) bytes[where + i] = static_cast<char>((value >> (8 * i)) & 0xff);
+  write_text(out, bytes);
+  return out;
+}
+
 // Files in `dir` (recursively) whose names contain ".tmp." — a temporary left behind.
 inline std::vector<std::string> temporaries_in(const std::string& dir) {
   std::vector<std::string> out;

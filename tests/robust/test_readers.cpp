@@ -386,6 +386,46 @@ TEST_CASE("HDF5: a corrupt global heap collection larger than 4 KiB is an error,
                {big, "/names", "global heap", "past the collection's end"});
 }
 
+// Fuzz findings (fuzz_h5): libhdf5 1.10.8 decodes an attribute message trusting its sizes and
+// copies from past the object header (H5Aexists, H5Aread: ASan heap-buffer-overflow, wild
+// reads), and copies a variable-length value's heap object without checking that the heap has
+// it at the value's size. The checking driver refuses such headers and heap references.
+TEST_CASE("HDF5: an attribute message whose sizes or heap reference are corrupt is an error naming it",
+          "[robust][h5]") {
+  const Scratch d("attribute_message");
+  const std::string good = d / "good.h5";
+  dg::write_h5_atomically(good, [](dg::H5File& f) {
+    f.set_attr("/", "format", std::string("deepgesture-dataset"));  // 19 bytes: a 20-byte string
+    f.set_attr("/", "version", int64_t{3});
+  });
+  {
+    dg::H5File f(good, dg::H5File::Mode::Read);
+    CHECK(f.attr_string("/", "format") == "deepgesture-dataset");
+    CHECK(f.attr_int("/", "version") == 3);
+  }
+  const auto format = [](const std::string& b) { return find_attribute(b, "format"); };
+  const auto open = [](const std::string& p) { dg::H5File f(p, dg::H5File::Mode::Read); f.attr_string("/", "format"); };
+  // The variable-length type's element size (16 on disk) stated as 13: the fuzz finding.
+  const std::string size13 = with_bytes(good, d / "size13.h5", [&](auto& b) { return format(b).datatype + 4; }, 4, 13);
+  expect_error([&] { open(size13); }, {size13, "object header", "attribute 'format'", "states elements of 13 bytes"});
+  // A name running past the message, and one without its terminating NUL.
+  const std::string name = with_bytes(good, d / "name.h5", [&](auto& b) { return format(b).message + 2; }, 2, 400);
+  expect_error([&] { open(name); }, {name, "object header", "name of 400 bytes, past its end"});
+  const std::string nul = with_bytes(good, d / "nul.h5", [&](auto& b) { return format(b).message + 8 + 6; }, 1, 'x');
+  expect_error([&] { open(nul); }, {nul, "object header", "without its terminating NUL"});
+  // A dataspace of 2^20 elements where the message holds one.
+  const std::string rank = with_bytes(good, d / "rank.h5", [&](auto& b) { return find_attribute(b, "version").dataspace + 1; }, 1, 1);
+  expect_error([&] { dg::H5File f(rank, dg::H5File::Mode::Read); }, {rank, "attribute 'version'", "rank 1 needs 16 bytes"});
+  // The value's heap reference: the free space (object 0), an object the heap does not hold,
+  // and a length (in characters) other than the object's size.
+  const std::string free_space = with_bytes(good, d / "free.h5", [&](auto& b) { return format(b).data + 12; }, 4, 0);
+  expect_error([&] { open(free_space); }, {free_space, "attribute 'format'", "object 0", "free space"});
+  const std::string absent = with_bytes(good, d / "absent.h5", [&](auto& b) { return format(b).data + 12; }, 4, 7);
+  expect_error([&] { open(absent); }, {absent, "attribute 'format'", "object 7", "does not hold"});
+  const std::string longer = with_bytes(good, d / "longer.h5", [&](auto& b) { return format(b).data; }, 4, 300);
+  expect_error([&] { open(longer); }, {longer, "attribute 'format'", "holds 19 bytes, not the value's 300"});
+}
+
 TEST_CASE("checkpoint: a corrupt global heap in the configuration is an error naming the file", "[robust][checkpoint][h5]") {
   const Scratch d("checkpoint_heap");
   const dg::DenoiserConfig c = dgtest::gradcheck_config(0);
