@@ -5,6 +5,7 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <map>
@@ -132,6 +133,53 @@ void note_superblock(CheckedFile* f, const uint8_t* p, size_t len) {
   if (len > at + 1 && valid(p[at]) && valid(p[at + 1])) f->sizes = {p[at], p[at + 1]};
 }
 
+// Reads `n` bytes at `offset`; past the end of the file is an error (false).
+bool read_fully(int fd, uint8_t* out, size_t n, uint64_t offset) {
+  size_t done = 0;
+  while (done < n) {
+    const ssize_t r = ::pread(fd, out + done, n - done, static_cast<off_t>(offset + done));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) return false;
+    done += static_cast<size_t>(r);
+  }
+  return true;
+}
+
+// Reads and checks the global heap collection an attribute's value refers to, straight from the
+// file, and records its objects' sizes: libhdf5 reads the collection only when it converts the
+// value, after allocating what the value claims (up to 4 GiB). False, with the complaint set,
+// when it is not a collection or is corrupt. Memory: the collection, at most the file's size.
+bool load_collection(CheckedFile* f, const HeapReference& r) {
+  const unsigned L = f->sizes.lengths;
+  const std::string which = "attribute '" + r.attribute + "' refers to the global heap collection at byte " +
+                            std::to_string(r.collection);
+  uint8_t head[16] = {};
+  if (r.collection >= f->eof || f->eof - r.collection < 8 + L || !read_fully(f->fd, head, 8 + L, r.collection) ||
+      std::memcmp(head, "GCOL", 4) != 0) {
+    g_complaint = which + ", where the file holds none";
+    return false;
+  }
+  const uint64_t size = decode_le(head + 8, L);
+  if (size > f->eof - r.collection) {
+    g_complaint = which + ", which claims " + std::to_string(size) + " bytes, past the file's end";
+    return false;
+  }
+  std::vector<uint8_t> bytes(static_cast<size_t>(std::max<uint64_t>(size, 8 + L)));
+  std::memcpy(bytes.data(), head, 8 + L);
+  if (size > 8 + L && !read_fully(f->fd, bytes.data() + 8 + L, size - 8 - L, r.collection + 8 + L)) {
+    g_complaint = which + ", which cannot be read";
+    return false;
+  }
+  std::vector<uint64_t> objects;
+  const std::string problem = global_heap_problem(bytes.data(), bytes.size(), L, &objects);
+  if (!problem.empty()) {
+    g_complaint = which + ", which is corrupt (" + problem + ")";
+    return false;
+  }
+  f->heap_objects[r.collection] = std::move(objects);
+  return true;
+}
+
 // Checks an object header chunk (H5FD_MEM_OHDR) before libhdf5 decodes it: false, with the
 // complaint set, to refuse the read.
 bool check_header_read(CheckedFile* f, haddr_t addr, const uint8_t* out, size_t size) {
@@ -171,8 +219,12 @@ bool check_header_read(CheckedFile* f, haddr_t addr, const uint8_t* out, size_t 
     if (!known) f->continuations.push_back(c);
   }
   for (HeapReference& r : v.heap_references) {
-    const auto heap = f->heap_objects.find(r.collection);
-    if (heap != f->heap_objects.end() && !check_heap_reference(r, heap->second)) return false;
+    auto heap = f->heap_objects.find(r.collection);
+    if (heap == f->heap_objects.end()) {
+      if (!load_collection(f, r)) return false;
+      heap = f->heap_objects.find(r.collection);
+    }
+    if (!check_heap_reference(r, heap->second)) return false;
     if (f->heap_references.size() < kMaxHeapReferences) f->heap_references.push_back(std::move(r));
   }
   return true;

@@ -284,12 +284,13 @@ TEST_CASE("HDF5: a corrupt global heap (libhdf5 1.10.8 loops forever on it) is a
   const std::string loop = with_global_heap_object(good, d / "loop.h5", 0, 0);
   expect_error([&] { dg::H5File f(loop, dg::H5File::Mode::Read); f.attr_string("/", "format"); },
                {loop, "'format'", "global heap", "loop forever"});
-  expect_error([&] { dg::H5File f(loop, dg::H5File::Mode::Read); f.read_strings("/names"); }, {loop, "/names", "global heap"});
+  // The attribute's value lives in the same collection: the file is refused as it opens.
+  expect_error([&] { dg::H5File f(loop, dg::H5File::Mode::Read); f.read_strings("/names"); }, {loop, "global heap"});
   // A free-space object smaller than its own header (a fuzz finding: libhdf5 would copy nearly
   // 2^64 bytes for a string referring to it).
   const std::string tiny = with_global_heap_object(good, d / "tiny.h5", 0, 8);
   expect_error([&] { dg::H5File f(tiny, dg::H5File::Mode::Read); f.read_strings("/names"); },
-               {tiny, "/names", "global heap", "smaller than its own header"});
+               {tiny, "global heap", "smaller than its own header"});
   // An object claiming more bytes than its collection holds (libhdf5 would copy past it).
   const std::string big = with_global_heap_object(good, d / "big.h5", 1, uint64_t{1} << 40);
   expect_error([&] { dg::H5File f(big, dg::H5File::Mode::Read); f.attr_string("/", "format"); },
@@ -424,6 +425,12 @@ TEST_CASE("HDF5: an attribute message whose sizes or heap reference are corrupt 
   expect_error([&] { open(absent); }, {absent, "attribute 'format'", "object 7", "does not hold"});
   const std::string longer = with_bytes(good, d / "longer.h5", [&](auto& b) { return format(b).data; }, 4, 300);
   expect_error([&] { open(longer); }, {longer, "attribute 'format'", "holds 19 bytes, not the value's 300"});
+  // A length of 4 GiB: libhdf5 would allocate it before reading the heap; refused at the header.
+  const std::string huge = with_bytes(good, d / "huge.h5", [&](auto& b) { return format(b).data; }, 4, 0xFFFFFFF0u);
+  expect_error([&] { dg::H5File f(huge, dg::H5File::Mode::Read); }, {huge, "object 1", "not the value's 4294967280"});
+  // A reference to where the file holds no collection.
+  const std::string nowhere = with_bytes(good, d / "nowhere.h5", [&](auto& b) { return format(b).data + 4; }, 8, 64);
+  expect_error([&] { dg::H5File f(nowhere, dg::H5File::Mode::Read); }, {nowhere, "attribute 'format'", "where the file holds none"});
 }
 
 TEST_CASE("checkpoint: a corrupt global heap in the configuration is an error naming the file", "[robust][checkpoint][h5]") {
