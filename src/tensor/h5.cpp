@@ -294,6 +294,23 @@ Opened open_dataset(hid_t file, const std::string& where, const std::string& pat
   return Opened{std::move(ds), std::move(space), std::move(dims)};
 }
 
+// A contiguous dataset of `n` variable-length strings: its values' heap references are checked
+// against the heap before libhdf5 allocates what each claims (h5_checked_reader.hpp). Other
+// layouts (compact, chunked: our writer makes neither for strings) are left to libhdf5.
+void check_variable_length_values(hid_t file, const std::string& filename, hid_t ds, const std::string& where,
+                                  uint64_t n) {
+  Handle dcpl(H5Dget_create_plist(ds), H5Pclose);
+  if (!dcpl.ok() || H5Pget_layout(dcpl.get()) != H5D_CONTIGUOUS) return;
+  const haddr_t offset = H5Dget_offset(ds);
+  if (offset == HADDR_UNDEF) return;  // nothing stored: libhdf5 reads empty strings
+  Handle fcpl(H5Fget_create_plist(file), H5Pclose);
+  size_t offsets = 0, lengths = 0;
+  DG_CHECK(fcpl.ok() && H5Pget_sizes(fcpl.get(), &offsets, &lengths) >= 0, "cannot read the file's layout for ", where);
+  const std::string problem = variable_length_values_problem(
+      filename, offset, n, H5FieldSizes{static_cast<unsigned>(offsets), static_cast<unsigned>(lengths)}, 1);
+  DG_CHECK(problem.empty(), where, ": ", problem, " (corrupt file?)");
+}
+
 Shape to_shape(const std::vector<hsize_t>& dims) {
   return Shape(std::vector<int64_t>(dims.begin(), dims.end()));
 }
@@ -395,6 +412,7 @@ std::vector<std::string> H5File::read_strings(const std::string& path) const {
         for (char* p : ptrs) H5free_memory(p);
       }
     } strings{std::vector<char*>(n, nullptr)};
+    check_variable_length_values(id_, filename_, o.ds.get(), where(path), n);
     take_read_complaint();
     DG_CHECK(H5Dread(o.ds.get(), mtype.get(), H5S_ALL, H5S_ALL, H5P_DEFAULT, strings.ptrs.data()) >= 0, "cannot read ",
              where(path), read_note());

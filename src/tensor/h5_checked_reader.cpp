@@ -56,17 +56,20 @@ struct CheckedFile {
   std::vector<HeapReference> heap_references;
 };
 
-// Whether the collection holds the object an attribute's value refers to, at the size libhdf5
-// allocates for it; false with the complaint set if not.
-bool check_heap_reference(const HeapReference& r, const std::vector<uint64_t>& objects) {
+// "" when the collection holds the object a value refers to at the size libhdf5 allocates for
+// it, else what is wrong.
+std::string heap_reference_problem(const HeapReference& r, const std::vector<uint64_t>& objects) {
   const uint64_t size = r.index < objects.size() ? objects[r.index] : kNoHeapObject;
-  if (size == r.bytes) return true;
-  g_complaint = "attribute '" + r.attribute + "' refers to object " + std::to_string(r.index) +
-                " of the global heap collection at byte " + std::to_string(r.collection) + ", which " +
-                (size == kNoHeapObject ? std::string("it does not hold")
-                                       : "holds " + std::to_string(size) + " bytes, not the value's " +
-                                             std::to_string(r.bytes));
-  return false;
+  if (size == r.bytes) return "";
+  return r.owner + " refers to object " + std::to_string(r.index) + " of the global heap collection at byte " +
+         std::to_string(r.collection) + ", which " +
+         (size == kNoHeapObject ? std::string("it does not hold")
+                                : "holds " + std::to_string(size) + " bytes, not the value's " + std::to_string(r.bytes));
+}
+
+bool check_heap_reference(const HeapReference& r, const std::vector<uint64_t>& objects) {
+  g_complaint = heap_reference_problem(r, objects);
+  return g_complaint.empty();
 }
 
 H5FD_t* checked_open(const char* name, unsigned flags, hid_t, haddr_t maxaddr) {
@@ -145,35 +148,30 @@ bool read_fully(int fd, uint8_t* out, size_t n, uint64_t offset) {
   return true;
 }
 
-// Reads and checks the global heap collection an attribute's value refers to, straight from the
-// file, and records its objects' sizes: libhdf5 reads the collection only when it converts the
-// value, after allocating what the value claims (up to 4 GiB). False, with the complaint set,
-// when it is not a collection or is corrupt. Memory: the collection, at most the file's size.
-bool load_collection(CheckedFile* f, const HeapReference& r) {
-  const unsigned L = f->sizes.lengths;
-  const std::string which = "attribute '" + r.attribute + "' refers to the global heap collection at byte " +
-                            std::to_string(r.collection);
+// Reads and checks the global heap collection at byte `addr` straight from the file: "" with
+// its objects' sizes, or why it is not a sound collection ("where the file holds none", "which
+// ..."). Memory: the collection, at most the file's size.
+std::string collection_problem_at(int fd, uint64_t eof, uint64_t addr, unsigned L, std::vector<uint64_t>* objects) {
   uint8_t head[16] = {};
-  if (r.collection >= f->eof || f->eof - r.collection < 8 + L || !read_fully(f->fd, head, 8 + L, r.collection) ||
-      std::memcmp(head, "GCOL", 4) != 0) {
-    g_complaint = which + ", where the file holds none";
-    return false;
-  }
+  if (addr >= eof || eof - addr < 8 + L || !read_fully(fd, head, 8 + L, addr) || std::memcmp(head, "GCOL", 4) != 0)
+    return "where the file holds none";
   const uint64_t size = decode_le(head + 8, L);
-  if (size > f->eof - r.collection) {
-    g_complaint = which + ", which claims " + std::to_string(size) + " bytes, past the file's end";
-    return false;
-  }
+  if (size > eof - addr) return "which claims " + std::to_string(size) + " bytes, past the file's end";
   std::vector<uint8_t> bytes(static_cast<size_t>(std::max<uint64_t>(size, 8 + L)));
   std::memcpy(bytes.data(), head, 8 + L);
-  if (size > 8 + L && !read_fully(f->fd, bytes.data() + 8 + L, size - 8 - L, r.collection + 8 + L)) {
-    g_complaint = which + ", which cannot be read";
-    return false;
-  }
+  if (size > 8 + L && !read_fully(fd, bytes.data() + 8 + L, size - 8 - L, addr + 8 + L)) return "which cannot be read";
+  const std::string problem = global_heap_problem(bytes.data(), bytes.size(), L, objects);
+  return problem.empty() ? "" : "which is corrupt (" + problem + ")";
+}
+
+// The collection an attribute's value refers to, checked when the attribute is: libhdf5 reads
+// it only when it converts the value, after allocating what the value claims (up to 4 GiB).
+// False, with the complaint set, when it is not a sound collection.
+bool load_collection(CheckedFile* f, const HeapReference& r) {
   std::vector<uint64_t> objects;
-  const std::string problem = global_heap_problem(bytes.data(), bytes.size(), L, &objects);
+  const std::string problem = collection_problem_at(f->fd, f->eof, r.collection, f->sizes.lengths, &objects);
   if (!problem.empty()) {
-    g_complaint = which + ", which is corrupt (" + problem + ")";
+    g_complaint = r.owner + " refers to the global heap collection at byte " + std::to_string(r.collection) + ", " + problem;
     return false;
   }
   f->heap_objects[r.collection] = std::move(objects);
@@ -363,6 +361,47 @@ int64_t checked_read_fapl() {
   const hid_t fapl = H5Pcreate(H5P_FILE_ACCESS);
   DG_CHECK(fapl >= 0 && H5Pset_driver(fapl, driver, nullptr) >= 0, "HDF5: cannot select the checking file driver");
   return fapl;
+}
+
+std::string variable_length_values_problem(const std::string& filename, uint64_t offset, uint64_t count,
+                                          H5FieldSizes sizes, uint64_t base_size) {
+  struct Fd {
+    int fd;
+    ~Fd() {
+      if (fd >= 0) ::close(fd);
+    }
+  } file{::open(filename.c_str(), O_RDONLY | O_CLOEXEC)};
+  struct stat st;
+  if (file.fd < 0 || ::fstat(file.fd, &st) != 0) return "cannot open the file to check its values";
+  const uint64_t eof = static_cast<uint64_t>(st.st_size), width = 4 + sizes.offsets + 4;
+  if (offset > eof || count > (eof - offset) / width)
+    return std::to_string(count) + " values of " + std::to_string(width) + " bytes at byte " + std::to_string(offset) +
+           " run past the file's end";
+  std::vector<uint8_t> raw(static_cast<size_t>(count * width));
+  if (!raw.empty() && !read_fully(file.fd, raw.data(), raw.size(), offset)) return "its values cannot be read";
+  std::map<uint64_t, std::vector<uint64_t>> collections;
+  for (uint64_t i = 0; i < count; ++i) {
+    const uint8_t* v = raw.data() + i * width;
+    HeapReference r;
+    r.collection = decode_le(v + 4, sizes.offsets);
+    r.index = decode_le(v + 4 + sizes.offsets, 4);
+    const uint64_t length = decode_le(v, 4);
+    r.bytes = base_size != 0 && length > UINT64_MAX / base_size ? UINT64_MAX : length * base_size;
+    r.owner = "value " + std::to_string(i);
+    if (r.collection == 0) continue;  // the empty value
+    if (r.index == 0) return r.owner + " refers to object 0 of a global heap collection, its free space";
+    auto c = collections.find(r.collection);
+    if (c == collections.end()) {
+      std::vector<uint64_t> objects;
+      const std::string problem = collection_problem_at(file.fd, eof, r.collection, sizes.lengths, &objects);
+      if (!problem.empty())
+        return r.owner + " refers to the global heap collection at byte " + std::to_string(r.collection) + ", " + problem;
+      c = collections.emplace(r.collection, std::move(objects)).first;
+    }
+    std::string problem = heap_reference_problem(r, c->second);
+    if (!problem.empty()) return problem;
+  }
+  return "";
 }
 
 std::string take_read_complaint() {

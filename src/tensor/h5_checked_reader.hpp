@@ -16,6 +16,7 @@
 #include <string>
 #include <vector>
 
+#include "tensor/h5_object_header_check.hpp"
 #include "tensor/real.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -37,5 +38,13 @@ std::string take_read_complaint();
 constexpr uint64_t kNoHeapObject = UINT64_MAX;
 std::string global_heap_problem(const uint8_t* bytes, size_t len, unsigned size_of_lengths = 8,
                                 std::vector<uint64_t>* object_sizes = nullptr);
+
+// The `count` variable-length values of a contiguous dataset stored at byte `offset` of the file
+// (each: its length in elements of `base_size` bytes, then a global heap collection's address
+// and an object index): "" when each refers to an object its collection holds at the value's
+// size, else what is wrong. libhdf5 allocates what a value claims (up to 4 GiB) and copies the
+// object's size into it without checking either; H5File::read_strings checks first.
+std::string variable_length_values_problem(const std::string& filename, uint64_t offset, uint64_t count,
+                                          H5FieldSizes sizes, uint64_t base_size);
 
 DG_NAMESPACE_END

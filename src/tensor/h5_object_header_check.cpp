@@ -142,7 +142,7 @@ std::string attribute_message_problem(const uint8_t* p, size_t len, H5FieldSizes
     if (index == 0)
       return "attribute '" + name + "': value " + std::to_string(i) +
              " refers to object 0 of a global heap collection, its free space";
-    if (references) references->push_back({collection, index, times(count, base_size), name});
+    if (references) references->push_back({collection, index, times(count, base_size), "attribute '" + name + "'"});
   }
   return "";
 }

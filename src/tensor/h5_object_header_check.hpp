@@ -45,7 +45,7 @@ struct HeapReference {
   uint64_t collection = 0;
   uint64_t index = 0;
   uint64_t bytes = 0;
-  std::string attribute;  // its name, for the error
+  std::string owner;  // whose value it is, for the error: "attribute 'format'"
 };
 
 struct HeaderChunkVerdict {

@@ -433,6 +433,42 @@ TEST_CASE("HDF5: an attribute message whose sizes or heap reference are corrupt 
   expect_error([&] { dg::H5File f(nowhere, dg::H5File::Mode::Read); }, {nowhere, "attribute 'format'", "where the file holds none"});
 }
 
+// libhdf5 allocates what each variable-length string of a dataset claims (up to 4 GiB) before
+// it reads the heap: read_strings checks the stored values against the heap first.
+TEST_CASE("HDF5: a string dataset whose values claim what the heap does not hold is an error naming it",
+          "[robust][h5]") {
+  const Scratch d("string_values");
+  const std::string good = d / "good.h5";
+  dg::write_h5_atomically(good, [](dg::H5File& f) { f.write_strings("/names", {"alpha", "beta"}); });
+  {
+    dg::H5File f(good, dg::H5File::Mode::Read);
+    CHECK(f.read_strings("/names") == std::vector<std::string>{"alpha", "beta"});
+  }
+  // The stored values (16 bytes each): length, collection address, index; "alpha", "beta".
+  const auto value = [](const std::string& b, int i) {
+    const size_t gcol = b.find("GCOL");
+    REQUIRE(gcol != std::string::npos);
+    std::string v(12, '\0');  // the length and the address; libhdf5 picks the index
+    v[0] = i == 0 ? 5 : 4;
+    for (int k = 0; k < 8; ++k) v[4 + k] = static_cast<char>((gcol >> (8 * k)) & 0xff);
+    const size_t at = b.find(v);
+    REQUIRE(at != std::string::npos);
+    return at;
+  };
+  const std::string huge = with_bytes(good, d / "huge.h5", [&](auto& b) { return value(b, 1); }, 4, 0xFFFFFFF0u);
+  expect_error([&] { dg::H5File f(huge, dg::H5File::Mode::Read); f.read_strings("/names"); },
+               {huge, "/names", "value 1", "holds 4 bytes, not the value's 4294967280"});
+  const std::string absent = with_bytes(good, d / "absent.h5", [&](auto& b) { return value(b, 0) + 12; }, 4, 9);
+  expect_error([&] { dg::H5File f(absent, dg::H5File::Mode::Read); f.read_strings("/names"); },
+               {absent, "/names", "value 0", "object 9", "does not hold"});
+  const std::string free_space = with_bytes(good, d / "free.h5", [&](auto& b) { return value(b, 1) + 12; }, 4, 0);
+  expect_error([&] { dg::H5File f(free_space, dg::H5File::Mode::Read); f.read_strings("/names"); },
+               {free_space, "/names", "value 1", "free space"});
+  const std::string nowhere = with_bytes(good, d / "nowhere.h5", [&](auto& b) { return value(b, 0) + 4; }, 8, 64);
+  expect_error([&] { dg::H5File f(nowhere, dg::H5File::Mode::Read); f.read_strings("/names"); },
+               {nowhere, "/names", "value 0", "where the file holds none"});
+}
+
 TEST_CASE("checkpoint: a corrupt global heap in the configuration is an error naming the file", "[robust][checkpoint][h5]") {
   const Scratch d("checkpoint_heap");
   const dg::DenoiserConfig c = dgtest::gradcheck_config(0);

@@ -134,7 +134,7 @@ TEST_CASE("h5 object header check: variable-length values, their stated size and
   CHECK(refs[0].collection == 2048);
   CHECK(refs[0].index == 1);
   CHECK(refs[0].bytes == 19);
-  CHECK(refs[0].attribute == "format");
+  CHECK(refs[0].owner == "attribute 'format'");
   // An empty value (address 0) refers to nothing.
   refs.clear();
   CHECK(attribute_problem(attribute("format", vlen_string_type(), dataspace({}), vlen_value(0, 0, 0)), &refs) == "");
