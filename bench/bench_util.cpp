@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <regex>
 
@@ -49,6 +50,13 @@ std::string capture(const std::string& cmd) {
   return pclose(p) == 0 ? out : std::string();
 }
 }  // namespace
+
+std::string run_self(const std::string& args) {
+  std::error_code ec;
+  const std::string self = std::filesystem::read_symlink("/proc/self/exe", ec).string();
+  if (ec || self.empty()) return "";
+  return capture("'" + self + "' " + args + " 2>/dev/null");
+}
 
 void add_no_torch_option(cxxopts::Options& opts) { opts.add_options()("no-torch", "skip the PyTorch reference"); }
 

@@ -16,6 +16,10 @@ double time_per_call(const std::function<void()>& fn, double min_seconds = 0.5, 
 // Peak resident set size of this process in MiB (VmHWM).
 double peak_rss_mib();
 
+// Runs this benchmark program again with `args` (e.g. a probe that measures one thing in a
+// fresh process) and returns its stdout ("" if it failed).
+std::string run_self(const std::string& args);
+
 // Whether /usr/bin/python3 can import torch (the reference is optional: Debian's python3-torch).
 bool torch_available();
 

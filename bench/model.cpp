@@ -6,7 +6,8 @@
 // --precision bf16 adds the training step with bf16 products (autograd/autocast.hpp: float32
 // master weights, AdamW and everything but the Linear products) and the eval forward with the
 // Linear weights packed in bf16 (the VDPBF16PS kernel, tensor/gemm_bf16.hpp), timed in rounds
-// alternating with float32 so that both see the same load, and the packs' sizes.
+// alternating with float32 so that both see the same load, the packs' sizes, and each
+// precision's training peak RSS measured in a process of its own (--memory-probe).
 #include <algorithm>
 #include <chrono>
 #include <ctime>
@@ -67,7 +68,9 @@ int run(int argc, char** argv) {
   opts.add_options()("batch", "training batch", cxxopts::value<int64_t>()->default_value("64"))(
       "steps", "timed training steps (median)", cxxopts::value<int>()->default_value("3"))(
       "precision", "float32 | bf16 (bf16: also the bf16 eval forward, beside float32)",
-      cxxopts::value<std::string>()->default_value("float32"));
+      cxxopts::value<std::string>()->default_value("float32"))(
+      "memory-probe", "run only the training steps in this precision (float32 | bf16) and print their peak RSS "
+      "(--precision bf16 runs one per precision, each in its own process)", cxxopts::value<std::string>());
   cli::add_threads_option(opts, "", "2");
   bench::add_no_torch_option(opts);
   const auto args = cli::parse(opts, argc, argv, {"[options]", {"dg-bench model --threads 2", "dg-bench model --precision bf16"}, ""});
@@ -102,6 +105,24 @@ int run(int argc, char** argv) {
     loss.backward();
     opt.step();
   };
+  // A probe process: the training steps alone, one precision, and the peak RSS they reach. In
+  // one process the second precision's peak would build on the allocator's state after the
+  // first's (the block cache keeps freed buffers of the sizes the first asked for).
+  if (args.count("memory-probe")) {
+    AutocastGuard autocast(parse_precision(args["memory-probe"].as<std::string>(), "--memory-probe"));
+    for (int s = 0; s <= steps; ++s) train_step();
+    std::printf("probe_peak_rss_mb=%.1f\n", bench::peak_rss_mib());
+    return 0;
+  }
+  double probe_rss[2] = {NAN, NAN};  // [float32, bf16]: each training's peak RSS in its own process
+  if (bf16)
+    for (int p = 0; p < 2; ++p)
+      probe_rss[p] = bench::parse_value(
+          bench::run_self("model --memory-probe " + std::string(p ? "bf16" : "float32") + " --batch " +
+                          std::to_string(B) + " --steps " + std::to_string(steps) + " --threads " +
+                          std::to_string(threads)),
+          "probe_peak_rss_mb");
+
   double step_cpu = 0;
   const double step = median_seconds(train_step, steps, &step_cpu);
   const double train_sps = B / step;
@@ -220,6 +241,9 @@ int run(int argc, char** argv) {
                 ("training bf16 samples/s (batch " + std::to_string(B) + ")").c_str(), B / step_bf16, "(/ f32)",
                 step / step_bf16, "training bf16 CPU s per step", step_cpu_bf16, "(/ f32)", step_cpu_bf16 / step_cpu);
   if (bf16)
+    std::printf("%-36s %12.1f %12.1f %9.2fx  <= 1.0x (bf16 / f32; each precision's training in its own process)\n",
+                "training peak RSS f32, bf16 (MiB)", probe_rss[0], probe_rss[1], probe_rss[1] / probe_rss[0]);
+  if (bf16)
     std::printf("%-36s %12.2f %12s %9.2fx  <= 0.65x\n%-36s %12.2f %12s %9.2fx\n%-36s %12.2f %12s %9.2fx\n",
                 "eval forward bf16, batch 1 (ms)", fwd_ms[1][1], "(/ f32)", fwd_ms[1][1] / fwd_ms[0][1],
                 "eval forward bf16, batch 2 (ms)", fwd_ms[1][2], "(/ f32)", fwd_ms[1][2] / fwd_ms[0][2],
@@ -237,6 +261,9 @@ int run(int argc, char** argv) {
                 fwd_ms[1][1], fwd_ms[1][2], fwd_cpu_ms[1][1], fwd_cpu_ms[1][2], fwd_cpu_ms[0][2],
                 fwd_ms[1][1] / fwd_ms[0][1], fwd_ms[1][2] / fwd_ms[0][2], fwd_cpu_ms[1][1] / fwd_cpu_ms[0][1],
                 pack_bytes_bf16 / 1048576.0, B / step_bf16, step_cpu_bf16, step / step_bf16);
+  if (bf16)
+    std::printf("train_peak_rss_mb=%.1f\ntrain_peak_rss_mb_bf16=%.1f\ntrain_peak_rss_bf16_over_f32=%.3f\n", probe_rss[0],
+                probe_rss[1], probe_rss[1] / probe_rss[0]);
   std::printf("encoder_train_cpu_ms_composed=%.2f\nencoder_train_cpu_ms_fused=%.2f\nencoder_eval_cpu_ms_composed=%.3f\n"
               "encoder_eval_cpu_ms_fused=%.3f\nencoder_eval_cpu_ms_kernel=%.3f\n",
               enc_train_composed, enc_train_fused, enc_eval_composed, enc_eval_fused, enc_eval_kernel);
