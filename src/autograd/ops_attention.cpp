@@ -1,5 +1,7 @@
 #include "autograd/ops_attention.hpp"
 
+#include "autograd/autocast.hpp"
+
 #include "tensor/attention.hpp"
 #include "tensor/rotary.hpp"
 
@@ -29,11 +31,12 @@ Var attention_op(const Var& in, const AttentionLayout& s, double p, bool trainin
   // The probabilities are not kept: the backward pass recomputes them (B·H·L² values saved).
   const DropoutMask mask = DropoutMask::draw(gen, p, training, s.batch * s.heads * s.len * s.len);  // (B, H, L, L)
   Tensor out = Tensor::empty(Shape{s.batch, s.len, C}, op);  // (B, L, C)
-  attention_forward(s, in.value().data(), mask, nullptr, out.data());
+  const Precision precision = autocast_precision();  // of the forward and backward products
+  attention_forward(s, in.value().data(), mask, nullptr, out.data(), precision);
   Tensor vin = in.value();
   return record(out, op, {&in}, [=](const BackwardContext& c) {
     Tensor din = Tensor::empty(vin.shape());
-    attention_backward(s, vin.data(), mask, nullptr, c.grad_output().data(), din.data());
+    attention_backward(s, vin.data(), mask, nullptr, c.grad_output().data(), din.data(), precision);
     c.add(0, din);
   });
 }

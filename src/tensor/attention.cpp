@@ -6,6 +6,7 @@
 #include <cmath>
 #include <vector>
 
+#include "tensor/gemm_bf16.hpp"
 #include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -20,15 +21,65 @@ using MBlock = Eigen::Map<Mat>;
 
 int64_t pair_cost(const AttentionLayout& s) { return 6 * s.len * s.len * s.head_dim; }
 
-// P (R, L) = masked softmax(scale · q kᵀ) of one (batch, head) for the R query rows of q,
-// which are queries i0 … i0 + R − 1.
-void probabilities(const AttentionLayout& s, const CView& q, const CView& k, MBlock& P, int64_t i0 = 0) {
+// One product of a (batch, head) pair in bf16 with float32 sums, on the calling thread (the
+// pairs are split over the team): C (M, N) [+]= op(A) · op(B), op(A)[i][k] = A[i·asr + k·ask],
+// op(B)[k][j] = B[k·bsk + j·bsn], C rows ldc apart. op(B) is packed into `panels` for the call
+// (at most a few KB at the model's shapes, 64-byte aligned inside it), op(A) rounded as the loop
+// reaches it.
+void product_bf16(int64_t M, int64_t N, int64_t K, const real* A, int64_t asr, int64_t ask, const real* B,
+                  int64_t bsk, int64_t bsn, bool accumulate, real* C, int64_t ldc, std::vector<uint16_t>& panels) {
+  namespace kb = gemm_bf16_kernel;
+  const size_t n = static_cast<size_t>((N + kb::kPanelCols - 1) / kb::kPanelCols * ((K + 1) / 2) * kb::kPanelCols * 2);
+  panels.resize(n + 32);  // the kernel loads whole 64-byte panel vectors: align the start
+  uint16_t* aligned = panels.data() + (64 - reinterpret_cast<uintptr_t>(panels.data()) % 64) % 64 / sizeof(uint16_t);
+  kb::pack_panels(B, N, K, bsn, bsk, aligned);
+  kb::run_blocked(M, N, K, A, asr, ask, aligned, nullptr, accumulate, C, ldc);
+}
+
+// The products of one pair in the precision the op recorded: Eigen's float32 products, or
+// bf16 (autocast, AVX512-BF16) through the bf16 GEMM's loop.
+struct PairProducts {
+  bool bf16;
+  std::vector<uint16_t> panels;  // bf16: op(B) of the current product
+
+  explicit PairProducts(Precision p) : bf16(effective_precision(p) == Precision::BF16) {}
+
+  // S (R, L) = q kᵀ, q (R, hd) and k (L, hd) rows `stride` apart.
+  void scores(const real* q, const real* k, int64_t stride, int64_t R, int64_t L, int64_t hd, real* S) {
+    if (bf16) return product_bf16(R, L, hd, q, stride, 1, k, 1, stride, false, S, L, panels);
+    MBlock(S, R, L).noalias() = CView(q, R, hd, Strided(stride)) * CView(k, L, hd, Strided(stride)).transpose();
+  }
+  // o (R, hd) [+]= P · v with P (R, L) contiguous, v (L, hd) rows v_stride apart, o rows o_stride apart.
+  void weighted(const real* P, int64_t R, int64_t L, const real* v, int64_t v_stride, int64_t hd, bool accumulate,
+                real* o, int64_t o_stride) {
+    if (bf16) return product_bf16(R, hd, L, P, L, 1, v, v_stride, 1, accumulate, o, o_stride, panels);
+    MView out(o, R, hd, Strided(o_stride));
+    if (accumulate) out.noalias() += CBlock(P, R, L) * CView(v, L, hd, Strided(v_stride));
+    else out.noalias() = CBlock(P, R, L) * CView(v, L, hd, Strided(v_stride));
+  }
+  // o (L, hd) += Pᵀ · g with P (L, L) contiguous, g (L, hd) rows g_stride apart.
+  void weighted_transposed(const real* P, int64_t L, const real* g, int64_t g_stride, int64_t hd, real* o,
+                           int64_t o_stride) {
+    if (bf16) return product_bf16(L, hd, L, P, 1, L, g, g_stride, 1, true, o, o_stride, panels);
+    MView(o, L, hd, Strided(o_stride)).noalias() += CBlock(P, L, L).transpose() * CView(g, L, hd, Strided(g_stride));
+  }
+  // dP (L, L) = g vᵀ with g rows g_stride apart and v rows v_stride apart.
+  void outer(const real* g, int64_t g_stride, const real* v, int64_t v_stride, int64_t L, int64_t hd, real* dP) {
+    if (bf16) return product_bf16(L, L, hd, g, g_stride, 1, v, 1, v_stride, false, dP, L, panels);
+    MBlock(dP, L, L).noalias() = CView(g, L, hd, Strided(g_stride)) * CView(v, L, hd, Strided(v_stride)).transpose();
+  }
+};
+
+// P (R, L) = masked softmax(scale · q kᵀ) of one (batch, head) for the R query rows of q (rows
+// `stride` apart), which are queries i0 … i0 + R − 1.
+void probabilities(const AttentionLayout& s, PairProducts& products, const real* q, const real* k, int64_t R,
+                   real* P, int64_t i0 = 0) {
   const int64_t L = s.len;
-  P.noalias() = q * k.transpose();
-  for (int64_t r = 0; r < P.rows(); ++r) {
+  products.scores(q, k, s.in_stride, R, L, s.head_dim, P);
+  for (int64_t r = 0; r < R; ++r) {
     const int64_t i = i0 + r;
     const int64_t first = attention_first_key(i, s.window), last = attention_last_key(i, L, s.window);
-    real* row = P.data() + r * L;
+    real* row = P + r * L;
     // The allowed keys as one vectorised segment (Eigen's exp is SIMD).
     Eigen::Map<Eigen::Array<real, Eigen::Dynamic, 1>> seg(row + first, last - first + 1);
     seg *= static_cast<real>(s.scale);
@@ -61,27 +112,25 @@ AttentionLayout AttentionLayout::shared(int64_t batch, int64_t len, int64_t head
   return s;
 }
 
-void attention_forward(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,
-                       real* out) {
+void attention_forward(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs, real* out,
+                       Precision precision) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   parallel_for(s.batch * H, pair_cost(s), [&](int64_t p0, int64_t p1) {
     Mat dropped(L, L), keep(L, L), scratch(probs ? 0 : L, probs ? 0 : L);  // (L, L) each
+    PairProducts products(precision);
     for (int64_t p = p0; p < p1; ++p) {
       const int64_t b = p / H, h = p % H;
       const real* base = in + b * L * s.in_stride + h * hd;
-      CView q(base + s.q_off, L, hd, Strided(s.in_stride));  // (L, hd)
-      CView k(base + s.k_off, L, hd, Strided(s.in_stride));
-      CView v(base + s.v_off, L, hd, Strided(s.in_stride));
-      MBlock P(probs ? probs + p * L * L : scratch.data(), L, L);  // (L, L)
-      probabilities(s, q, k, P);
-      MView o(out + b * L * s.out_stride + h * hd, L, hd, Strided(s.out_stride));  // (L, hd)
+      real* P = probs ? probs + p * L * L : scratch.data();  // (L, L)
+      probabilities(s, products, base + s.q_off, base + s.k_off, L, P);
+      real* o = out + b * L * s.out_stride + h * hd;  // (L, hd) rows out_stride apart
+      const real* weights = P;
       if (mask.active) {
         mask.fill(p * L * L, L * L, keep.data());
-        dropped = P.cwiseProduct(keep);
-        o.noalias() = dropped * v;
-      } else {
-        o.noalias() = P * v;
+        dropped = CBlock(P, L, L).cwiseProduct(keep);
+        weights = dropped.data();
       }
+      products.weighted(weights, L, L, base + s.v_off, s.in_stride, hd, false, o, s.out_stride);
     }
   });
 }
@@ -90,57 +139,46 @@ void attention_forward_rows(const AttentionLayout& s, const real* in, int64_t b,
                             real* scratch, real* out) {
   const int64_t L = s.len, hd = s.head_dim, R = i1 - i0;
   if (R <= 0) return;
+  PairProducts products(Precision::Float32);
   for (int64_t h = 0; h < s.heads; ++h) {
     const real* base = in + b * L * s.in_stride + h * hd;
-    CView q(base + i0 * s.in_stride + s.q_off, R, hd, Strided(s.in_stride));  // (R, hd)
-    CView k(base + s.k_off, L, hd, Strided(s.in_stride));                   // (L, hd)
-    CView v(base + s.v_off, L, hd, Strided(s.in_stride));
-    MBlock P(scratch, R, L);  // (R, L)
-    probabilities(s, q, k, P, i0);
-    MView o(out + (b * L + i0) * s.out_stride + h * hd, R, hd, Strided(s.out_stride));  // (R, hd)
-    o.noalias() = P * v;
+    probabilities(s, products, base + i0 * s.in_stride + s.q_off, base + s.k_off, R, scratch, i0);  // (R, L)
+    products.weighted(scratch, R, L, base + s.v_off, s.in_stride, hd, false, out + (b * L + i0) * s.out_stride + h * hd,
+                      s.out_stride);
   }
 }
 
 void attention_backward(const AttentionLayout& s, const real* in, const DropoutMask& mask,
-                        const real* probs, const real* dout, real* din) {
+                        const real* probs, const real* dout, real* din, Precision precision) {
   const int64_t L = s.len, hd = s.head_dim, H = s.heads;
   const real scale = static_cast<real>(s.scale);
   parallel_for(s.batch * H, 2 * pair_cost(s), [&](int64_t p0, int64_t p1) {
     Mat dP(L, L), dropped(L, L), dS(L, L), keep(L, L), scratch(probs ? 0 : L, probs ? 0 : L);  // (L, L) each
+    PairProducts products(precision);
     for (int64_t p = p0; p < p1; ++p) {
       const int64_t b = p / H, h = p % H;
       const int64_t off = b * L * s.in_stride + h * hd;
-      CView q(in + off + s.q_off, L, hd, Strided(s.in_stride));  // (L, hd)
-      CView k(in + off + s.k_off, L, hd, Strided(s.in_stride));
-      CView v(in + off + s.v_off, L, hd, Strided(s.in_stride));
-      MView dq(din + off + s.q_off, L, hd, Strided(s.in_stride));
-      MView dk(din + off + s.k_off, L, hd, Strided(s.in_stride));
-      MView dv(din + off + s.v_off, L, hd, Strided(s.in_stride));
-      CView dO(dout + b * L * s.out_stride + h * hd, L, hd, Strided(s.out_stride));
+      const real *q = in + off + s.q_off, *k = in + off + s.k_off, *v = in + off + s.v_off;  // (L, hd) each
+      real *dq = din + off + s.q_off, *dk = din + off + s.k_off, *dv = din + off + s.v_off;
+      const real* dO = dout + b * L * s.out_stride + h * hd;  // (L, hd) rows out_stride apart
       // This pair owns its head's columns of din: clear them, then accumulate q, k and v
       // (which may be the same columns).
-      dq.setZero();
-      dk.setZero();
-      dv.setZero();
-      if (!probs) {
-        MBlock recomputed(scratch.data(), L, L);
-        probabilities(s, q, k, recomputed);
-      }
-      CBlock P(probs ? probs + p * L * L : scratch.data(), L, L);
+      for (real* d : {dq, dk, dv}) MView(d, L, hd, Strided(s.in_stride)).setZero();
+      if (!probs) probabilities(s, products, q, k, L, scratch.data());
+      const real* P = probs ? probs + p * L * L : scratch.data();  // (L, L)
       // dP_drop = dO · Vᵀ;  dV += P_dropᵀ · dO
-      dP.noalias() = dO * v.transpose();
+      products.outer(dO, s.out_stride, v, s.in_stride, L, hd, dP.data());
+      const real* weights = P;
       if (mask.active) {
         mask.fill(p * L * L, L * L, keep.data());
-        dropped = P.cwiseProduct(keep);
-        dv.noalias() += dropped.transpose() * dO;
+        dropped = CBlock(P, L, L).cwiseProduct(keep);
+        weights = dropped.data();
         dP = dP.cwiseProduct(keep);
-      } else {
-        dv.noalias() += P.transpose() * dO;
       }
+      products.weighted_transposed(weights, L, dO, s.out_stride, hd, dv, s.in_stride);
       // dS = P ⊙ (dP − rowsum(P ⊙ dP)) · scale
       for (int64_t i = 0; i < L; ++i) {
-        const real* pr = P.data() + i * L;
+        const real* pr = P + i * L;
         const real* gr = dP.data() + i * L;
         real dot = 0;
         for (int64_t j = 0; j < L; ++j) dot += pr[j] * gr[j];
@@ -148,8 +186,8 @@ void attention_backward(const AttentionLayout& s, const real* in, const DropoutM
         for (int64_t j = 0; j < L; ++j) sr[j] = pr[j] * (gr[j] - dot) * scale;
       }
       // scores = q kᵀ: dq += dS · k, dk += dSᵀ · q
-      dq.noalias() += dS * k;
-      dk.noalias() += dS.transpose() * q;
+      products.weighted(dS.data(), L, L, k, s.in_stride, hd, true, dq, s.in_stride);
+      products.weighted_transposed(dS.data(), L, q, s.in_stride, hd, dk, s.in_stride);
     }
   });
 }

@@ -19,6 +19,7 @@
 #pragma once
 #include <cstdint>
 
+#include "tensor/bf16.hpp"
 #include "tensor/dropout_mask.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -39,8 +40,11 @@ struct AttentionLayout {
 //   in: (B·L, in_stride);  probs: (B, H, L, L) softmax before dropout, or nullptr (not kept:
 //   the backward pass then recomputes it from q and k, which costs one small product per
 //   head and saves B·H·L² values per layer);  out: (B·L, out_stride), head columns overwritten.
-void attention_forward(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,
-                       real* out);
+// precision: the products' (autocast, autograd/autocast.hpp): bf16 rounds their operands (q, k,
+// v, the probabilities and the gradients) and sums in float32 where the CPU has AVX512-BF16;
+// the softmax and everything else stays float32.
+void attention_forward(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs, real* out,
+                       Precision precision = Precision::Float32);
 // Queries i0 … i1 − 1 of batch b, every head, without dropout, on the calling thread: for a
 // caller that splits the query rows over its own team (encoder_inference).
 //   scratch: (i1 − i0, L) values;  out rows (b·L + i0 … b·L + i1 − 1) written.
@@ -50,7 +54,7 @@ void attention_forward_rows(const AttentionLayout& s, const real* in, int64_t b,
 // dout: (B·L, out_stride);  din: (B·L, in_stride), the head columns overwritten (q, k and v
 // that share columns get the sum of their gradients).
 void attention_backward(const AttentionLayout& s, const real* in, const DropoutMask& mask,
-                        const real* probs, const real* dout, real* din);
+                        const real* probs, const real* dout, real* din, Precision precision = Precision::Float32);
 
 // The naive reference: explicit loops, the −FLT_MAX additive mask and a full softmax.
 void attention_forward_ref(const AttentionLayout& s, const real* in, const DropoutMask& mask, real* probs,

@@ -9,6 +9,7 @@
 
 #include "autograd/autocast.hpp"
 #include "autograd/ops.hpp"
+#include "autograd/ops_attention.hpp"
 #include "common/random_tensor.hpp"
 #include "common/skip_bf16.hpp"
 #include "common/tensor_compare.hpp"
@@ -88,6 +89,38 @@ TEST_CASE("autocast bf16: linear's forward, dX and dW are the bf16 products") {
     CHECK(relative_error(*a, *ref) > 1e-4);
   }
   CHECK(dgtest::max_abs_diff(b16.db, f32.db) == 0);  // a reduction of the float32 gradient
+}
+
+TEST_CASE("autocast bf16: attention's products are bf16, within bf16 rounding of float32's, dropout and all") {
+  SKIP_WITHOUT_BF16();
+  // Both kinds at the model's head width: packed self-attention (B, L, 3C) and the cross-local
+  // attention (B, M, C) with its window; with probability dropout (the same mask both times).
+  const int64_t B = 2, L = 24, heads = 2, hd = 32, C = heads * hd, window = 8;
+  struct Result {
+    Tensor out, din;
+  };
+  auto run = [&](bool packed, double p, Precision precision) {
+    Var in(dgtest::random_normal({B, L, packed ? 3 * C : C}, packed ? 21 : 22), true);
+    const Tensor r = dgtest::random_normal({B, L, C}, 23);
+    Generator gen(24);
+    Var out;
+    {
+      AutocastGuard autocast(precision);
+      out = packed ? packed_self_attention(in, heads, p, p > 0, gen) : local_self_attention(in, heads, window, p, p > 0, gen);
+    }
+    sum(out * Var(r)).backward();  // outside the scope: the op recorded its precision
+    return Result{out.value(), in.grad()};
+  };
+  for (bool packed : {true, false})
+    for (double p : {0.0, 0.1}) {
+      INFO((packed ? "packed self-attention" : "local attention") << ", dropout " << p);
+      const Result f32 = run(packed, p, Precision::Float32), b16 = run(packed, p, Precision::BF16);
+      // Measured 2-4e-3 (q, k, v, the probabilities and the gradients rounded to bf16).
+      CHECK(relative_error(b16.out, f32.out) < 2e-2);
+      CHECK(relative_error(b16.out, f32.out) > 1e-4);
+      CHECK(relative_error(b16.din, f32.din) < 2e-2);
+      CHECK(relative_error(b16.din, f32.din) > 1e-4);
+    }
 }
 
 TEST_CASE("autocast bf16: the operands rounded once give the bits of the products that round again") {
