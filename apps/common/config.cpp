@@ -11,6 +11,7 @@
 #include <set>
 #include <sstream>
 
+#include "smoothing_limits.hpp"
 #include "tensor/error.hpp"
 
 namespace dg {
@@ -167,7 +168,8 @@ std::vector<Section> schema(Config& c) {
        {int_field("steps", s.steps, 0), real_field("eta", s.eta, 0.0, 10.0),
         real_field("guidance", s.guidance, -100.0, 100.0),
         string_field("guide_against", s.guide_against, {"style+seed", "style", "silence"}),
-        int_field("smooth_window", s.smooth_window, 0, 201), int_field("smooth_order", s.smooth_order, 0, 200)}},
+        int_field("smooth_window", s.smooth_window, 0, kMaxSmoothWindow),
+        int_field("smooth_order", s.smooth_order, 0, kMaxSmoothWindow - 1)}},
   };
 }
 
@@ -187,10 +189,10 @@ void validate(Config& c) {
            c.data.audio_feature, "' (set sample.guidance: 1 or another sample.guide_against)");
   DG_CHECK(s.steps <= c.diffusion.steps, src, ": sample.steps (", s.steps, ") exceeds diffusion.steps (",
            c.diffusion.steps, "), the steps the model is trained for");
-  DG_CHECK(s.smooth_window == 0 || (s.smooth_window >= 3 && s.smooth_window % 2 == 1), src,
+  DG_CHECK(s.smooth_window == 0 || valid_smooth_window(s.smooth_window), src,
            ": sample.smooth_window must be 0 (no smoothing) or an odd number of frames >= 3, got ", s.smooth_window);
-  DG_CHECK(s.smooth_window == 0 || s.smooth_order < s.smooth_window, src, ": sample.smooth_order (", s.smooth_order,
-           ") must be less than sample.smooth_window (", s.smooth_window, ")");
+  DG_CHECK(s.smooth_window == 0 || valid_smooth_order(s.smooth_order, s.smooth_window), src, ": sample.smooth_order (",
+           s.smooth_order, ") must be less than sample.smooth_window (", s.smooth_window, ")");
   DG_CHECK(c.train.lr_final <= c.train.lr, src, ": train.lr_final (", c.train.lr_final, ") must not exceed train.lr (",
            c.train.lr, ")");
   DG_CHECK(c.train.warmup_steps <= c.train.steps, src, ": train.warmup_steps (", c.train.warmup_steps,

@@ -5,6 +5,8 @@
 #include <cmath>
 
 #include "data/motion_features.hpp"
+#include "sample_job.hpp"
+#include "smoothing_limits.hpp"
 #include "nn/checkpoint.hpp"
 #include "tensor/error.hpp"
 #include "tensor/h5.hpp"
@@ -58,19 +60,19 @@ RecommendedSampling read_recommended_sampling(const H5File& f, const std::string
   }
   if (f.has_attr("/", "sample_guide_against")) {
     r.guide_against = f.attr_string("/", "sample_guide_against");
-    DG_CHECK(*r.guide_against == "style+seed" || *r.guide_against == "style" || *r.guide_against == "silence",
-             checkpoint, ": attribute sample_guide_against is '", *r.guide_against,
+    DG_CHECK(parse_guide_against(*r.guide_against).has_value(), checkpoint, ": attribute sample_guide_against is '", *r.guide_against,
              "', not style+seed, style or silence");
   }
   if (f.has_attr("/", "sample_smooth_window")) {
     r.smooth_window = f.attr_int("/", "sample_smooth_window");
     const int64_t w = *r.smooth_window;
-    DG_CHECK(w == 0 || (w >= 3 && w <= 201 && w % 2 == 1), checkpoint, ": attribute sample_smooth_window is ", w,
-             ", not 0 or an odd number in [3, 201]");
+    DG_CHECK(w == 0 || valid_smooth_window(w), checkpoint, ": attribute sample_smooth_window is ", w,
+             ", not 0 or an odd number in [3, ", kMaxSmoothWindow, "]");
   }
   if (f.has_attr("/", "sample_smooth_order")) {
     r.smooth_order = f.attr_int("/", "sample_smooth_order");
-    DG_CHECK(*r.smooth_order >= 0 && (!r.smooth_window || *r.smooth_window == 0 || *r.smooth_order < *r.smooth_window),
+    DG_CHECK(*r.smooth_order >= 0 &&
+                 (!r.smooth_window || *r.smooth_window == 0 || valid_smooth_order(*r.smooth_order, *r.smooth_window)),
              checkpoint, ": attribute sample_smooth_order ", *r.smooth_order, " does not fit its smoothing window");
   }
   return r;

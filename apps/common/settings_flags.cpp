@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "cli.hpp"
+#include "smoothing_limits.hpp"
 #include "tensor/bf16.hpp"
 #include "tensor/error.hpp"
 
@@ -75,9 +76,9 @@ SampleSettings read_settings_flags(const cxxopts::ParseResult& args) {
   s.smooth = !args.count("no-smooth");
   s.smooth_window = args["smooth-window"].as<int>();
   s.smooth_order = args["smooth-order"].as<int>();
-  DG_USAGE_CHECK(s.smooth_window >= 3 && s.smooth_window % 2 == 1 && s.smooth_window <= 201,
-                 "--smooth-window must be an odd number of frames in [3, 201], got ", s.smooth_window);
-  DG_USAGE_CHECK(s.smooth_order >= 0 && s.smooth_order < s.smooth_window, "--smooth-order must be in [0, ",
+  DG_USAGE_CHECK(valid_smooth_window(s.smooth_window), "--smooth-window must be an odd number of frames in [3, ",
+                 kMaxSmoothWindow, "], got ", s.smooth_window);
+  DG_USAGE_CHECK(valid_smooth_order(s.smooth_order, s.smooth_window), "--smooth-order must be in [0, ",
                  s.smooth_window - 1, "] for --smooth-window ", s.smooth_window, ", got ", s.smooth_order);
   s.upsample = args["upsample"].as<std::string>();
   DG_USAGE_CHECK(s.upsample == "repeat" || s.upsample == "linear" || s.upsample == "slerp",
