@@ -22,8 +22,8 @@ target_link_libraries(dg_fuzz_readers PUBLIC yaml-cpp)
 
 # Seconds per target; the ctest `fuzz` (tests/CMakeLists.txt) passes its own.
 set(DG_FUZZ_SECONDS 15 CACHE STRING "Seconds each fuzz target runs in its ctest")
-# libFuzzer's -seed for the ctest runs: fixed, so that a commit's fuzz test tries the same inputs
-# on every machine (fuzz/run_fuzz.cmake); 0 draws one (scripts/fuzz.sh with DG_FUZZ_SEED=0).
+# libFuzzer's -seed for the ctest runs: fixed, so that runs of a commit start from the same
+# mutations (fuzz/README.md); 0 draws one (scripts/fuzz.sh with DG_FUZZ_SEED=0).
 set(DG_FUZZ_SEED 1 CACHE STRING "libFuzzer -seed of the fuzz ctests (0: random)")
 set(DG_FUZZ_TARGETS bvh npy wav word_timings yaml_config h5)
 # The seed corpus: written by dg-fuzz-seeds of the test build (scripts/fuzz.sh passes its folder).

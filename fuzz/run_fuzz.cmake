@@ -1,9 +1,8 @@
 # One bounded fuzz run, as a ctest: cmake -DFUZZER=exe -DSEEDS=dir -DCORPUS=dir -DSECONDS=n
 #   [-DSEED=n] [-DREGRESSIONS=dir] [-DFIXTURES=dir -DFIXTURE_GLOB=*.bvh] -P run_fuzz.cmake
 # REGRESSIONS: earlier findings (fuzz/regressions/<target>), run first with the corpus.
-# SEED is libFuzzer's -seed: a fixed one makes a run from the same corpus try the same inputs
-# (a slower machine a prefix of them), so CI does not fail by chance on what another run of the
-# same commit passed; 0 is a random seed (long runs by hand).
+# SEED is libFuzzer's -seed: a fixed one makes runs from the same corpus start with the same
+# mutations (they still diverge later: fuzz/README.md); 0 is a random seed (long runs by hand).
 # Copies up to 20 small fixture files matching FIXTURE_GLOB into the corpus (when present),
 # runs the fuzzer for SECONDS and fails on any crash, leak or timeout it reports.
 file(MAKE_DIRECTORY ${CORPUS})

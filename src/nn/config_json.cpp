@@ -83,7 +83,10 @@ DenoiserConfig config_from_json(const std::string& json, const std::string& wher
   DG_CHECK(root.IsMap(), where, ": the model configuration must be a JSON object");
   DenoiserConfig c;
   for (const auto& kv : root) {
-    const std::string key = kv.first.as<std::string>();
+    // A key must be a string: YAML (which parses the JSON) also allows lists, maps and anchors
+    // there, and as<std::string>() would throw its own exception for them.
+    DG_CHECK(kv.first.IsScalar(), where, ": the model configuration has a key that is not a string");
+    const std::string key = kv.first.Scalar();
     // Checkpoints written before condition dropout became the trainer's alone carry the
     // model's unused copy of its rate; the rate that trained them is in run_config (train.p_*_mask).
     if (key == "cond_mask_prob") continue;

@@ -114,5 +114,11 @@ TEST_CASE("a mismatched checkpoint reports every missing, unexpected and mis-sha
   // A config attribute that is not JSON, or names an unknown key, is an error naming the key.
   CHECK_THROWS_WITH(config_from_json("{\"latent_dimm\": 3}", "cfg"), Catch::Contains("unknown configuration key 'latent_dimm'"));
   CHECK_THROWS_WITH(config_from_json("{\"layers\": \"x\"}", "cfg"), Catch::Contains("'layers' has the wrong type"));
+  // Keys YAML allows and JSON does not (a fuzz finding: yaml-cpp's own exception escaped).
+  for (const char* bad : {"{[1, 2]: 3}", "{{\"a\": 1}: 2}", "{\"layers\": 1, &styles\": [\"A\"]}"})
+  {
+    CHECK_THROWS_AS(config_from_json(bad, "cfg"), Error);
+    CHECK_THROWS_WITH(config_from_json(bad, "cfg"), Catch::StartsWith("cfg: "));
+  }
   CHECK_THROWS_WITH(config_from_json("{\"n_poses\": 20}", "cfg"), Catch::Contains("multiple of attention_window"));
 }
