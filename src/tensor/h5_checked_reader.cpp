@@ -20,14 +20,7 @@ namespace {
 
 thread_local std::string g_complaint;  // why the driver last refused a read
 
-// Our files hold a handful of string attributes; a file with more keeps its first ones checked.
-constexpr size_t kMaxHeapReferences = 4096;
 
-uint64_t decode_le(const uint8_t* p, unsigned n) {
-  uint64_t v = 0;
-  for (unsigned i = 0; i < n; ++i) v |= static_cast<uint64_t>(p[i]) << (8 * i);
-  return v;
-}
 
 // The driver's file: HDF5's public part first (HDF5 fills it in), then ours.
 struct CheckedFile {
@@ -50,10 +43,9 @@ struct CheckedFile {
   // header's start before the chunks it points to, and only then can a read be told apart
   // from a header's start.
   std::vector<HeaderChunkRef> continuations;
-  // The global heap collections checked so far (address -> object sizes by index) and the heap
-  // objects the attributes checked so far refer to: each reference is checked once both are known.
+  // The global heap collections checked so far: address -> object sizes by index. An attribute's
+  // references are checked against them when the attribute is (loading a collection not seen yet).
   std::map<uint64_t, std::vector<uint64_t>> heap_objects;
-  std::vector<HeapReference> heap_references;
 };
 
 // "" when the collection holds the object a value refers to at the size libhdf5 allocates for
@@ -155,7 +147,7 @@ std::string collection_problem_at(int fd, uint64_t eof, uint64_t addr, unsigned 
   uint8_t head[16] = {};
   if (addr >= eof || eof - addr < 8 + L || !read_fully(fd, head, 8 + L, addr) || std::memcmp(head, "GCOL", 4) != 0)
     return "where the file holds none";
-  const uint64_t size = decode_le(head + 8, L);
+  const uint64_t size = le_field(head + 8, L);
   if (size > eof - addr) return "which claims " + std::to_string(size) + " bytes, past the file's end";
   std::vector<uint8_t> bytes(static_cast<size_t>(std::max<uint64_t>(size, 8 + L)));
   std::memcpy(bytes.data(), head, 8 + L);
@@ -216,14 +208,13 @@ bool check_header_read(CheckedFile* f, haddr_t addr, const uint8_t* out, size_t 
     for (const HeaderChunkRef& k : f->continuations) known = known || k.address == c.address;
     if (!known) f->continuations.push_back(c);
   }
-  for (HeapReference& r : v.heap_references) {
+  for (const HeapReference& r : v.heap_references) {
     auto heap = f->heap_objects.find(r.collection);
     if (heap == f->heap_objects.end()) {
       if (!load_collection(f, r)) return false;
       heap = f->heap_objects.find(r.collection);
     }
     if (!check_heap_reference(r, heap->second)) return false;
-    if (f->heap_references.size() < kMaxHeapReferences) f->heap_references.push_back(std::move(r));
   }
   return true;
 }
@@ -255,7 +246,7 @@ herr_t checked_read(H5FD_t* file, H5FD_mem_t type, hid_t, haddr_t addr, size_t s
     collection_len = size;
     f->pending.clear();
     const unsigned L = f->sizes.lengths;
-    if (size >= 8 + L && decode_le(out + 8, L) > size) {  // the speculative first part
+    if (size >= 8 + L && le_field(out + 8, L) > size) {  // the speculative first part
       f->pending.assign(out, out + size);
       f->pending_end = addr + size;
       return 0;
@@ -275,8 +266,6 @@ herr_t checked_read(H5FD_t* file, H5FD_mem_t type, hid_t, haddr_t addr, size_t s
         "the global heap collection at byte " + std::to_string(collection_addr) + " is corrupt (" + problem + ")";
     return -1;
   }
-  for (const HeapReference& r : f->heap_references)
-    if (r.collection == collection_addr && !check_heap_reference(r, objects)) return -1;
   f->heap_objects[collection_addr] = std::move(objects);
   return 0;
 }
@@ -319,15 +308,15 @@ std::string global_heap_problem(const uint8_t* p, size_t len, unsigned L, std::v
   const size_t header = 8 + L, object_header = 8 + L;
   if (len < header) return "";  // HDF5 reads more before decoding
   if (p[4] != 1) return "";     // HDF5 refuses other versions itself
-  const uint64_t size = decode_le(p + 8, L);
+  const uint64_t size = le_field(p + 8, L);
   if (size < header) return "its size " + std::to_string(size) + " is smaller than its header";
   if (size > len) return "";  // the speculative first read; the full one is checked
   uint64_t at = header;
   while (at < size) {
     const uint64_t left = size - at;
     if (left < object_header) break;  // a tail too small for an object: free space
-    const unsigned index = static_cast<unsigned>(decode_le(p + at, 2));
-    const uint64_t object_size = decode_le(p + at + 8, L);
+    const unsigned index = static_cast<unsigned>(le_field(p + at, 2));
+    const uint64_t object_size = le_field(p + at + 8, L);
     uint64_t need;
     if (index > 0) {
       if (object_size > left - object_header)
@@ -381,24 +370,19 @@ std::string variable_length_values_problem(const std::string& filename, uint64_t
   if (!raw.empty() && !read_fully(file.fd, raw.data(), raw.size(), offset)) return "its values cannot be read";
   std::map<uint64_t, std::vector<uint64_t>> collections;
   for (uint64_t i = 0; i < count; ++i) {
-    const uint8_t* v = raw.data() + i * width;
     HeapReference r;
-    r.collection = decode_le(v + 4, sizes.offsets);
-    r.index = decode_le(v + 4 + sizes.offsets, 4);
-    const uint64_t length = decode_le(v, 4);
-    r.bytes = base_size != 0 && length > UINT64_MAX / base_size ? UINT64_MAX : length * base_size;
-    r.owner = "value " + std::to_string(i);
+    std::string problem = read_heap_reference(raw.data() + i * width, sizes, base_size, "value " + std::to_string(i), &r);
+    if (!problem.empty()) return problem;
     if (r.collection == 0) continue;  // the empty value
-    if (r.index == 0) return r.owner + " refers to object 0 of a global heap collection, its free space";
     auto c = collections.find(r.collection);
     if (c == collections.end()) {
       std::vector<uint64_t> objects;
-      const std::string problem = collection_problem_at(file.fd, eof, r.collection, sizes.lengths, &objects);
+      problem = collection_problem_at(file.fd, eof, r.collection, sizes.lengths, &objects);
       if (!problem.empty())
         return r.owner + " refers to the global heap collection at byte " + std::to_string(r.collection) + ", " + problem;
       c = collections.emplace(r.collection, std::move(objects)).first;
     }
-    std::string problem = heap_reference_problem(r, c->second);
+    problem = heap_reference_problem(r, c->second);
     if (!problem.empty()) return problem;
   }
   return "";

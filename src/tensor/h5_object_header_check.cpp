@@ -14,11 +14,7 @@ constexpr unsigned kMaxRank = 32;  // H5S_MAX_RANK
 constexpr unsigned kMessageDataspace = 0x0001, kMessageAttribute = 0x000C, kMessageContinuation = 0x0010;
 constexpr unsigned kMessageFlagShared = 0x02;
 
-uint64_t le(const uint8_t* p, unsigned n) {
-  uint64_t v = 0;
-  for (unsigned i = 0; i < n; ++i) v |= static_cast<uint64_t>(p[i]) << (8 * i);
-  return v;
-}
+uint64_t le(const uint8_t* p, unsigned n) { return le_field(p, n); }
 
 uint64_t align8(uint64_t n) { return (n + 7) & ~uint64_t{7}; }
 
@@ -136,14 +132,22 @@ std::string attribute_message_problem(const uint8_t* p, size_t len, H5FieldSizes
   // Each value: its length in base elements, then the global heap collection's address and the
   // object's index. Address 0 is the empty value.
   for (uint64_t i = 0; i < elements; ++i) {
-    const uint8_t* v = p + at + i * element_size;
-    const uint64_t count = le(v, 4), collection = le(v + 4, sizes.offsets), index = le(v + 4 + sizes.offsets, 4);
-    if (collection == 0) continue;
-    if (index == 0)
-      return "attribute '" + name + "': value " + std::to_string(i) +
-             " refers to object 0 of a global heap collection, its free space";
-    if (references) references->push_back({collection, index, times(count, base_size), "attribute '" + name + "'"});
+    HeapReference r;
+    problem = read_heap_reference(p + at + i * element_size, sizes, base_size, "attribute '" + name + "'", &r);
+    if (!problem.empty()) return problem;
+    if (references && r.collection != 0) references->push_back(std::move(r));
   }
+  return "";
+}
+
+std::string read_heap_reference(const uint8_t* value, H5FieldSizes sizes, uint64_t base_size, std::string owner,
+                                HeapReference* out) {
+  out->collection = le(value + 4, sizes.offsets);
+  out->index = le(value + 4 + sizes.offsets, 4);
+  out->bytes = times(le(value, 4), base_size);
+  out->owner = std::move(owner);
+  if (out->collection != 0 && out->index == 0)
+    return out->owner + " refers to object 0 of a global heap collection, its free space";
   return "";
 }
 

@@ -20,6 +20,13 @@
 
 DG_NAMESPACE_BEGIN
 
+// An n-byte little-endian unsigned field of the file format (n <= 8).
+inline uint64_t le_field(const uint8_t* p, unsigned n) {
+  uint64_t v = 0;
+  for (unsigned i = 0; i < n; ++i) v |= static_cast<uint64_t>(p[i]) << (8 * i);
+  return v;
+}
+
 // The superblock's field widths: "size of offsets" (addresses) and "size of lengths".
 struct H5FieldSizes {
   unsigned offsets = 8;
@@ -71,5 +78,11 @@ std::string dataspace_message_problem(const uint8_t* p, size_t len, H5FieldSizes
 // values refer to.
 std::string attribute_message_problem(const uint8_t* p, size_t len, H5FieldSizes sizes,
                                       std::vector<HeapReference>* references = nullptr);
+
+// One stored variable-length value (its length in elements of `base_size` bytes, a global heap
+// collection's address, an object index) as the reference libhdf5 will follow: "" and *out
+// (collection 0: the empty value, which refers to nothing), or what is wrong with it.
+std::string read_heap_reference(const uint8_t* value, H5FieldSizes sizes, uint64_t base_size, std::string owner,
+                                HeapReference* out);
 
 DG_NAMESPACE_END
