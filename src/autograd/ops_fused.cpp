@@ -1,5 +1,7 @@
 #include "autograd/ops_fused.hpp"
 
+#include <algorithm>
+
 #include "autograd/autocast.hpp"
 #include "tensor/broadcast.hpp"
 #include "tensor/activations.hpp"
@@ -8,6 +10,7 @@
 #include "tensor/gemm_bf16.hpp"
 #include "tensor/linear_bf16.hpp"
 #include "tensor/linear_forward.hpp"
+#include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -66,14 +69,11 @@ Var linear_dropout_add_layer_norm(const Var& x, const Var& in, const Var& weight
   const Tensor& I = in.value();
   const Tensor& W = weight.value();
   check_residual_linear("linear_dropout_add_layer_norm", X, I, weight, bias, ln_weight, ln_bias);
-  const int64_t C = X.dim(-1), rows = X.numel() / C, K = I.dim(-1);
+  const int64_t C = X.dim(-1), rows = X.numel() / C;
   const DropoutMask mask = DropoutMask::draw(gen, p, training, rows * C);
   Tensor a = Tensor::empty(Shape{rows, C});  // (rows, C) the projection, not kept
   const Precision precision = autocast_precision();  // of this op's three products
-  // bf16 (autocast): the weight rounded once per step, the gradient once for both products.
-  const bool rounded_once = linear_bf16_applies(precision, W, rows);
-  if (rounded_once) linear_bf16_forward(rows, I.data(), W, bias.value().data(), a.data());
-  else linear_forward(rows, I.data(), W, bias.value().data(), a.data(), precision);
+  linear_forward(rows, I.data(), W, bias.value().data(), a.data(), precision);
   Tensor y = Tensor::empty(X.shape(), "layer_norm");  // (rows, C)
   const ResidualNorm norm(X, a.data(), mask, ln_weight, ln_bias, eps, y.data());
   a = Tensor();
@@ -82,24 +82,12 @@ Var linear_dropout_add_layer_norm(const Var& x, const Var& in, const Var& weight
   return record(y, "linear_dropout_add_layer_norm", {&x, &in, &weight, &bias, &ln_weight, &ln_bias},
                 [=](const BackwardContext& c) {
                   const ResidualNorm::Grads g = norm.backward(c.grad_output());
-                  if (rounded_once) {
-                    Tensor din = c.wants(1) ? Tensor::empty(in_shape) : Tensor();  // (rows, K) = da · W
-                    Tensor dw = c.wants(2) ? Tensor::empty(vw.shape()) : Tensor();  // (C, K) = daᵀ · in
-                    linear_bf16_backward(rows, g.df.data(), vw, vi.data(), c.wants(1) ? din.data() : nullptr,
-                                         c.wants(2) ? dw.data() : nullptr);
-                    if (c.wants(1)) c.add(1, din);
-                    if (c.wants(2)) c.add(2, dw);
-                  }
-                  if (!rounded_once && c.wants(1)) {
-                    Tensor din = Tensor::empty(in_shape);  // (rows, K) = da · W
-                    gemm_in(precision, false, false, rows, K, C, g.df.data(), vw.data(), 0, din.data());
-                    c.add(1, din);
-                  }
-                  if (!rounded_once && c.wants(2)) {
-                    Tensor dw = Tensor::empty(vw.shape());  // (C, K) = daᵀ · in
-                    gemm_in(precision, true, false, C, K, rows, g.df.data(), vi.data(), 0, dw.data());
-                    c.add(2, dw);
-                  }
+                  Tensor din = c.wants(1) ? Tensor::empty(in_shape) : Tensor();  // (rows, K) = da · W
+                  Tensor dw = c.wants(2) ? Tensor::empty(vw.shape()) : Tensor();  // (C, K) = daᵀ · in
+                  linear_backward(rows, g.df.data(), vw, vi.data(), c.wants(1) ? din.data() : nullptr,
+                                  c.wants(2) ? dw.data() : nullptr, precision);
+                  if (c.wants(1)) c.add(1, din);
+                  if (c.wants(2)) c.add(2, dw);
                   if (c.wants(3)) c.add(3, sum_to_shape(g.df, Shape{C}));
                   if (c.wants(4)) c.add(4, g.dln_weight);
                   if (c.wants(5)) c.add(5, g.dln_bias);
@@ -107,65 +95,101 @@ Var linear_dropout_add_layer_norm(const Var& x, const Var& in, const Var& weight
                 });
 }
 
-Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const Var& bias, const Var& ln_weight,
-                          const Var& ln_bias, double p_in, double p_out, bool training, Generator& gen, double eps) {
+namespace {
+// h's bf16 bits kept in a Tensor's storage (counted, named, from the block cache like any
+// activation): n uint16 values in ⌈2n / sizeof(real)⌉ elements, only ever read as uint16.
+Tensor bf16_bits_tensor(int64_t n, const char* name) {
+  return Tensor::empty(Shape{(2 * n + int64_t(sizeof(real)) - 1) / int64_t(sizeof(real))}, name);
+}
+uint16_t* bits_of(Tensor& t) { return reinterpret_cast<uint16_t*>(t.data()); }
+const uint16_t* bits_of(const Tensor& t) { return reinterpret_cast<const uint16_t*>(t.data()); }
+
+constexpr int64_t kRoundBlock = int64_t{1} << 14;  // values per task: a block stays in L1/L2
+
+// h (n,) -> its bf16 bits, and h overwritten with their values (what GELU reads).
+void round_keeping_bits(real* h, uint16_t* bits, int64_t n) {
+  parallel_for((n + kRoundBlock - 1) / kRoundBlock, 2 * kRoundBlock, [&](int64_t b0, int64_t b1) {
+    for (int64_t b = b0; b < b1; ++b) {
+      const int64_t s = b * kRoundBlock, len = std::min(kRoundBlock, n - s);
+      gemm_bf16_kernel::to_bf16(h + s, bits + s, len);
+      for (int64_t i = s; i < s + len; ++i) h[i] = bf16_value(bits[i]);
+    }
+  });
+}
+
+// bits (n,) -> their values.
+void expand_bits(const uint16_t* bits, real* h, int64_t n) {
+  parallel_for((n + kRoundBlock - 1) / kRoundBlock, kRoundBlock, [&](int64_t b0, int64_t b1) {
+    for (int64_t i = b0 * kRoundBlock, e = std::min(n, b1 * kRoundBlock); i < e; ++i) h[i] = bf16_value(bits[i]);
+  });
+}
+}  // namespace
+
+Var feed_forward_block(const Var& x, const Var& w1, const Var& b1, const Var& w2, const Var& b2, const Var& ln_weight,
+                       const Var& ln_bias, double p_in, double p_out, bool training, Generator& gen, double eps) {
   const Tensor& X = x.value();
+  const Tensor& W1 = w1.value();
+  const Tensor& W2 = w2.value();
+  DG_CHECK(X.ndim() >= 1 && W1.ndim() == 2 && W1.dim(1) == X.dim(-1) && b1.shape() == Shape{W1.dim(0)},
+           "feed_forward_block: ", X.describe(), " · ", W1.describe(), "ᵀ + ", b1.value().describe(), " does not fit");
+  const int64_t C = X.dim(-1), rows = X.numel() / C, F = W1.dim(0);
+  Tensor h = Tensor::empty(Shape{rows, F}, "ffn.h");  // (rows, F) = x · w1ᵀ + b1
   // Its shape follows linear_dropout_add_layer_norm's; what they share is check_residual_linear and ResidualNorm.
-  const Tensor& H = h.value();
-  const Tensor& W = weight.value();
-  check_residual_linear("feed_forward_residual", X, H, weight, bias, ln_weight, ln_bias);
-  const int64_t C = X.dim(-1), rows = X.numel() / C, F = H.dim(-1);
+  check_residual_linear("feed_forward_block", X, h, w2, b2, ln_weight, ln_bias);
   const DropoutMask mask_in = DropoutMask::draw(gen, p_in, training, rows * F);
   const DropoutMask mask_out = DropoutMask::draw(gen, p_out, training, rows * C);
-  Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) not kept: recomputed in the backward pass
-  gelu_forward(H.data(), act.data(), rows * F, mask_in);
+  const Precision precision = autocast_precision();  // of this op's six products
+  linear_forward(rows, X.data(), W1, b1.value().data(), h.data(), precision);
+  // Under autocast bf16 h is kept as bf16 bits, and the float32 h is only a temporary.
+  const bool h_bf16 = linear_bf16_applies(precision, W1, rows);
+  Tensor h_bits = h_bf16 ? bf16_bits_tensor(rows * F, "ffn.h.bf16") : Tensor();  // (rows, F) uint16
+  if (h_bf16) round_keeping_bits(h.data(), bits_of(h_bits), rows * F);
+  Tensor act = h_bf16 ? h : Tensor::empty(Shape{rows, F});  // (rows, F) not kept: recomputed in the backward pass
+  gelu_forward(h.data(), act.data(), rows * F, mask_in);   // in place over the temporary h under bf16
   Tensor f = Tensor::empty(Shape{rows, C});  // (rows, C) not kept
-  const Precision precision = autocast_precision();  // of this op's three products
-  // bf16 (autocast): the weight rounded once per step, the gradient once for both products.
-  const bool rounded_once = linear_bf16_applies(precision, W, rows);
-  if (rounded_once) linear_bf16_forward(rows, act.data(), W, bias.value().data(), f.data());
-  else linear_forward(rows, act.data(), W, bias.value().data(), f.data(), precision);
+  linear_forward(rows, act.data(), W2, b2.value().data(), f.data(), precision);
   act = Tensor();
+  const Tensor kept_h = h_bf16 ? Tensor() : h;  // (rows, F) float32 h, or h_bits
+  h = Tensor();
   Tensor y = Tensor::empty(X.shape(), "layer_norm");  // (rows, C)
   const ResidualNorm norm(X, f.data(), mask_out, ln_weight, ln_bias, eps, y.data());
   f = Tensor();
-  Tensor vh = H, vw = W;
-  return record(y, "feed_forward_residual", {&x, &h, &weight, &bias, &ln_weight, &ln_bias},
+  const Shape x_shape = X.shape();
+  Tensor vx = X, vw1 = W1, vw2 = W2;
+  return record(y, "feed_forward_block", {&x, &w1, &b1, &w2, &b2, &ln_weight, &ln_bias},
                 [=](const BackwardContext& c) {
                   const ResidualNorm::Grads g = norm.backward(c.grad_output());
                   if (c.wants(0)) c.add(0, g.dx);
-                  if (c.wants(4)) c.add(4, g.dln_weight);
-                  if (c.wants(5)) c.add(5, g.dln_bias);
-                  if (c.wants(3)) c.add(3, sum_to_shape(g.df, Shape{C}));
-                  if (rounded_once && (c.wants(1) || c.wants(2))) {
-                    Tensor act = c.wants(2) ? Tensor::empty(Shape{rows, F}) : Tensor();  // (rows, F) recomputed
-                    if (c.wants(2)) gelu_forward(vh.data(), act.data(), rows * F, mask_in);
-                    Tensor dw = c.wants(2) ? Tensor::empty(vw.shape()) : Tensor();  // (C, F) = dfᵀ · act
-                    Tensor dact = c.wants(1) ? Tensor::empty(Shape{rows, F}) : Tensor();  // (rows, F) = df · W
-                    linear_bf16_backward(rows, g.df.data(), vw, c.wants(2) ? act.data() : nullptr,
-                                         c.wants(1) ? dact.data() : nullptr, c.wants(2) ? dw.data() : nullptr);
-                    act = Tensor();
-                    if (c.wants(2)) c.add(2, dw);
-                    if (c.wants(1)) {
-                      Tensor dh = Tensor::empty(vh.shape());
-                      gelu_backward(vh.data(), dact.data(), dh.data(), rows * F, mask_in);
-                      c.add(1, dh);
-                    }
+                  if (c.wants(5)) c.add(5, g.dln_weight);
+                  if (c.wants(6)) c.add(6, g.dln_bias);
+                  if (c.wants(4)) c.add(4, sum_to_shape(g.df, Shape{C}));
+                  const bool wants_dh = c.wants(0) || c.wants(1) || c.wants(2);
+                  if (!c.wants(3) && !wants_dh) return;
+                  Tensor hf = kept_h;  // (rows, F) h as GELU read it
+                  if (h_bf16) {
+                    hf = Tensor::empty(Shape{rows, F});
+                    expand_bits(bits_of(h_bits), hf.data(), rows * F);
                   }
-                  if (!rounded_once && c.wants(2)) {
+                  if (c.wants(3)) {
                     Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) recomputed
-                    gelu_forward(vh.data(), act.data(), rows * F, mask_in);
-                    Tensor dw = Tensor::empty(vw.shape());  // (C, F) = dfᵀ · act
-                    gemm_in(precision, true, false, C, F, rows, g.df.data(), act.data(), 0, dw.data());
-                    c.add(2, dw);
+                    gelu_forward(hf.data(), act.data(), rows * F, mask_in);
+                    Tensor dw2 = Tensor::empty(vw2.shape());  // (C, F) = dfᵀ · act
+                    linear_backward(rows, g.df.data(), vw2, act.data(), nullptr, dw2.data(), precision);
+                    c.add(3, dw2);
                   }
-                  if (!rounded_once && c.wants(1)) {
-                    Tensor dact = Tensor::empty(Shape{rows, F});  // (rows, F) = df · W
-                    gemm_in(precision, false, false, rows, F, C, g.df.data(), vw.data(), 0, dact.data());
-                    Tensor dh = Tensor::empty(vh.shape());
-                    gelu_backward(vh.data(), dact.data(), dh.data(), rows * F, mask_in);
-                    c.add(1, dh);
-                  }
+                  if (!wants_dh) return;
+                  // (rows, F) = (df · w2) ⊙ GELU'(h) ⊙ mask_in, the GELU step in place
+                  Tensor dh = Tensor::empty(Shape{rows, F});
+                  linear_backward(rows, g.df.data(), vw2, nullptr, dh.data(), nullptr, precision);
+                  gelu_backward(hf.data(), dh.data(), dh.data(), rows * F, mask_in);
+                  hf = Tensor();
+                  if (c.wants(2)) c.add(2, sum_to_shape(dh, Shape{F}));
+                  Tensor dx = c.wants(0) ? Tensor::empty(x_shape) : Tensor();     // (rows, C) = dh · w1
+                  Tensor dw1 = c.wants(1) ? Tensor::empty(vw1.shape()) : Tensor();  // (F, C) = dhᵀ · x
+                  linear_backward(rows, dh.data(), vw1, vx.data(), c.wants(0) ? dx.data() : nullptr,
+                                  c.wants(1) ? dw1.data() : nullptr, precision);
+                  if (c.wants(1)) c.add(1, dw1);
+                  if (c.wants(0)) c.add(0, dx);
                 });
 }
 

@@ -13,13 +13,16 @@ Var linear_dropout_add_layer_norm(const Var& x, const Var& in, const Var& weight
                                   const Var& ln_weight, const Var& ln_bias, double p, bool training, Generator& gen,
                                   double eps = 1e-5);
 
-// The second half of the feed-forward block with its residual:
-//   LayerNorm(x + dropout_out(linear(dropout_in(GELU_erf(h)), weight, bias)))
-// Keeps only h, the residual sum and the row statistics; the activation and the projection
-// are temporaries (the activation is recomputed in the backward pass).
-//   x (..., C), h (..., F), weight (C, F), bias (C,), ln_weight, ln_bias (C,) -> (..., C)
-Var feed_forward_residual(const Var& x, const Var& h, const Var& weight, const Var& bias, const Var& ln_weight,
-                          const Var& ln_bias, double p_in, double p_out, bool training, Generator& gen,
-                          double eps = 1e-5);
+// The feed-forward block of a post-norm encoder layer with its residual:
+//   LayerNorm(x + dropout_out(linear(dropout_in(GELU_erf(linear(x, w1, b1))), w2, b2)))
+// Keeps h = linear(x, w1, b1), the residual sum and the row statistics (x is the graph's); the
+// activation and the projection are temporaries (the activation is recomputed in the backward
+// pass). Under autocast bf16 (autograd/autocast.hpp) h is kept in bf16, as torch.autocast keeps
+// the output of a bf16 product: GELU reads h rounded to bf16 in both passes, and the largest
+// activation of the layer takes half the bytes (rows · F · 2).
+//   x (..., C), w1 (F, C), b1 (F,), w2 (C, F), b2 (C,), ln_weight, ln_bias (C,) -> (..., C)
+Var feed_forward_block(const Var& x, const Var& w1, const Var& b1, const Var& w2, const Var& b2, const Var& ln_weight,
+                       const Var& ln_bias, double p_in, double p_out, bool training, Generator& gen,
+                       double eps = 1e-5);
 
 DG_NAMESPACE_END

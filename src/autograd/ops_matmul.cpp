@@ -95,33 +95,19 @@ Var linear(const Var& x, const Var& weight, const Var& bias) {
   //   out (rows, out) = X (rows, in) · Wᵀ (in, out) + bias
   const Precision precision = autocast_precision();  // of this op's three products
   const real* b = has_bias ? bias.value().data() : nullptr;
-  // bf16 (autocast): the weight rounded once per step, the gradient once for dX and dW.
-  const bool rounded_once = linear_bf16_applies(precision, W, rows);
-  if (rounded_once) linear_bf16_forward(rows, X.data(), W, b, out.data());
-  else linear_forward(rows, X.data(), W, b, out.data(), precision);
+  linear_forward(rows, X.data(), W, b, out.data(), precision);
   const Shape x_shape = X.shape();
   Tensor vx = X, vw = W;
   std::vector<Var> inputs{x, weight};
   if (has_bias) inputs.push_back(bias);
   return record(out, "linear", inputs, [=](const BackwardContext& c) {
     const Tensor& g = c.grad_output();  // (rows, out)
-    if (rounded_once) {
-      Tensor dx = c.wants(0) ? Tensor::empty(x_shape) : Tensor(), dw = c.wants(1) ? Tensor::empty(vw.shape()) : Tensor();
-      linear_bf16_backward(rows, g.data(), vw, vx.data(), c.wants(0) ? dx.data() : nullptr,
-                           c.wants(1) ? dw.data() : nullptr);
-      if (c.wants(0)) c.add(0, dx);
-      if (c.wants(1)) c.add(1, dw);
-    }
-    if (!rounded_once && c.wants(0)) {
-      Tensor dx = Tensor::empty(x_shape);
-      gemm_in(precision, false, false, rows, in, outf, g.data(), vw.data(), 0, dx.data());  // g · W
-      c.add(0, dx);
-    }
-    if (!rounded_once && c.wants(1)) {
-      Tensor dw = Tensor::empty(vw.shape());
-      gemm_in(precision, true, false, outf, in, rows, g.data(), vx.data(), 0, dw.data());  // gᵀ · X
-      c.add(1, dw);
-    }
+    Tensor dx = c.wants(0) ? Tensor::empty(x_shape) : Tensor();      // (rows, in) = g · W
+    Tensor dw = c.wants(1) ? Tensor::empty(vw.shape()) : Tensor();  // (out, in) = gᵀ · X
+    linear_backward(rows, g.data(), vw, vx.data(), c.wants(0) ? dx.data() : nullptr, c.wants(1) ? dw.data() : nullptr,
+                    precision);
+    if (c.wants(0)) c.add(0, dx);
+    if (c.wants(1)) c.add(1, dw);
     if (has_bias && c.wants(2)) c.add(2, sum_to_shape(g.reshape(Shape{rows, outf}), Shape{outf}));
   });
 }

@@ -52,9 +52,8 @@ Var TransformerEncoderLayer::forward(const Var& x, Generator& gen) const {
   Var heads = self_attn.attend(x, gen);  // (B, L, C) before out_proj
   Var s = linear_dropout_add_layer_norm(x, heads, self_attn.out_proj.weight, self_attn.out_proj.bias, norm1.weight,
                                         norm1.bias, dropout1.p(), t, gen);  // (B, L, C)
-  Var h = linear1.forward(s);  // (B, L, F)
-  return feed_forward_residual(s, h, linear2.weight, linear2.bias, norm2.weight, norm2.bias, dropout.p(),
-                               dropout2.p(), t, gen);  // (B, L, C)
+  return feed_forward_block(s, linear1.weight, linear1.bias, linear2.weight, linear2.bias, norm2.weight, norm2.bias,
+                            dropout.p(), dropout2.p(), t, gen);  // (B, L, C)
 }
 
 bool TransformerEncoderLayer::inference_weights(EncoderLayerWeights& w) const {

@@ -162,9 +162,12 @@ DG_BF16 void pack_slice_of_float_rows(const real* W, int64_t N, int64_t sk, int6
 
 // Where the loop reads op(A): float32, op(A)[i][k] = f[i·sr + k·sk], rounded block by block as
 // the loop reaches it.
+// Or bf16 pairs rounded before the call: pair (i, kp) at pairs + 2·(i·prs + kp·pps).
 struct ASource {
   const real* f = nullptr;
   int64_t sr = 0, sk = 0;
+  const uint16_t* pairs = nullptr;
+  int64_t prs = 0, pps = 0;
 };
 
 // Where it reads B: packed panels (PackedMatrix), or float32 B (K, N) row-major with rows ldb
@@ -189,7 +192,7 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
     // block rows × kkp, every pair written before it is read. Kept per thread and never zeroed:
     // a fresh zero-filled vector here (up to 196 KB) cost 2% of a batch-1 bf16 forward in memset.
     thread_local std::vector<uint16_t> scratch;
-    scratch.resize(std::max(scratch.size(), static_cast<size_t>(kBlockTiles * kTileRows * depth)));
+    if (!a.pairs) scratch.resize(std::max(scratch.size(), static_cast<size_t>(kBlockTiles * kTileRows * depth)));
     uint16_t* const pairs_bf16 = scratch.data();
     // (p1 − p0, kkp / 2, kPanelCols, 2), 64-byte aligned
     const PanelBuffer b_slice(b.f ? (p1 - p0) * depth * kPanelCols * int64_t(sizeof(uint16_t)) : 0);
@@ -200,8 +203,9 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
         const int64_t tb1 = std::min(t1, tb0 + kBlockTiles);
         const int64_t r0 = tb0 * kTileRows, r1 = std::min(M, tb1 * kTileRows);
         const uint16_t* block = pairs_bf16;  // the block's rows: pair (r, kp) at 2·(r·rs + kp·ps)
-        int64_t rs = 0, ps = 0;
-        convert_rows(a.f, a.sr, a.sk, r0, r1 - r0, k0, kk, pairs_bf16, rs, ps);
+        int64_t rs = a.prs, ps = a.pps;
+        if (a.pairs) block = a.pairs + 2 * (r0 * rs + k0 / 2 * ps);
+        else convert_rows(a.f, a.sr, a.sk, r0, r1 - r0, k0, kk, pairs_bf16, rs, ps);
         for (int64_t p = p0; p < p1; ++p) {
           const int64_t j0 = p * kPanelCols;
           const int cols = static_cast<int>(std::min<int64_t>(kPanelCols, N - j0));
@@ -221,6 +225,15 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
 }  // namespace
 
 void to_bf16(const real* x, uint16_t* out, int64_t n) { convert(x, out, n); }
+
+void pair_rows(const real* A, int64_t K, int64_t M, uint16_t* out) {
+  constexpr int64_t kPairsPerTask = 16;
+  const int64_t pairs = (K + 1) / 2;
+  parallel_for((pairs + kPairsPerTask - 1) / kPairsPerTask, kPairsPerTask * 2 * M, [&](int64_t t0, int64_t t1) {
+    const int64_t k0 = 2 * kPairsPerTask * t0, k1 = std::min(K, 2 * kPairsPerTask * t1);
+    pairs_of_rows(A, M, 0, M, k0, k1 - k0, out + 2 * (k0 / 2) * M);
+  });
+}
 
 void pack_panels(const real* W, int64_t N, int64_t K, int64_t sn, int64_t sk, uint16_t* out) {
   const int64_t pairs = (K + 1) / 2, panel_count = (N + kPanelCols - 1) / kPanelCols;
@@ -267,8 +280,21 @@ void run_blocked_streamed(int64_t M, int64_t N, int64_t K, const real* A, int64_
   run(M, N, K, a, b, nullptr, false, C, ldc);
 }
 
+void run_blocked_streamed_pairs(int64_t M, int64_t N, int64_t K, const uint16_t* a_pairs, const real* B, int64_t ldb,
+                                real* C, int64_t ldc) {
+  ASource a;
+  a.pairs = a_pairs, a.prs = 1, a.pps = M;
+  BSource b;
+  b.f = B, b.ldb = ldb;
+  run(M, N, K, a, b, nullptr, false, C, ldc);
+}
+
 #else   // real = double: bf16_supported() is false, nothing calls these
 void to_bf16(const real*, uint16_t*, int64_t) { DG_FAIL("bf16 conversion is built for float32 only"); }
+void pair_rows(const real*, int64_t, int64_t, uint16_t*) { DG_FAIL("bf16 conversion is built for float32 only"); }
+void run_blocked_streamed_pairs(int64_t, int64_t, int64_t, const uint16_t*, const real*, int64_t, real*, int64_t) {
+  DG_FAIL("the bf16 GEMM is built for float32 only");
+}
 void pack_panels(const real*, int64_t, int64_t, int64_t, int64_t, uint16_t*) {
   DG_FAIL("bf16 packing is built for float32 only");
 }
@@ -298,7 +324,11 @@ void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
 
 void gemm_bf16_streamed(bool ta, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real* C) {
   DG_CHECK(bf16_supported(), "gemm_bf16_streamed: ", precision_fallback_note(Precision::BF16));
-  gemm_bf16_kernel::run_blocked_streamed(M, N, K, A, ta ? 1 : K, ta ? M : 1, B, N, C, N);
+  if (!ta) return gemm_bf16_kernel::run_blocked_streamed(M, N, K, A, K, 1, B, N, C, N);
+  // Aᵀ: its pairs (⌈K/2⌉, M, 2) are rounded once for the whole team, not by each thread for its
+  // panels (the loop splits the panels of B), and read in place by the tiles.
+  const gemm_bf16_kernel::PanelPairs pairs(A, K, M);
+  gemm_bf16_kernel::run_blocked_streamed_pairs(M, N, K, pairs.data(), B, N, C, N);
 }
 
 void gemm_in(Precision precision, bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B,

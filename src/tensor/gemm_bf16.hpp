@@ -38,8 +38,29 @@ void run_blocked(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int
 void run_blocked_streamed(int64_t M, int64_t N, int64_t K, const real* A, int64_t sr, int64_t sk, const real* B,
                           int64_t ldb, real* C, int64_t ldc);
 
+// The same with op(A) given as bf16 pairs rounded before the call, pair (i, kp) = (op(A)[i][2kp],
+// op(A)[i][2kp + 1]) at a_pairs + 2·(kp·M + i): pair_rows()'s layout of Aᵀ.
+void run_blocked_streamed_pairs(int64_t M, int64_t N, int64_t K, const uint16_t* a_pairs, const real* B, int64_t ldb,
+                                real* C, int64_t ldc);
+
 // x (n,) -> bf16 (n,), round to nearest even, vectorised; equal to bf16_bits() element by element.
 void to_bf16(const real* x, uint16_t* out, int64_t n);
+// A (K, M) row-major -> the pairs of its rows (⌈K/2⌉, M, 2): out[2·(kp·M + i) + h] =
+// bf16(A[2kp + h][i]), the odd K's last half zero. On the team.
+void pair_rows(const real* A, int64_t K, int64_t M, uint16_t* out);
+
+// pair_rows() of A (K, M) in a buffer of its own (the block cache's from 1 MiB).
+class PanelPairs {
+ public:
+  PanelPairs(const real* A, int64_t K, int64_t M)
+      : buffer_((K + 1) / 2 * M * 2 * int64_t(sizeof(uint16_t))) {
+    pair_rows(A, K, M, buffer_.as<uint16_t>());
+  }
+  const uint16_t* data() const { return buffer_.as<uint16_t>(); }
+
+ private:
+  PanelBuffer buffer_;  // (⌈K/2⌉, M, 2)
+};
 // The (N, K) matrix with element (j, k) at W[j·sn + k·sk] -> its bf16 panels (the layout above),
 // (⌈N/kPanelCols⌉, ⌈K/2⌉, kPanelCols, 2), every padding value zero.
 void pack_panels(const real* W, int64_t N, int64_t K, int64_t sn, int64_t sk, uint16_t* out);
@@ -52,8 +73,11 @@ void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
 void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real beta,
                    real* C);
 // C (M, N) = op(A) · B, op(A) = A (M, K), or Aᵀ with A (K, M) when ta, B (K, N) row-major, all
-// float32, with no bf16 copy of either: each is rounded as the loop reaches it (the weight
-// gradient gᵀ · X of mixed-precision training, whose operands are the largest of a step).
+// float32 (the weight gradient gᵀ · X of mixed-precision training, whose operands are the
+// largest of a step). B is never copied: each thread rounds the slices of its own panels as the
+// loop reaches them. A is rounded row block by row block as the loop reaches it, or, for Aᵀ,
+// once into its pairs (pair_rows, K · M · 2 bytes for the call) that every thread reads: the
+// loop splits B's panels, so each thread would otherwise round all of Aᵀ, and in strided order.
 // Equal bit for bit to gemm_bf16() on the same operands.
 void gemm_bf16_streamed(bool ta, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real* C);
 // gemm() in float32, gemm_bf16() in bf16 where the CPU has it (effective_precision()).

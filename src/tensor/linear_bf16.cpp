@@ -10,16 +10,9 @@ bool linear_bf16_applies(Precision precision, const Tensor& W, int64_t rows) {
          W.dim(0) > 0 && W.dim(1) > 0;
 }
 
-void linear_bf16_forward(int64_t rows, const real* X, const Tensor& W, const real* bias, real* out) {
-  // X's rows are rounded as the loop reaches them, each by the one thread that owns them. The
-  // weight's pack lives for this call only: a training step runs each Linear's forward once,
-  // so a pack cached beside the weight would be used no more, only held.
-  gemm_packed(rows, X, W.dim(1), PackedMatrix(W.data(), W.dim(0), W.dim(1), Precision::BF16), bias, out, W.dim(0));
-}
-
 void linear_bf16_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw) {
   const int64_t N = W.dim(0), K = W.dim(1);
-  // g is rounded by each product as its loop reaches it, W packed for dX's call only.
+  // W packed for dX's call only; g rounded by dX's loop, and once into gᵀ's pairs for dW.
   if (dx) gemm_bf16(false, false, rows, K, N, g, W.data(), 0, dx);  // g (rows, N) · W (N, K)
   if (dw) gemm_bf16_streamed(true, N, K, rows, g, X, dw);            // gᵀ (N, rows) · X (rows, K)
 }

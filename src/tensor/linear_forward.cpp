@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "tensor/gemm_bf16.hpp"
+#include "tensor/linear_bf16.hpp"
 #include "tensor/packed_gemm.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -23,6 +25,14 @@ void linear_forward(int64_t rows, const real* X, const Tensor& W, const real* bi
   }
   // Unpacked (training): pack for this call only, as any GEMM of x · Wᵀ has to.
   gemm_packed(rows, X, K, PackedMatrix(W.data(), N, K, precision), bias, out, N);
+}
+
+void linear_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw,
+                     Precision precision) {
+  if (linear_bf16_applies(precision, W, rows)) return linear_bf16_backward(rows, g, W, X, dx, dw);
+  const int64_t N = W.dim(0), K = W.dim(1);
+  if (dx) gemm_in(precision, false, false, rows, K, N, g, W.data(), 0, dx);  // g (rows, N) · W (N, K)
+  if (dw) gemm_in(precision, true, false, N, K, rows, g, X, 0, dw);          // gᵀ (N, rows) · X (rows, K)
 }
 
 DG_NAMESPACE_END

@@ -1,4 +1,4 @@
-// The forward product of a Linear layer over plain rows, with the bias fused into the kernel:
+// The products of a Linear layer over plain rows. The forward, with the bias fused into the kernel:
 //   out (rows, N) = X (rows, K) · Wᵀ + bias;  W (N, K), bias (N,) or nullptr.
 // Uses the weight's pack when it has one (Tensor::pack_for_gemm, the sampler's case), in the
 // pack's precision; any other weight is packed for this call, in `precision` (bf16 where the
@@ -12,5 +12,12 @@ DG_NAMESPACE_BEGIN
 
 void linear_forward(int64_t rows, const real* X, const Tensor& W, const real* bias, real* out,
                     Precision precision = Precision::Float32);
+
+// The backward products, each skipped when its output is nullptr:
+//   dx (rows, K) = g (rows, N) · W,   dw (N, K) = gᵀ · X (rows, K)
+// in `precision`: the mixed-precision trio of linear_bf16.hpp where it applies, gemm_in()
+// otherwise.
+void linear_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw,
+                     Precision precision = Precision::Float32);
 
 DG_NAMESPACE_END

@@ -1,6 +1,6 @@
 // The fused transformer-layer kernels (tensor/fused.hpp) against their references. The fused
 // ops' gradients by central differences are the linear_dropout_add_layer_norm and
-// feed_forward_residual rows of the op table (test_op_gradients.cpp).
+// feed_forward_block rows of the op table (test_op_gradients.cpp).
 #include <catch2/catch.hpp>
 #include <cmath>
 

@@ -121,10 +121,11 @@ std::vector<OpCase> op_table() {
          Generator g(11);
          return linear_dropout_add_layer_norm(v[0], v[1], v[2], v[3], v[4], v[5], 0.3, true, g);
        }},
-      {"feed_forward_residual", "dropouts 0.3 and 0.2", {{{2, 3, 6}}, {{2, 3, 10}, -3, 3}, {{6, 10}}, {{6}}, {{6}}, {{6}}},
+      {"feed_forward_block", "dropouts 0.3 and 0.2",
+       {{{2, 3, 6}}, {{10, 6}}, {{10}}, {{6, 10}}, {{6}}, {{6}}, {{6}}},
        [](const Vars& v) {
          Generator g(12);
-         return feed_forward_residual(v[0], v[1], v[2], v[3], v[4], v[5], 0.3, 0.2, true, g);
+         return feed_forward_block(v[0], v[1], v[2], v[3], v[4], v[5], v[6], 0.3, 0.2, true, g);
        }},
   };
   // matmul: 2-D, batched, and a shared right operand, with every transpose combination.

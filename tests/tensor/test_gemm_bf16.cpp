@@ -225,6 +225,26 @@ TEST_CASE("bf16 streamed gemm: both operands rounded in the loop equal gemm_bf16
   set_num_threads(saved);
 }
 
+TEST_CASE("bf16 pair_rows: the pairs of A's rows, rounded, the odd depth's last half zero, 1 and 2 threads") {
+  SKIP_WITHOUT_BF16();
+  const int saved = num_threads();
+  for (int threads : {1, 2}) {
+    set_num_threads(threads);
+    const int64_t K = 75, M = 37;  // odd depth; M not a multiple of 16 (masked lanes)
+    const Tensor A = random_normal({K, M}, 31);
+    std::vector<uint16_t> out((K + 1) / 2 * M * 2, 0xffff);
+    gemm_bf16_kernel::pair_rows(A.data(), K, M, out.data());
+    for (int64_t kp = 0; kp < (K + 1) / 2; ++kp)
+      for (int64_t i = 0; i < M; ++i)
+        for (int h = 0; h < 2; ++h) {
+          const int64_t k = 2 * kp + h;
+          const uint16_t want = k < K ? bf16_bits(A[k * M + i]) : 0;
+          REQUIRE(out[2 * (kp * M + i) + h] == want);
+        }
+  }
+  set_num_threads(saved);
+}
+
 TEST_CASE("bf16: precision names parse, and unknown ones are errors naming the option") {
   CHECK(parse_precision("float32", "--precision") == Precision::Float32);
   CHECK(parse_precision("bf16", "--precision") == Precision::BF16);
