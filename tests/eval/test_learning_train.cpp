@@ -62,8 +62,10 @@ std::vector<double> logged_losses(const std::string& run) {
 // The learning figures every trained model of this test must reach (dg-sample's defaults, i.e.
 // the checkpoint's recommended sampler settings). Measured (deterministic for this code and
 // seed), with the quick start's weight average, guidance 2 and 100 DDIM steps: float32 speech r
-// 0.42 against a control of 0.00, posture 0.61, all groups 0.64, FD 69; bf16 speech r 0.50
-// (control −0.03), posture 0.50, all groups 0.44; the classifier gives 0.83 on the recordings.
+// 0.42 against a control of 0.00, posture 0.61, all groups 0.64, FD 69; bf16 speech r 0.52
+// (control 0.01), posture 0.56, all groups 0.44, FD 66 (with the feed-forward block's hidden
+// activation kept in bf16; before, r 0.50, posture 0.50, all groups 0.44); the classifier gives
+// 0.83 on the recordings.
 // (With 50 DDIM steps: float32 r 0.40, posture 0.61, all 0.50; bf16 0.46, 0.53, 0.53. Before the
 // weight average: float32 r 0.30, posture 0.47, all 0.31; bf16 0.40, 0.64, 0.67.) An untrained model
 // gives speech r near its control and the emotions at chance (1/6; 36 samples, so one standard
@@ -104,7 +106,7 @@ TEST_CASE("bf16 training (train.precision: bf16) follows float32's loss curve an
   const std::string dir = dgtest::scratch_dir("learning_train_bf16_" + std::to_string(getpid()));
   const std::string dataset = dgtest::write_learning_dataset(dir, 16, 4);
   // The same run in both precisions (same seed: the same batches, draws and initial weights),
-  // first 300 steps: each 50-step mean loss of bf16 within 5 % of float32's. Measured: 1.5 % at
+  // first 300 steps: each 50-step mean loss of bf16 within 5 % of float32's. Measured: 1.6 % at
   // worst; after 1500 bf16 steps the figures in check_learned's comment.
   const std::vector<double> f32 = logged_losses(train_small(dir, dataset, "f32", 300, "float32"));
   const std::string run = train_small(dir, dataset, "bf16", 1500, "bf16");
