@@ -9,17 +9,25 @@
 DG_NAMESPACE_BEGIN
 
 namespace {
-// Sum of f(i) over [0, n) in fixed blocks: identical at any thread count.
+// Sum of f(i) over [0, n) in fixed blocks: identical at any thread count. Within a block, eight
+// running sums (i mod 8) added in a fixed tree: the compiler vectorises that without reordering
+// anything, where one running sum is a chain of dependent double additions (f must be free of
+// branches for it to vectorise; a branch on the data mispredicts half the time).
 template <class F>
 double blocked_sum(int64_t n, F&& f) {
-  constexpr int64_t kBlock = 4096;
+  constexpr int64_t kBlock = 4096, kLanes = 8;
   const int64_t blocks = (n + kBlock - 1) / kBlock;
   std::vector<double> part(blocks, 0.0);
   parallel_for(blocks, kBlock * 4, [&](int64_t b0, int64_t b1) {
     for (int64_t b = b0; b < b1; ++b) {
-      double acc = 0;
-      for (int64_t i = b * kBlock, e = std::min(n, (b + 1) * kBlock); i < e; ++i) acc += f(i);
-      part[b] = acc;
+      const int64_t s = b * kBlock, e = std::min(n, (b + 1) * kBlock);
+      double lane[kLanes] = {};
+      int64_t i = s;
+      for (; i + kLanes <= e; i += kLanes)
+        for (int64_t j = 0; j < kLanes; ++j) lane[j] += f(i + j);
+      double tail = 0;
+      for (; i < e; ++i) tail += f(i);
+      part[b] = ((lane[0] + lane[1]) + (lane[2] + lane[3])) + ((lane[4] + lane[5]) + (lane[6] + lane[7])) + tail;
     }
   });
   double s = 0;
@@ -29,9 +37,12 @@ double blocked_sum(int64_t n, F&& f) {
 }  // namespace
 
 double smooth_l1_forward(const real* pred, const real* target, int64_t n, double beta) {
-  const double s = blocked_sum(n, [&](int64_t i) {
+  const double half_over_beta = 0.5 / beta;
+  // 0.5 q²/β + (d − q) with q = min(d, β): 0.5 d²/β below β, d − 0.5β above, without a branch.
+  const double s = blocked_sum(n, [pred, target, beta, half_over_beta](int64_t i) {
     const double d = std::abs(static_cast<double>(pred[i]) - target[i]);
-    return d < beta ? 0.5 * d * d / beta : d - 0.5 * beta;
+    const double q = std::min(d, beta);
+    return q * q * half_over_beta + (d - q);
   });
   return s / static_cast<double>(n);
 }
@@ -48,7 +59,7 @@ void smooth_l1_backward(const real* pred, const real* target, int64_t n, double 
 }
 
 double mse_forward(const real* pred, const real* target, int64_t n) {
-  return blocked_sum(n, [&](int64_t i) {
+  return blocked_sum(n, [pred, target](int64_t i) {
            const double d = static_cast<double>(pred[i]) - target[i];
            return d * d;
          }) /

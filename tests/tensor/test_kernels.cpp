@@ -11,6 +11,7 @@
 #include "tensor/fused.hpp"
 #include "tensor/gemm.hpp"
 #include "tensor/layernorm.hpp"
+#include "tensor/losses.hpp"
 #include "tensor/reduce.hpp"
 #include "tensor/rng.hpp"
 #include "tensor/softmax.hpp"
@@ -169,4 +170,30 @@ TEST_CASE("kernels: reductions over an axis and over everything") {
   double total = 0;
   for (int64_t i = 0; i < x.numel(); ++i) total += x[i];
   CHECK(sum_all(x) == Approx(total).epsilon(1e-12));
+}
+
+TEST_CASE("kernels: smooth L1 and MSE losses equal the textbook sums, the same bits at 1 and 2 threads") {
+  // Past one block (4096) with a tail that is not a multiple of the eight running sums; half the
+  // differences below β, half above.
+  const int64_t n = 4096 * 3 + 13;
+  const Tensor p = dgtest::random_uniform(Shape{n}, 41, -2, 2), t = dgtest::random_uniform(Shape{n}, 42, -2, 2);
+  const double beta = 1.0;
+  double l1 = 0, l2 = 0;
+  for (int64_t i = 0; i < n; ++i) {
+    const double d = std::abs(double(p[i]) - t[i]);
+    l1 += d < beta ? 0.5 * d * d / beta : d - 0.5 * beta;
+    l2 += d * d;
+  }
+  const int saved = num_threads();
+  double at[2][2];
+  for (int threads : {1, 2}) {
+    set_num_threads(threads);
+    at[threads - 1][0] = smooth_l1_forward(p.data(), t.data(), n, beta);
+    at[threads - 1][1] = mse_forward(p.data(), t.data(), n);
+  }
+  set_num_threads(saved);
+  CHECK(at[0][0] == Approx(l1 / n).epsilon(1e-12));
+  CHECK(at[0][1] == Approx(l2 / n).epsilon(1e-12));
+  CHECK(at[0][0] == at[1][0]);
+  CHECK(at[0][1] == at[1][1]);
 }
