@@ -104,7 +104,14 @@ Tensor bf16_bits_tensor(int64_t n, const char* name) {
 uint16_t* bits_of(Tensor& t) { return reinterpret_cast<uint16_t*>(t.data()); }
 const uint16_t* bits_of(const Tensor& t) { return reinterpret_cast<const uint16_t*>(t.data()); }
 
-constexpr int64_t kRoundBlock = int64_t{1} << 14;  // values per task: a block stays in L1/L2
+constexpr int64_t kRoundBlock = int64_t{1} << 14;
+
+// y (n,) += x (n,)
+void add_in_place(real* y, const real* x, int64_t n) {
+  parallel_for(n, 1, [&](int64_t b, int64_t e) {
+    for (int64_t i = b; i < e; ++i) y[i] += x[i];
+  });
+}  // values per task: a block stays in L1/L2
 
 // h (n,) -> its bf16 bits, and h overwritten with their values (what GELU reads).
 void round_keeping_bits(real* h, uint16_t* bits, int64_t n) {
@@ -158,13 +165,15 @@ Var feed_forward_block(const Var& x, const Var& w1, const Var& b1, const Var& w2
   Tensor vx = X, vw1 = W1, vw2 = W2;
   return record(y, "feed_forward_block", {&x, &w1, &b1, &w2, &b2, &ln_weight, &ln_bias},
                 [=](const BackwardContext& c) {
-                  const ResidualNorm::Grads g = norm.backward(c.grad_output());
-                  if (c.wants(0)) c.add(0, g.dx);
+                  ResidualNorm::Grads g = norm.backward(c.grad_output());
                   if (c.wants(5)) c.add(5, g.dln_weight);
                   if (c.wants(6)) c.add(6, g.dln_bias);
                   if (c.wants(4)) c.add(4, sum_to_shape(g.df, Shape{C}));
                   const bool wants_dh = c.wants(0) || c.wants(1) || c.wants(2);
-                  if (!c.wants(3) && !wants_dh) return;
+                  if (!c.wants(3) && !wants_dh) {
+                    if (c.wants(0)) c.add(0, g.dx);
+                    return;
+                  }
                   Tensor hf = kept_h;  // (rows, F) h as GELU read it
                   if (h_bf16) {
                     hf = Tensor::empty(Shape{rows, F});
@@ -183,13 +192,20 @@ Var feed_forward_block(const Var& x, const Var& w1, const Var& b1, const Var& w2
                   linear_backward(rows, g.df.data(), vw2, nullptr, dh.data(), nullptr, precision);
                   gelu_backward(hf.data(), dh.data(), dh.data(), rows * F, mask_in);
                   hf = Tensor();
+                  g.df = Tensor();  // released before linear1's products, which are the block's largest
                   if (c.wants(2)) c.add(2, sum_to_shape(dh, Shape{F}));
                   Tensor dx = c.wants(0) ? Tensor::empty(x_shape) : Tensor();     // (rows, C) = dh · w1
                   Tensor dw1 = c.wants(1) ? Tensor::empty(vw1.shape()) : Tensor();  // (F, C) = dhᵀ · x
                   linear_backward(rows, dh.data(), vw1, vx.data(), c.wants(0) ? dx.data() : nullptr,
                                   c.wants(1) ? dw1.data() : nullptr, precision);
+                  dh = Tensor();
                   if (c.wants(1)) c.add(1, dw1);
-                  if (c.wants(0)) c.add(0, dx);
+                  if (!c.wants(0)) return;
+                  // x's two paths, the residual's and linear1's, summed here into dx: one buffer
+                  // where two contributions would take a third for their sum.
+                  add_in_place(dx.data(), g.dx.data(), rows * C);
+                  g.dx = Tensor();
+                  c.add(0, dx);
                 });
 }
 
