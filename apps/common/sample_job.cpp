@@ -79,12 +79,12 @@ std::string trained_wavlm(const SamplingModel& m) {
 
 // The WavLM file given with --wavlm, loaded once, checked against the checkpoint's record: a
 // missing or different file is an error naming both.
-const WavLM& checked_wavlm(const SamplingModel& m, const std::string& wavlm_path) {
+const WavLM& checked_wavlm(const SamplingModel& m, const std::string& wavlm_path, Precision precision) {
   DG_CHECK(m.wavlm_features() || m.audio_feature == "precomputed", m.path, " was trained on '", m.audio_feature,
            "' speech features, not WavLM's; --wavlm does not apply");
   DG_CHECK(std::filesystem::is_regular_file(wavlm_path), "--wavlm ", wavlm_path, ": no such file; ", m.path,
            " was trained on the features of ", trained_wavlm(m));
-  const WavLM& wavlm = cached_wavlm(wavlm_path);
+  const WavLM& wavlm = cached_wavlm(wavlm_path, precision);
   DG_CHECK(m.wavlm_sha256.empty() || m.wavlm_sha256 == wavlm.sha256(), m.path, " was trained on the features of ",
            trained_wavlm(m), ", but --wavlm ", wavlm_path, " has SHA-256 ", wavlm.sha256(),
            ": give the WavLM file the training set was built with");
@@ -98,8 +98,9 @@ const WavLM& checked_wavlm(const SamplingModel& m, const std::string& wavlm_path
 
 // A WavLM model's features from the sound file, computed here with the checked WavLM file:
 // whole file at 50 fps (wavlm_mode whole, or not recorded), or DSG's windows (dsg-windows).
-Speech wavlm_speech(const SamplingModel& m, const std::string& path, const std::string& wavlm_path) {
-  const WavLM& wavlm = checked_wavlm(m, wavlm_path);
+Speech wavlm_speech(const SamplingModel& m, const std::string& path, const std::string& wavlm_path,
+                    Precision precision) {
+  const WavLM& wavlm = checked_wavlm(m, wavlm_path, precision);
   SpeechInputOptions input;
   input.normalise_loudness = false;  // DSG's sample.py feeds WavLM the waveform as it is
   const Audio a = prepare_speech(path, input);
@@ -160,7 +161,7 @@ Speech read_speech(const SamplingModel& m, const std::string& path, const Sample
     sp.features = fps == kMotionFps ? src : precomputed_to_motion_rate(src, fps, kMotionFps, n, path);
     return sp;
   }
-  if (m.speech == SpeechSource::Precomputed && !s.wavlm.empty()) return wavlm_speech(m, path, s.wavlm);
+  if (m.speech == SpeechSource::Precomputed && !s.wavlm.empty()) return wavlm_speech(m, path, s.wavlm, s.precision);
   DG_CHECK(m.speech == SpeechSource::BuiltIn, m.path, " was trained on precomputed '", m.audio_feature,
            "' speech features (", A, "-d); pass them as .npy/.h5 with --audio instead of the sound file ", path,
            m.wavlm_features() ? ", or give --wavlm with " + trained_wavlm(m) + " to compute them" : std::string());
@@ -322,7 +323,7 @@ void check_job(const SamplingModel& m, const SampleJob& job, const SampleSetting
     DG_CHECK(!s.wavlm.empty(), m.path, " was trained on precomputed '", m.audio_feature, "' speech features (",
              m.config().audio_dim, "-d); pass them as .npy/.h5 with --audio instead of the sound file ", job.audio,
              m.wavlm_features() ? ", or give --wavlm with " + trained_wavlm(m) + " to compute them" : std::string());
-    checked_wavlm(m, s.wavlm);  // a missing or different WavLM file fails here, before any work
+    checked_wavlm(m, s.wavlm, s.precision);  // a missing or different WavLM file fails here, before any work
   }
   if (!job.words.empty()) DG_CHECK(std::filesystem::is_regular_file(job.words), job.words, ": no such word-timing file (--words)");
   if (m.config().has_text() && !job.words.empty())

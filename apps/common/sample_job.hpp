@@ -50,7 +50,7 @@ struct SampleSettings {
   std::string wavlm;           // WavLM .pt: turns a sound file into a WavLM model's speech features
   bool emotion_seed = true;    // clip 0 starts from the emotion's mean seed when the checkpoint has them; false: zeros
   bool progress = true;
-  Precision precision = Precision::Float32;  // --precision: the denoiser's Linear products
+  Precision precision = Precision::Float32;  // --precision: the denoiser's Linear products, and WavLM's (--wavlm)
   SettingsGiven given;         // what the command line set (the rest may come from the checkpoint)
 };
 

@@ -11,18 +11,20 @@
 
 namespace dg {
 
-std::unique_ptr<WavLM> load_wavlm_verbose(const std::string& path) {
-  auto m = WavLM::load(path);
-  std::fprintf(stderr, "%s: sha256 %s, %lld layers of %lld (%.0f MB)\n", path.c_str(), m->sha256().c_str(),
+std::unique_ptr<WavLM> load_wavlm_verbose(const std::string& path, Precision precision) {
+  const std::string fallback = precision_fallback_note(precision);
+  if (!fallback.empty()) std::fprintf(stderr, "%s: %s\n", path.c_str(), fallback.c_str());
+  auto m = WavLM::load(path, precision);
+  std::fprintf(stderr, "%s: sha256 %s, %lld layers of %lld (%.0f MB, %s)\n", path.c_str(), m->sha256().c_str(),
                static_cast<long long>(m->config().encoder_layers), static_cast<long long>(m->config().encoder_embed_dim),
-               double(m->weight_bytes()) / 1e6);
+               double(m->weight_bytes()) / 1e6, precision_name(m->precision()));
   return m;
 }
 
-const WavLM& cached_wavlm(const std::string& path) {
-  static std::map<std::string, std::unique_ptr<WavLM>> models;
-  auto& slot = models[path];
-  if (!slot) slot = load_wavlm_verbose(path);
+const WavLM& cached_wavlm(const std::string& path, Precision precision) {
+  static std::map<std::pair<std::string, Precision>, std::unique_ptr<WavLM>> models;
+  auto& slot = models[{path, effective_precision(precision)}];
+  if (!slot) slot = load_wavlm_verbose(path, precision);
   return *slot;
 }
 

@@ -18,12 +18,15 @@ enum class WavLMMode {
 WavLMMode parse_wavlm_mode(const std::string& name);
 const char* wavlm_mode_name(WavLMMode mode);
 
-// Loads the model and prints "WAVLM.pt: sha256 <hex>, <layers> layers of <dim> (<MB> MB)" to stderr.
-std::unique_ptr<WavLM> load_wavlm_verbose(const std::string& path);
+// Loads the model and prints "WAVLM.pt: sha256 <hex>, <layers> layers of <dim> (<MB> MB, <precision>)"
+// to stderr, after a note when bf16 was asked for on a CPU without it. precision: of the packed
+// products (WavLM's constructor): bf16 takes about 0.6x float32's time, its features within about
+// 1% RMS of float32's.
+std::unique_ptr<WavLM> load_wavlm_verbose(const std::string& path, Precision precision = Precision::Float32);
 
-// The model at `path`, loaded (verbosely) on first use and kept for the program's lifetime, so a
-// batch of sampling jobs loads WavLM once.
-const WavLM& cached_wavlm(const std::string& path);
+// The model at `path` in that precision, loaded (verbosely) on first use and kept for the
+// program's lifetime, so a batch of sampling jobs loads WavLM once.
+const WavLM& cached_wavlm(const std::string& path, Precision precision = Precision::Float32);
 
 // The features of one speech file; a dg::Error naming the file when it is too short.
 Tensor wavlm_speech_features(const WavLM& model, const std::string& speech, WavLMMode mode);

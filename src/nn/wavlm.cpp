@@ -230,8 +230,8 @@ int64_t wavlm_relative_bucket(int64_t relative, int64_t num_buckets, int64_t max
 namespace {
 using Pack = std::unique_ptr<PackedMatrix>;
 
-Pack pack(const Tensor& w) {  // (N, K)
-  return std::make_unique<PackedMatrix>(w.data(), w.dim(0), w.numel() / w.dim(0));
+Pack pack(const Tensor& w, Precision precision) {  // (N, K)
+  return std::make_unique<PackedMatrix>(w.data(), w.dim(0), w.numel() / w.dim(0), precision);
 }
 
 // Row strides of the activations that are a GEMM's A. The micro-kernel reads a tile's 12 rows
@@ -243,13 +243,13 @@ constexpr int64_t kRowPad = 64 / static_cast<int64_t>(sizeof(real));
 // A Conv1d weight (out, in, k) as the (out, k·stride) matrix a GEMM over time-major windows
 // needs: a window of k consecutive frames, each `stride` ≥ in values apart, is k·stride
 // contiguous values; the weight is zero at the frames' padding (stride − in values each).
-Pack pack_conv(const Tensor& w, int64_t stride) {
+Pack pack_conv(const Tensor& w, int64_t stride, Precision precision) {
   const int64_t out = w.dim(0), in = w.dim(1), k = w.dim(2);
   std::vector<real> m(static_cast<size_t>(out * k * stride), real(0));  // (out, k, stride)
   for (int64_t o = 0; o < out; ++o)
     for (int64_t i = 0; i < in; ++i)
       for (int64_t t = 0; t < k; ++t) m[(o * k + t) * stride + i] = w.data()[(o * in + i) * k + t];
-  return std::make_unique<PackedMatrix>(m.data(), out, k * stride);
+  return std::make_unique<PackedMatrix>(m.data(), out, k * stride, precision);
 }
 
 void gelu_inplace(real* x, int64_t n) { gelu_forward(x, x, n); }
@@ -320,8 +320,8 @@ struct WavLM::Weights {
 
 WavLM::~WavLM() = default;
 
-WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::string&)>& get)
-    : config_(config), w_(std::make_unique<Weights>()) {
+WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::string&)>& get, Precision precision)
+    : config_(config), precision_(effective_precision(precision)), w_(std::make_unique<Weights>()) {
   config_.validate();
   const WavLMConfig& c = config_;
   Weights& w = *w_;
@@ -333,7 +333,7 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
   // A Linear weight, or with frame_stride > 0 a Conv1d weight over frames that far apart.
   auto packed = [&](const std::string& name, int64_t frame_stride) {
     const Tensor t = get(name);
-    Pack p = frame_stride > 0 ? pack_conv(t, frame_stride) : pack(t);
+    Pack p = frame_stride > 0 ? pack_conv(t, frame_stride, precision_) : pack(t, precision_);
     w.bytes += p->bytes();
     return p;
   };
@@ -372,7 +372,7 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
       eff[e] = static_cast<real>(double(g[e % K]) * vp[e] / std::sqrt(norm[e % K]));
     for (int64_t grp = 0; grp < c.conv_pos_groups; ++grp) {
       const Tensor slice = eff.rows(grp * Cg, Cg);  // (Cg, Cg, K): this group's outputs
-      w.pos.push_back(pack_conv(slice, Cg));
+      w.pos.push_back(pack_conv(slice, Cg, precision_));
       w.bytes += w.pos.back()->bytes();
     }
   }
@@ -391,7 +391,7 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
         std::copy(wi.data(), wi.data() + D * D, wqkv.data() + i * D * D);
         std::copy(bi.data(), bi.data() + D, bqkv.data() + i * D);
       }
-      L.qkv = pack(wqkv);
+      L.qkv = pack(wqkv, precision_);
       w.bytes += L.qkv->bytes() + bqkv.numel() * static_cast<int64_t>(sizeof(real));
       L.bqkv = bqkv;
     }
@@ -420,7 +420,7 @@ WavLM::WavLM(const WavLMConfig& config, const std::function<Tensor(const std::st
 
 int64_t WavLM::weight_bytes() const { return w_->bytes; }
 
-std::unique_ptr<WavLM> WavLM::load(const std::string& path) {
+std::unique_ptr<WavLM> WavLM::load(const std::string& path, Precision precision) {
   const TorchFile file(path);
   const PyValue& root = file.root();
   DG_CHECK(root.kind == PyValue::Kind::Dict && root.get("cfg") && root.get("model"), path,
@@ -455,7 +455,7 @@ std::unique_ptr<WavLM> WavLM::load(const std::string& path) {
       DG_CHECK(std::isfinite(t[i]), path, ": ", name, " holds a non-finite value at element ", i,
                " (a damaged download?)");
     return t;
-  });
+  }, precision);
   model->path_ = path;
   model->sha256_ = file_sha256(path);
   return model;

@@ -80,14 +80,20 @@ class WavLM {
  public:
   // `get(name)` returns each parameter of wavlm_parameter_shapes() in its shape (called once
   // per name, so a loader can stream them from the file).
-  WavLM(const WavLMConfig& config, const std::function<Tensor(const std::string&)>& get);
+  // precision: of the packed products (the convs, projections and FFNs; attention's per-head
+  // products, LayerNorm, softmax and GELU stay float32). BF16 packs the weights in bf16 (half the
+  // bytes) and rounds the activations to bf16 as each product reads them, where the CPU has
+  // AVX512-BF16 (else float32: precision() says which ran).
+  WavLM(const WavLMConfig& config, const std::function<Tensor(const std::string&)>& get,
+        Precision precision = Precision::Float32);
   ~WavLM();
 
   // Loads {'cfg', 'model'} (WavLM-Large.pt as Microsoft publishes it; zip or legacy format).
   // Every missing, unexpected or mis-shaped name is reported in one dg::Error.
-  static std::unique_ptr<WavLM> load(const std::string& path);
+  static std::unique_ptr<WavLM> load(const std::string& path, Precision precision = Precision::Float32);
 
   const WavLMConfig& config() const { return config_; }
+  Precision precision() const { return precision_; }  // of the packed products, as run on this CPU
   const std::string& source_path() const { return path_; }
   const std::string& sha256() const { return sha256_; }  // of the loaded file ("" if built in memory)
   int64_t weight_bytes() const;                          // what the model holds
@@ -100,6 +106,7 @@ class WavLM {
  private:
   struct Weights;
   WavLMConfig config_;
+  Precision precision_;
   std::string path_, sha256_;
   std::unique_ptr<Weights> w_;
 };

@@ -18,6 +18,7 @@
 #include "nn/wavlm.hpp"
 #include "nn/wavlm_windows.hpp"
 #include "run_program.hpp"
+#include "tensor/bf16.hpp"
 #include "tensor/h5.hpp"
 #include "tensor/sha256.hpp"
 #include "tensor/threads.hpp"
@@ -184,6 +185,22 @@ TEST_CASE("dg-train on a WavLM dataset records the features and dg-sample --wavl
     CHECK(out.frames == 300);  // 5 s at 60 fps
     CHECK(out.skeleton().joints() > 1);
     CHECK(std::all_of(out.motion.begin(), out.motion.end(), [](double v) { return std::isfinite(v); }));
+    if (bf16_supported()) {
+      // --precision bf16: WavLM's products in bf16 too (its load line says so); the motion stays
+      // close to float32's.
+      const std::string bvh16 = run + "/happy_bf16.bvh";
+      const auto b16 = dgtest::run_program("dg-sample", common + " --wavlm " + x.wavlm + " --precision bf16 --out " + bvh16);
+      INFO(b16.output);
+      REQUIRE(b16.exit_code == 0);
+      CHECK_THAT(b16.output, Catch::Contains("MB, bf16)") && !Catch::Contains("MB, float32)"));
+      const Bvh o16 = read_bvh(bvh16);
+      REQUIRE(o16.motion.size() == out.motion.size());
+      double worst = 0;
+      for (size_t i = 0; i < out.motion.size(); ++i) worst = std::max(worst, std::abs(o16.motion[i] - out.motion[i]));
+      INFO("largest channel difference, bf16 vs float32: " << worst);
+      CHECK(worst > 0);
+      CHECK(worst < 1.0);  // degrees (cm for the root); measured 0.10 (dsg-windows) and 0.08 (whole)
+    }
 
     // Another WavLM file: both SHA-256s named, nothing written.
     const std::string bad = run + "/other.bvh";

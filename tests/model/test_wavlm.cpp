@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "common/python_reference.hpp"
+#include "common/skip_bf16.hpp"
 #include "nn/wavlm.hpp"
 #include "nn/wavlm_windows.hpp"
 #include "tensor/npy.hpp"
@@ -131,6 +132,28 @@ TEST_CASE("wavlm: small models match PyTorch through every file form") {
   const double rel = relative_difference(base->extract_features(wb.data(), int64_t(wb.size())), dir + "/base.ref.npy");
   INFO("base: max |ours − torch| / max |torch| = " << rel);
   CHECK(rel <= 1e-4);
+}
+
+TEST_CASE("wavlm: bf16 products stay within bf16 rounding of float32's features", "[bf16]") {
+  SKIP_WITHOUT_TORCH();
+  SKIP_WITHOUT_BF16();
+  const std::string dir = small_dir();
+  const std::vector<real> wav = test_wave(8000, 1);
+  const auto f32 = WavLM::load(dir + "/small_path.pt");
+  const auto b16 = WavLM::load(dir + "/small_path.pt", Precision::BF16);
+  CHECK(f32->precision() == Precision::Float32);
+  CHECK(b16->precision() == Precision::BF16);
+  CHECK(b16->weight_bytes() < f32->weight_bytes());  // the packs in half the bytes (biases and norms stay)
+  const Tensor a = f32->extract_features(wav.data(), int64_t(wav.size()));
+  const Tensor b = b16->extract_features(wav.data(), int64_t(wav.size()));
+  REQUIRE(a.shape() == b.shape());
+  double d2 = 0, n2 = 0;
+  for (int64_t i = 0; i < a.numel(); ++i) d2 += (double(b[i]) - a[i]) * (double(b[i]) - a[i]), n2 += double(a[i]) * a[i];
+  const double rms = std::sqrt(d2 / n2);
+  INFO("bf16 vs float32 features, relative RMS " << rms << "; against PyTorch " << relative_difference(b, dir + "/small.ref.npy"));
+  // Measured 6.1e-3 here, and 6.2e-3 on the Large shapes (dg-bench wavlm); bf16 rounds by up to 2⁻⁹ ≈ 2e-3.
+  CHECK(rms < 2e-2);
+  CHECK(rms > 1e-4);  // the products did run in bf16
 }
 
 TEST_CASE("wavlm: DSG's 4.4 s windows resampled to 88 frames as in DSG's sample.py") {
