@@ -5,7 +5,7 @@
 // is not the sequential one, so the last bits of a sum can differ from it, but it is the same
 // for any thread count (a row is summed by one thread).
 //
-// Internal to src/tensor (layernorm.cpp, softmax.cpp).
+// Internal to src/tensor (layernorm.cpp, softmax.cpp, losses.cpp).
 #pragma once
 #include <cstdint>
 
@@ -13,17 +13,23 @@
 
 DG_NAMESPACE_BEGIN
 
+// Σ term(i) for i in [0, n); term must be free of data-dependent branches to vectorise.
 template <class F>
-double lane_sum(const real* x, int64_t n, F f) {
+double lane_sum_of(int64_t n, F term) {
   constexpr int kLanes = 8;
   double part[kLanes] = {};
   int64_t i = 0;
   for (; i + kLanes <= n; i += kLanes)
-    for (int l = 0; l < kLanes; ++l) part[l] += f(static_cast<double>(x[i + l]));
+    for (int l = 0; l < kLanes; ++l) part[l] += term(i + l);
   double sum = 0;
-  for (; i < n; ++i) sum += f(static_cast<double>(x[i]));
+  for (; i < n; ++i) sum += term(i);
   for (int l = 0; l < kLanes; ++l) sum += part[l];
   return sum;
+}
+
+template <class F>
+double lane_sum(const real* x, int64_t n, F f) {
+  return lane_sum_of(n, [x, &f](int64_t i) { return f(static_cast<double>(x[i])); });
 }
 
 inline double lane_sum(const real* x, int64_t n) {

@@ -4,30 +4,24 @@
 #include <cmath>
 #include <vector>
 
+#include "tensor/lane_sum.hpp"
 #include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
 
 namespace {
-// Sum of f(i) over [0, n) in fixed blocks: identical at any thread count. Within a block, eight
-// running sums (i mod 8) added in a fixed tree: the compiler vectorises that without reordering
-// anything, where one running sum is a chain of dependent double additions (f must be free of
-// branches for it to vectorise; a branch on the data mispredicts half the time).
+// Sum of f(i) over [0, n) in fixed blocks, each over 8 lanes (tensor/lane_sum.hpp): identical at
+// any thread count, and vectorised where f has no data-dependent branch (a branch on the data
+// mispredicts half the time, and one running sum is a chain of dependent double additions).
 template <class F>
 double blocked_sum(int64_t n, F&& f) {
-  constexpr int64_t kBlock = 4096, kLanes = 8;
+  constexpr int64_t kBlock = 4096;
   const int64_t blocks = (n + kBlock - 1) / kBlock;
   std::vector<double> part(blocks, 0.0);
   parallel_for(blocks, kBlock * 4, [&](int64_t b0, int64_t b1) {
     for (int64_t b = b0; b < b1; ++b) {
-      const int64_t s = b * kBlock, e = std::min(n, (b + 1) * kBlock);
-      double lane[kLanes] = {};
-      int64_t i = s;
-      for (; i + kLanes <= e; i += kLanes)
-        for (int64_t j = 0; j < kLanes; ++j) lane[j] += f(i + j);
-      double tail = 0;
-      for (; i < e; ++i) tail += f(i);
-      part[b] = ((lane[0] + lane[1]) + (lane[2] + lane[3])) + ((lane[4] + lane[5]) + (lane[6] + lane[7])) + tail;
+      const int64_t s = b * kBlock;
+      part[b] = lane_sum_of(std::min(kBlock, n - s), [&f, s](int64_t i) { return f(s + i); });
     }
   });
   double s = 0;
