@@ -140,9 +140,13 @@ Tensor sum_to_shape(const Tensor& g, const Shape& shape) {
     for (int i = 0; i < shape.ndim(); ++i) trailing &= shape.dims()[i] == gs.dims()[off + i];
   }
   if (trailing && n > 0) {
+    // Columns split over the team, each summed by one thread in row order: the same bits at
+    // any thread count (a training step's bias gradients are ~100 M values of this).
     const int64_t rows = g.numel() / n;
-    for (int64_t r = 0; r < rows; ++r)
-      for (int64_t j = 0; j < n; ++j) acc[j] += pg[r * n + j];
+    parallel_for(n, rows, [&](int64_t j0, int64_t j1) {
+      for (int64_t r = 0; r < rows; ++r)
+        for (int64_t j = j0; j < j1; ++j) acc[j] += pg[r * n + j];
+    });
   } else {
     std::vector<int64_t> idx(nd, 0);
     int64_t off = 0;
