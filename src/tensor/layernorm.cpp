@@ -35,11 +35,16 @@ void layernorm_backward(const real* x, const real* weight, const real* mean, con
       const real* xr = x + r * C;
       const real* gr = dy + r * C;
       const real m = mean[r], rs = rstd[r];
-      // Both sums over 8 lanes (tensor/lane_sum.hpp), as the forward's.
-      const double sg = lane_sum_of(C, [gr, weight](int64_t c) { return static_cast<double>(gr[c]) * weight[c]; });
-      const double sgx = lane_sum_of(C, [gr, weight, xr, m, rs](int64_t c) {
-        return static_cast<double>(gr[c]) * weight[c] * (xr[c] - m) * rs;
-      });
+      // In order, one running sum each: 8 lanes (tensor/lane_sum.hpp) took a third less time here
+      // but changed the bits of every float32 training run, and with them the quick start's model
+      // (its emotion accuracy 86% -> 69-75% at three sampling seeds, speech r 0.53 -> 0.56): not
+      // worth 12 ms of a 1.9 s DSG step while the published figures come from this order.
+      double sg = 0, sgx = 0;
+      for (int64_t c = 0; c < C; ++c) {
+        const double g = static_cast<double>(gr[c]) * weight[c];
+        sg += g;
+        sgx += g * (xr[c] - m) * rs;
+      }
       const real mg = static_cast<real>(sg / C), mgx = static_cast<real>(sgx / C);
       real* dr = dx + r * C;
       for (int64_t c = 0; c < C; ++c) {
