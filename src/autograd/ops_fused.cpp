@@ -84,11 +84,12 @@ Var linear_dropout_add_layer_norm(const Var& x, const Var& in, const Var& weight
                   const ResidualNorm::Grads g = norm.backward(c.grad_output());
                   Tensor din = c.wants(1) ? Tensor::empty(in_shape) : Tensor();  // (rows, K) = da · W
                   Tensor dw = c.wants(2) ? Tensor::empty(vw.shape()) : Tensor();  // (C, K) = daᵀ · in
+                  Tensor db = c.wants(3) ? Tensor::empty(Shape{C}) : Tensor();     // (C,) = Σ_rows da
                   linear_backward(rows, g.df.data(), vw, vi.data(), c.wants(1) ? din.data() : nullptr,
-                                  c.wants(2) ? dw.data() : nullptr, precision);
+                                  c.wants(2) ? dw.data() : nullptr, c.wants(3) ? db.data() : nullptr, precision);
                   if (c.wants(1)) c.add(1, din);
                   if (c.wants(2)) c.add(2, dw);
-                  if (c.wants(3)) c.add(3, sum_to_shape(g.df, Shape{C}));
+                  if (c.wants(3)) c.add(3, db);
                   if (c.wants(4)) c.add(4, g.dln_weight);
                   if (c.wants(5)) c.add(5, g.dln_bias);
                   if (c.wants(0)) c.add(0, g.dx);
@@ -168,8 +169,12 @@ Var feed_forward_block(const Var& x, const Var& w1, const Var& b1, const Var& w2
                   ResidualNorm::Grads g = norm.backward(c.grad_output());
                   if (c.wants(5)) c.add(5, g.dln_weight);
                   if (c.wants(6)) c.add(6, g.dln_bias);
-                  if (c.wants(4)) c.add(4, sum_to_shape(g.df, Shape{C}));
                   const bool wants_dh = c.wants(0) || c.wants(1) || c.wants(2);
+                  Tensor db2 = c.wants(4) ? Tensor::empty(Shape{C}) : Tensor();  // (C,) = Σ_rows df
+                  if (c.wants(4) && !c.wants(3)) {  // else it comes with dw2
+                    linear_backward(rows, g.df.data(), vw2, nullptr, nullptr, nullptr, db2.data(), precision);
+                    c.add(4, db2);
+                  }
                   if (!c.wants(3) && !wants_dh) {
                     if (c.wants(0)) c.add(0, g.dx);
                     return;
@@ -183,22 +188,25 @@ Var feed_forward_block(const Var& x, const Var& w1, const Var& b1, const Var& w2
                     Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) recomputed
                     gelu_forward(hf.data(), act.data(), rows * F, mask_in);
                     Tensor dw2 = Tensor::empty(vw2.shape());  // (C, F) = dfᵀ · act
-                    linear_backward(rows, g.df.data(), vw2, act.data(), nullptr, dw2.data(), precision);
+                    linear_backward(rows, g.df.data(), vw2, act.data(), nullptr, dw2.data(),
+                                    c.wants(4) ? db2.data() : nullptr, precision);
                     c.add(3, dw2);
+                    if (c.wants(4)) c.add(4, db2);
                   }
                   if (!wants_dh) return;
                   // (rows, F) = (df · w2) ⊙ GELU'(h) ⊙ mask_in, the GELU step in place
                   Tensor dh = Tensor::empty(Shape{rows, F});
-                  linear_backward(rows, g.df.data(), vw2, nullptr, dh.data(), nullptr, precision);
+                  linear_backward(rows, g.df.data(), vw2, nullptr, dh.data(), nullptr, nullptr, precision);
                   gelu_backward(hf.data(), dh.data(), dh.data(), rows * F, mask_in);
                   hf = Tensor();
                   g.df = Tensor();  // released before linear1's products, which are the block's largest
-                  if (c.wants(2)) c.add(2, sum_to_shape(dh, Shape{F}));
                   Tensor dx = c.wants(0) ? Tensor::empty(x_shape) : Tensor();     // (rows, C) = dh · w1
                   Tensor dw1 = c.wants(1) ? Tensor::empty(vw1.shape()) : Tensor();  // (F, C) = dhᵀ · x
+                  Tensor db1 = c.wants(2) ? Tensor::empty(Shape{F}) : Tensor();     // (F,) = Σ_rows dh
                   linear_backward(rows, dh.data(), vw1, vx.data(), c.wants(0) ? dx.data() : nullptr,
-                                  c.wants(1) ? dw1.data() : nullptr, precision);
+                                  c.wants(1) ? dw1.data() : nullptr, c.wants(2) ? db1.data() : nullptr, precision);
                   dh = Tensor();
+                  if (c.wants(2)) c.add(2, db1);
                   if (c.wants(1)) c.add(1, dw1);
                   if (!c.wants(0)) return;
                   // x's two paths, the residual's and linear1's, summed here into dx: one buffer

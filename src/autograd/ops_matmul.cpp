@@ -104,11 +104,13 @@ Var linear(const Var& x, const Var& weight, const Var& bias) {
     const Tensor& g = c.grad_output();  // (rows, out)
     Tensor dx = c.wants(0) ? Tensor::empty(x_shape) : Tensor();      // (rows, in) = g · W
     Tensor dw = c.wants(1) ? Tensor::empty(vw.shape()) : Tensor();  // (out, in) = gᵀ · X
+    const bool wants_db = has_bias && c.wants(2);
+    Tensor db = wants_db ? Tensor::empty(Shape{outf}) : Tensor();  // (out,) = Σ_rows g
     linear_backward(rows, g.data(), vw, vx.data(), c.wants(0) ? dx.data() : nullptr, c.wants(1) ? dw.data() : nullptr,
-                    precision);
+                    wants_db ? db.data() : nullptr, precision);
     if (c.wants(0)) c.add(0, dx);
     if (c.wants(1)) c.add(1, dw);
-    if (has_bias && c.wants(2)) c.add(2, sum_to_shape(g.reshape(Shape{rows, outf}), Shape{outf}));
+    if (wants_db) c.add(2, db);
   });
 }
 

@@ -2,6 +2,7 @@
 
 #include <vector>
 
+#include "tensor/reduce.hpp"
 #include "tensor/threads.hpp"
 
 DG_NAMESPACE_BEGIN
@@ -130,7 +131,6 @@ Tensor sum_to_shape(const Tensor& g, const Shape& shape) {
   const Shape& gs = g.shape();
   const auto st = aligned_strides(shape, gs);
   const int64_t n = shape.numel();
-  std::vector<double> acc(n, 0.0);
   const real* pg = g.data();
   const int nd = gs.ndim();
   // Common case: the target is the trailing axes of g (a bias); sum rows in double.
@@ -139,15 +139,13 @@ Tensor sum_to_shape(const Tensor& g, const Shape& shape) {
     const int off = gs.ndim() - shape.ndim();
     for (int i = 0; i < shape.ndim(); ++i) trailing &= shape.dims()[i] == gs.dims()[off + i];
   }
-  if (trailing && n > 0) {
-    // Columns split over the team, each summed by one thread in row order: the same bits at
-    // any thread count (a training step's bias gradients are ~100 M values of this).
-    const int64_t rows = g.numel() / n;
-    parallel_for(n, rows, [&](int64_t j0, int64_t j1) {
-      for (int64_t r = 0; r < rows; ++r)
-        for (int64_t j = j0; j < j1; ++j) acc[j] += pg[r * n + j];
-    });
-  } else {
+  Tensor out = Tensor::empty(shape, g.name());
+  if (trailing) {  // a bias's gradient: one thread per column, the same bits at any thread count
+    column_sums(pg, n > 0 ? g.numel() / n : 0, n, out.data());
+    return out;
+  }
+  std::vector<double> acc(n, 0.0);  // (n,) any other broadcast, summed in g's order
+  {
     std::vector<int64_t> idx(nd, 0);
     int64_t off = 0;
     for (int64_t i = 0; i < g.numel(); ++i) {
@@ -160,7 +158,6 @@ Tensor sum_to_shape(const Tensor& g, const Shape& shape) {
       }
     }
   }
-  Tensor out = Tensor::empty(shape, g.name());
   for (int64_t j = 0; j < n; ++j) out[j] = static_cast<real>(acc[j]);
   return out;
 }

@@ -98,9 +98,9 @@ struct RoundedLanes {
 };
 
 // A (K, ·) with rows sk apart, op(A) = Aᵀ: k-rows 2kp and 2kp + 1 of op(A)'s rows [r0, r0 + rows)
-// -> pairs of rows, out[2·(kp·rows + i) + h] = A[k0 + 2kp + h][r0 + i]; the pair past kk is zero.
+// -> pairs of rows, out[2·(kp·os + i) + h] = A[k0 + 2kp + h][r0 + i]; the pair past kk is zero.
 DG_BF16 void pairs_of_rows(const float* A, int64_t sk, int64_t r0, int64_t rows, int64_t k0, int64_t kk,
-                           uint16_t* out) {
+                           uint16_t* out, int64_t os) {
   const RoundedLanes lanes;
   for (int64_t kp = 0; kp < (kk + 1) / 2; ++kp) {
     const float* even = A + (k0 + 2 * kp) * sk + r0;
@@ -109,9 +109,55 @@ DG_BF16 void pairs_of_rows(const float* A, int64_t sk, int64_t r0, int64_t rows,
       const __mmask16 m = lanes_mask(static_cast<int>(rows - i));
       const __m512i lo = lanes(even + i, m);
       const __m512i hi = has_odd ? lanes(even + sk + i, m) : _mm512_setzero_si512();
-      _mm512_mask_storeu_epi32(out + 2 * (kp * rows + i), m, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
+      _mm512_mask_storeu_epi32(out + 2 * (kp * os + i), m, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
     }
   }
+}
+
+// pairs_of_rows() of all K rows for op(A)'s rows (A's columns) [r0, r0 + rows), and their sums
+// sums[i] = Σ_k A[k][r0 + i], each in double in k order (column_sums() of reduce.hpp, bit for bit).
+// Blocks of kBlockPairs pairs, and in each, strips of 64 columns whose sums stay in registers.
+DG_BF16 void pairs_of_rows_summing(const float* A, int64_t sk, int64_t r0, int64_t rows, int64_t K, uint16_t* out,
+                                   int64_t os, float* sums) {
+  constexpr int kVecs = 4;                // 16-lane vectors per strip
+  constexpr int64_t kBlockPairs = 64;     // a block's k-rows of the thread's columns stay in L2
+  const int64_t strips = (rows + 16 * kVecs - 1) / (16 * kVecs), pairs = (K + 1) / 2;
+  std::vector<double> acc(static_cast<size_t>(strips * 16 * kVecs), 0.0);  // (strips · 64,)
+  for (int64_t b0 = 0; b0 < pairs; b0 += kBlockPairs) {
+    const int64_t b1 = std::min(pairs, b0 + kBlockPairs);
+    for (int64_t s = 0; s < strips; ++s) {
+      const int64_t c0 = s * 16 * kVecs;
+      __mmask16 m[kVecs];
+      __m512d lo[kVecs], hi[kVecs];  // the columns' sums, lanes 0–7 and 8–15 of each vector
+      for (int v = 0; v < kVecs; ++v) {
+        m[v] = lanes_mask(static_cast<int>(rows - c0 - 16 * v));
+        lo[v] = _mm512_loadu_pd(acc.data() + c0 + 16 * v);
+        hi[v] = _mm512_loadu_pd(acc.data() + c0 + 16 * v + 8);
+      }
+      for (int64_t kp = b0; kp < b1; ++kp) {
+        const float* even = A + 2 * kp * sk + r0 + c0;
+        const bool has_odd = 2 * kp + 1 < K;
+#pragma GCC unroll 4
+        for (int v = 0; v < kVecs; ++v) {
+          const __m512 e = _mm512_maskz_loadu_ps(m[v], even + 16 * v);
+          const __m512 o = has_odd ? _mm512_maskz_loadu_ps(m[v], even + sk + 16 * v) : _mm512_setzero_ps();
+          lo[v] = _mm512_add_pd(lo[v], _mm512_cvtps_pd(_mm512_castps512_ps256(e)));
+          hi[v] = _mm512_add_pd(hi[v], _mm512_cvtps_pd(_mm512_extractf32x8_ps(e, 1)));
+          if (has_odd) {
+            lo[v] = _mm512_add_pd(lo[v], _mm512_cvtps_pd(_mm512_castps512_ps256(o)));
+            hi[v] = _mm512_add_pd(hi[v], _mm512_cvtps_pd(_mm512_extractf32x8_ps(o, 1)));
+          }
+          _mm512_mask_storeu_epi32(out + 2 * (kp * os + c0 + 16 * v), m[v],
+                                   _mm512_or_si512(bf16_lanes(e), _mm512_slli_epi32(bf16_lanes(o), 16)));
+        }
+      }
+      for (int v = 0; v < kVecs; ++v) {
+        _mm512_storeu_pd(acc.data() + c0 + 16 * v, lo[v]);
+        _mm512_storeu_pd(acc.data() + c0 + 16 * v + 8, hi[v]);
+      }
+    }
+  }
+  for (int64_t i = 0; i < rows; ++i) sums[i] = static_cast<float>(acc[i]);
 }
 
 // op(A)[i][k] = A[i·sr + k·sk], rows [r0, r0 + rows), depth [k0, k0 + kk) -> bf16 pairs in
@@ -126,7 +172,7 @@ void convert_rows(const float* A, int64_t sr, int64_t sk, int64_t r0, int64_t ro
     }
     rs = pairs, ps = 1;
   } else if (sr == 1) {  // Aᵀ stored (K, M): pairs of rows, converted 16 rows at a time
-    pairs_of_rows(A, sk, r0, rows, k0, kk, out);
+    pairs_of_rows(A, sk, r0, rows, k0, kk, out, rows);
     rs = 1, ps = rows;
   } else {  // any other strides (not used by the products here): one element at a time
     for (int64_t i = 0; i < rows; ++i)
@@ -226,12 +272,22 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
 
 void to_bf16(const real* x, uint16_t* out, int64_t n) { convert(x, out, n); }
 
-void pair_rows(const real* A, int64_t K, int64_t M, uint16_t* out) {
-  constexpr int64_t kPairsPerTask = 16;
-  const int64_t pairs = (K + 1) / 2;
-  parallel_for((pairs + kPairsPerTask - 1) / kPairsPerTask, kPairsPerTask * 2 * M, [&](int64_t t0, int64_t t1) {
-    const int64_t k0 = 2 * kPairsPerTask * t0, k1 = std::min(K, 2 * kPairsPerTask * t1);
-    pairs_of_rows(A, M, 0, M, k0, k1 - k0, out + 2 * (k0 / 2) * M);
+void pair_rows(const real* A, int64_t K, int64_t M, uint16_t* out, real* column_sums) {
+  if (!column_sums) {  // depth split over the team: each task's pairs are one contiguous block
+    constexpr int64_t kPairsPerTask = 16;
+    const int64_t pairs = (K + 1) / 2;
+    parallel_for((pairs + kPairsPerTask - 1) / kPairsPerTask, kPairsPerTask * 2 * M, [&](int64_t t0, int64_t t1) {
+      const int64_t k0 = 2 * kPairsPerTask * t0, k1 = std::min(K, 2 * kPairsPerTask * t1);
+      pairs_of_rows(A, M, 0, M, k0, k1 - k0, out + 2 * (k0 / 2) * M, M);
+    });
+    return;
+  }
+  // Columns split over the team, 16 at a time, each summed over all of A's rows in order by one
+  // thread: reduce.hpp's column_sums(), bit for bit, in the pass that rounds them.
+  constexpr int64_t kLanes = 16;
+  parallel_for((M + kLanes - 1) / kLanes, kLanes * K, [&](int64_t c0, int64_t c1) {
+    const int64_t i0 = kLanes * c0, i1 = std::min(M, kLanes * c1);
+    pairs_of_rows_summing(A, M, i0, i1 - i0, K, out + 2 * i0, M, column_sums + i0);
   });
 }
 
@@ -291,7 +347,7 @@ void run_blocked_streamed_pairs(int64_t M, int64_t N, int64_t K, const uint16_t*
 
 #else   // real = double: bf16_supported() is false, nothing calls these
 void to_bf16(const real*, uint16_t*, int64_t) { DG_FAIL("bf16 conversion is built for float32 only"); }
-void pair_rows(const real*, int64_t, int64_t, uint16_t*) { DG_FAIL("bf16 conversion is built for float32 only"); }
+void pair_rows(const real*, int64_t, int64_t, uint16_t*, real*) { DG_FAIL("bf16 conversion is built for float32 only"); }
 void run_blocked_streamed_pairs(int64_t, int64_t, int64_t, const uint16_t*, const real*, int64_t, real*, int64_t) {
   DG_FAIL("the bf16 GEMM is built for float32 only");
 }
@@ -322,12 +378,14 @@ void gemm_bf16(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A,
                                 N);
 }
 
-void gemm_bf16_streamed(bool ta, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real* C) {
+void gemm_bf16_streamed(bool ta, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real* C,
+                        real* a_sums) {
   DG_CHECK(bf16_supported(), "gemm_bf16_streamed: ", precision_fallback_note(Precision::BF16));
+  DG_CHECK(ta || !a_sums, "gemm_bf16_streamed: A's column sums come with Aᵀ only");
   if (!ta) return gemm_bf16_kernel::run_blocked_streamed(M, N, K, A, K, 1, B, N, C, N);
   // Aᵀ: its pairs (⌈K/2⌉, M, 2) are rounded once for the whole team, not by each thread for its
   // panels (the loop splits the panels of B), and read in place by the tiles.
-  const gemm_bf16_kernel::PanelPairs pairs(A, K, M);
+  const gemm_bf16_kernel::PanelPairs pairs(A, K, M, a_sums);
   gemm_bf16_kernel::run_blocked_streamed_pairs(M, N, K, pairs.data(), B, N, C, N);
 }
 

@@ -46,15 +46,17 @@ void run_blocked_streamed_pairs(int64_t M, int64_t N, int64_t K, const uint16_t*
 // x (n,) -> bf16 (n,), round to nearest even, vectorised; equal to bf16_bits() element by element.
 void to_bf16(const real* x, uint16_t* out, int64_t n);
 // A (K, M) row-major -> the pairs of its rows (⌈K/2⌉, M, 2): out[2·(kp·M + i) + h] =
-// bf16(A[2kp + h][i]), the odd K's last half zero. On the team.
-void pair_rows(const real* A, int64_t K, int64_t M, uint16_t* out);
+// bf16(A[2kp + h][i]), the odd K's last half zero. On the team. With column_sums (M,), also
+// column_sums[i] = Σ_k A[k][i], equal bit for bit to column_sums() (reduce.hpp): a bias's
+// gradient from the weight gradient's pass over g.
+void pair_rows(const real* A, int64_t K, int64_t M, uint16_t* out, real* column_sums = nullptr);
 
 // pair_rows() of A (K, M) in a buffer of its own (the block cache's from 1 MiB).
 class PanelPairs {
  public:
-  PanelPairs(const real* A, int64_t K, int64_t M)
+  PanelPairs(const real* A, int64_t K, int64_t M, real* column_sums = nullptr)
       : buffer_((K + 1) / 2 * M * 2 * int64_t(sizeof(uint16_t))) {
-    pair_rows(A, K, M, buffer_.as<uint16_t>());
+    pair_rows(A, K, M, buffer_.as<uint16_t>(), column_sums);
   }
   const uint16_t* data() const { return buffer_.as<uint16_t>(); }
 
@@ -78,8 +80,11 @@ void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real
 // loop reaches them. A is rounded row block by row block as the loop reaches it, or, for Aᵀ,
 // once into its pairs (pair_rows, K · M · 2 bytes for the call) that every thread reads: the
 // loop splits B's panels, so each thread would otherwise round all of Aᵀ, and in strided order.
-// Equal bit for bit to gemm_bf16() on the same operands.
-void gemm_bf16_streamed(bool ta, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real* C);
+// Equal bit for bit to gemm_bf16() on the same operands. With ta and a_sums (M,), also
+// a_sums[i] = Σ_k A[k][i] from that rounding pass (the bias gradient beside dW = gᵀ · X),
+// equal bit for bit to column_sums(A, K, M) (reduce.hpp).
+void gemm_bf16_streamed(bool ta, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real* C,
+                        real* a_sums = nullptr);
 // gemm() in float32, gemm_bf16() in bf16 where the CPU has it (effective_precision()).
 void gemm_in(Precision precision, bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B,
              real beta, real* C);

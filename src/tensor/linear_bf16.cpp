@@ -2,6 +2,7 @@
 
 #include "tensor/gemm_bf16.hpp"
 #include "tensor/packed_gemm.hpp"
+#include "tensor/reduce.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -10,11 +11,14 @@ bool linear_bf16_applies(Precision precision, const Tensor& W, int64_t rows) {
          W.dim(0) > 0 && W.dim(1) > 0;
 }
 
-void linear_bf16_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw) {
+void linear_bf16_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw,
+                          real* db) {
   const int64_t N = W.dim(0), K = W.dim(1);
-  // W packed for dX's call only; g rounded by dX's loop, and once into gᵀ's pairs for dW.
+  // W packed for dX's call only; g rounded by dX's loop, and once into gᵀ's pairs for dW, the
+  // pass that also sums g's columns for db.
   if (dx) gemm_bf16(false, false, rows, K, N, g, W.data(), 0, dx);  // g (rows, N) · W (N, K)
-  if (dw) gemm_bf16_streamed(true, N, K, rows, g, X, dw);            // gᵀ (N, rows) · X (rows, K)
+  if (dw) gemm_bf16_streamed(true, N, K, rows, g, X, dw, db);        // gᵀ (N, rows) · X (rows, K)
+  else if (db) column_sums(g, rows, N, db);
 }
 
 DG_NAMESPACE_END

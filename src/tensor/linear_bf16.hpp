@@ -26,7 +26,9 @@ DG_NAMESPACE_BEGIN
 // product is not empty.
 bool linear_bf16_applies(Precision precision, const Tensor& W, int64_t rows);
 
-// dx (rows, K) = g · W when dx, dw (N, K) = gᵀ · X when dw.
-void linear_bf16_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw);
+// dx (rows, K) = g · W when dx, dw (N, K) = gᵀ · X when dw, db (N,) = column_sums(g) when db
+// (from dw's rounding pass over g when both are asked for).
+void linear_bf16_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw,
+                          real* db);
 
 DG_NAMESPACE_END

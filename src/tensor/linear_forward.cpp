@@ -5,6 +5,7 @@
 #include "tensor/gemm_bf16.hpp"
 #include "tensor/linear_bf16.hpp"
 #include "tensor/packed_gemm.hpp"
+#include "tensor/reduce.hpp"
 
 DG_NAMESPACE_BEGIN
 
@@ -27,10 +28,11 @@ void linear_forward(int64_t rows, const real* X, const Tensor& W, const real* bi
   gemm_packed(rows, X, K, PackedMatrix(W.data(), N, K, precision), bias, out, N);
 }
 
-void linear_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw,
+void linear_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw, real* db,
                      Precision precision) {
-  if (linear_bf16_applies(precision, W, rows)) return linear_bf16_backward(rows, g, W, X, dx, dw);
+  if (linear_bf16_applies(precision, W, rows)) return linear_bf16_backward(rows, g, W, X, dx, dw, db);
   const int64_t N = W.dim(0), K = W.dim(1);
+  if (db) column_sums(g, rows, N, db);
   if (dx) gemm_in(precision, false, false, rows, K, N, g, W.data(), 0, dx);  // g (rows, N) · W (N, K)
   if (dw) gemm_in(precision, true, false, N, K, rows, g, X, 0, dw);          // gᵀ (N, rows) · X (rows, K)
 }

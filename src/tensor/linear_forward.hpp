@@ -14,10 +14,11 @@ void linear_forward(int64_t rows, const real* X, const Tensor& W, const real* bi
                     Precision precision = Precision::Float32);
 
 // The backward products, each skipped when its output is nullptr:
-//   dx (rows, K) = g (rows, N) · W,   dw (N, K) = gᵀ · X (rows, K)
+//   dx (rows, K) = g (rows, N) · W,   dw (N, K) = gᵀ · X (rows, K),   db (N,) = Σ_rows g
 // in `precision`: the mixed-precision trio of linear_bf16.hpp where it applies, gemm_in()
-// otherwise.
-void linear_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw,
+// otherwise. db is column_sums(g) (reduce.hpp) in both: under bf16 it comes out of dw's pass
+// that rounds gᵀ (g is the backward's largest operand, and this saves reading it once more).
+void linear_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw, real* db,
                      Precision precision = Precision::Float32);
 
 DG_NAMESPACE_END

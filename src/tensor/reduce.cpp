@@ -51,4 +51,13 @@ double sum_all(const Tensor& x) {
   return total;
 }
 
+void column_sums(const real* x, int64_t rows, int64_t n, real* out) {
+  parallel_for(n, rows, [&](int64_t j0, int64_t j1) {
+    std::vector<double> acc(static_cast<size_t>(j1 - j0), 0.0);  // (j1 − j0,)
+    for (int64_t r = 0; r < rows; ++r)
+      for (int64_t j = j0; j < j1; ++j) acc[j - j0] += x[r * n + j];
+    for (int64_t j = j0; j < j1; ++j) out[j] = static_cast<real>(acc[j - j0]);
+  });
+}
+
 DG_NAMESPACE_END

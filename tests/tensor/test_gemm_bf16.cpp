@@ -15,6 +15,7 @@
 #include "tensor/gemm.hpp"
 #include "tensor/gemm_bf16.hpp"
 #include "tensor/packed_gemm.hpp"
+#include "tensor/reduce.hpp"
 #include "tensor/rng.hpp"
 #include "tensor/tensor.hpp"
 #include "tensor/threads.hpp"
@@ -220,12 +221,21 @@ TEST_CASE("bf16 streamed gemm: both operands rounded in the loop equal gemm_bf16
         gemm_bf16_streamed(ta, M, N, K, A.data(), B.data(), got.data());
         INFO("ta=" << ta << " M=" << M << " N=" << N << " K=" << K << " threads " << threads);
         CHECK(std::memcmp(got.data(), want.data(), sizeof(real) * M * N) == 0);
+        if (!ta) continue;
+        // With Aᵀ's column sums (a bias gradient) from the same pass: the product unchanged and
+        // the sums column_sums()'s bit for bit.
+        Tensor with_sums = Tensor::full({M, N}, 7);
+        std::vector<real> sums(M, 7), want_sums(M);
+        gemm_bf16_streamed(ta, M, N, K, A.data(), B.data(), with_sums.data(), sums.data());
+        column_sums(A.data(), K, M, want_sums.data());
+        CHECK(std::memcmp(with_sums.data(), want.data(), sizeof(real) * M * N) == 0);
+        CHECK(std::memcmp(sums.data(), want_sums.data(), sizeof(real) * M) == 0);
       }
     }
   set_num_threads(saved);
 }
 
-TEST_CASE("bf16 pair_rows: the pairs of A's rows, rounded, the odd depth's last half zero, 1 and 2 threads") {
+TEST_CASE("bf16 pair_rows: the pairs of A's rows, rounded, the odd depth's last half zero, with its column sums, 1 and 2 threads") {
   SKIP_WITHOUT_BF16();
   const int saved = num_threads();
   for (int threads : {1, 2}) {
@@ -233,14 +243,23 @@ TEST_CASE("bf16 pair_rows: the pairs of A's rows, rounded, the odd depth's last 
     const int64_t K = 75, M = 37;  // odd depth; M not a multiple of 16 (masked lanes)
     const Tensor A = random_normal({K, M}, 31);
     std::vector<uint16_t> out((K + 1) / 2 * M * 2, 0xffff);
+    std::vector<uint16_t> out_summing(out);  // the columns' split, with their sums
+    std::vector<real> sums(M, 7);
     gemm_bf16_kernel::pair_rows(A.data(), K, M, out.data());
+    gemm_bf16_kernel::pair_rows(A.data(), K, M, out_summing.data(), sums.data());
     for (int64_t kp = 0; kp < (K + 1) / 2; ++kp)
       for (int64_t i = 0; i < M; ++i)
         for (int h = 0; h < 2; ++h) {
           const int64_t k = 2 * kp + h;
           const uint16_t want = k < K ? bf16_bits(A[k * M + i]) : 0;
           REQUIRE(out[2 * (kp * M + i) + h] == want);
+          REQUIRE(out_summing[2 * (kp * M + i) + h] == want);
         }
+    for (int64_t i = 0; i < M; ++i) {
+      double acc = 0;  // in row order, in double
+      for (int64_t k = 0; k < K; ++k) acc += A[k * M + i];
+      REQUIRE(sums[i] == static_cast<real>(acc));
+    }
   }
   set_num_threads(saved);
 }

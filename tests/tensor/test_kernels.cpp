@@ -5,6 +5,7 @@
 #include "common/tensor_compare.hpp"
 #include <cfloat>
 #include <cmath>
+#include <cstring>
 
 #include "tensor/activations.hpp"
 #include "tensor/broadcast.hpp"
@@ -113,6 +114,29 @@ TEST_CASE("kernels: sum_to_shape inverts broadcasting") {
     CHECK(max_abs_diff(s, expect) < 1e-5);
   }
   CHECK_THROWS_WITH(sum_to_shape(g, {5}), Catch::Contains("(5,)") && Catch::Contains("(2, 3, 4)"));
+}
+
+TEST_CASE("kernels: column_sums is each column summed in double in row order, at 1 and 2 threads") {
+  const int saved = num_threads();
+  const int64_t rows = 301, n = 37;
+  const Tensor x = random_normal({rows, n}, 12);
+  std::vector<real> want(n);
+  for (int64_t j = 0; j < n; ++j) {
+    double acc = 0;
+    for (int64_t r = 0; r < rows; ++r) acc += x[r * n + j];
+    want[j] = static_cast<real>(acc);
+  }
+  for (int threads : {1, 2}) {
+    set_num_threads(threads);
+    std::vector<real> got(n, 7);
+    column_sums(x.data(), rows, n, got.data());
+    INFO("threads " << threads);
+    CHECK(std::memcmp(got.data(), want.data(), sizeof(real) * n) == 0);
+    // sum_to_shape's bias case is the same sums
+    const Tensor s = sum_to_shape(x, Shape{n});
+    CHECK(std::memcmp(s.data(), want.data(), sizeof(real) * n) == 0);
+  }
+  set_num_threads(saved);
 }
 
 TEST_CASE("kernels: softmax with an additive -FLT_MAX mask matches the reference") {
