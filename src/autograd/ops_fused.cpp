@@ -105,32 +105,12 @@ Tensor bf16_bits_tensor(int64_t n, const char* name) {
 uint16_t* bits_of(Tensor& t) { return reinterpret_cast<uint16_t*>(t.data()); }
 const uint16_t* bits_of(const Tensor& t) { return reinterpret_cast<const uint16_t*>(t.data()); }
 
-constexpr int64_t kRoundBlock = int64_t{1} << 14;
-
 // y (n,) += x (n,)
 void add_in_place(real* y, const real* x, int64_t n) {
   parallel_for(n, 1, [&](int64_t b, int64_t e) {
     for (int64_t i = b; i < e; ++i) y[i] += x[i];
   });
 }  // values per task: a block stays in L1/L2
-
-// h (n,) -> its bf16 bits, and h overwritten with their values (what GELU reads).
-void round_keeping_bits(real* h, uint16_t* bits, int64_t n) {
-  parallel_for((n + kRoundBlock - 1) / kRoundBlock, 2 * kRoundBlock, [&](int64_t b0, int64_t b1) {
-    for (int64_t b = b0; b < b1; ++b) {
-      const int64_t s = b * kRoundBlock, len = std::min(kRoundBlock, n - s);
-      gemm_bf16_kernel::to_bf16(h + s, bits + s, len);
-      for (int64_t i = s; i < s + len; ++i) h[i] = bf16_value(bits[i]);
-    }
-  });
-}
-
-// bits (n,) -> their values.
-void expand_bits(const uint16_t* bits, real* h, int64_t n) {
-  parallel_for((n + kRoundBlock - 1) / kRoundBlock, kRoundBlock, [&](int64_t b0, int64_t b1) {
-    for (int64_t i = b0 * kRoundBlock, e = std::min(n, b1 * kRoundBlock); i < e; ++i) h[i] = bf16_value(bits[i]);
-  });
-}
 }  // namespace
 
 Var feed_forward_block(const Var& x, const Var& w1, const Var& b1, const Var& w2, const Var& b2, const Var& ln_weight,
@@ -148,19 +128,31 @@ Var feed_forward_block(const Var& x, const Var& w1, const Var& b1, const Var& w2
   const DropoutMask mask_out = DropoutMask::draw(gen, p_out, training, rows * C);
   const Precision precision = autocast_precision();  // of this op's six products
   linear_forward(rows, X.data(), W1, b1.value().data(), h.data(), precision);
-  // Under autocast bf16 h is kept as bf16 bits, and the float32 h is only a temporary.
-  const bool h_bf16 = linear_bf16_applies(precision, W1, rows);
-  Tensor h_bits = h_bf16 ? bf16_bits_tensor(rows * F, "ffn.h.bf16") : Tensor();  // (rows, F) uint16
-  if (h_bf16) round_keeping_bits(h.data(), bits_of(h_bits), rows * F);
-  Tensor act = h_bf16 ? h : Tensor::empty(Shape{rows, F});  // (rows, F) not kept: recomputed in the backward pass
-  gelu_forward(h.data(), act.data(), rows * F, mask_in);   // in place over the temporary h under bf16
+  // Under autocast bf16 h is kept as bf16 bits and the activation lives only in bf16, in rows
+  // of Fp values (pairs for the products; an odd F's pad zero): no float32 copy of either
+  // outlives the product that made it.
+  const bool bf16 = linear_bf16_applies(precision, W1, rows) && linear_bf16_applies(precision, W2, rows);
+  const int64_t Fp = F + F % 2;
+  Tensor h_bits = bf16 ? bf16_bits_tensor(rows * F, "ffn.h.bf16") : Tensor();  // (rows, F) uint16
+  Tensor act;  // (rows, Fp) bf16 bits or (rows, F) float32, not kept: recomputed in the backward pass
   Tensor f = Tensor::empty(Shape{rows, C});  // (rows, C) not kept
-  linear_forward(rows, act.data(), W2, b2.value().data(), f.data(), precision);
-  act = Tensor();
-  const Tensor kept_h = h_bf16 ? Tensor() : h;  // (rows, F) float32 h, or h_bits
+  if (bf16) {
+    act = bf16_bits_tensor(rows * Fp, "ffn.act.bf16");
+    round_gelu_bf16(h.data(), bits_of(h_bits), bits_of(act), rows, F, Fp, mask_in);
+    h = Tensor();
+    linear_bf16_forward_rounded(rows, bits_of(act), Fp, W2, b2.value().data(), f.data());
+  } else {
+    act = Tensor::empty(Shape{rows, F});
+    gelu_forward(h.data(), act.data(), rows * F, mask_in);
+    linear_forward(rows, act.data(), W2, b2.value().data(), f.data(), precision);
+  }
+  const Tensor kept_h = h;  // (rows, F) float32 h, or none (h_bits)
   h = Tensor();
   Tensor y = Tensor::empty(X.shape(), "layer_norm");  // (rows, C)
+  // The temporaries go after the norm has taken the residual sum it keeps (rows, C): freed
+  // before, the block cache would hand bf16 act's block (twice those bytes) to that kept sum.
   const ResidualNorm norm(X, f.data(), mask_out, ln_weight, ln_bias, eps, y.data());
+  act = Tensor();
   f = Tensor();
   const Shape x_shape = X.shape();
   Tensor vx = X, vw1 = W1, vw2 = W2;
@@ -171,34 +163,32 @@ Var feed_forward_block(const Var& x, const Var& w1, const Var& b1, const Var& w2
                   if (c.wants(6)) c.add(6, g.dln_bias);
                   const bool wants_dh = c.wants(0) || c.wants(1) || c.wants(2);
                   Tensor db2 = c.wants(4) ? Tensor::empty(Shape{C}) : Tensor();  // (C,) = Σ_rows df
-                  if (c.wants(4) && !c.wants(3)) {  // else it comes with dw2
-                    linear_backward(rows, g.df.data(), vw2, nullptr, nullptr, nullptr, db2.data(), precision);
-                    c.add(4, db2);
+                  real* const db2_out = c.wants(4) ? db2.data() : nullptr;
+                  if (c.wants(3)) {  // dw2 (C, F) = dfᵀ · act, with db2 from the same pass over df
+                    Tensor dw2 = Tensor::empty(vw2.shape());
+                    if (bf16) {
+                      Tensor act = bf16_bits_tensor(rows * Fp, "ffn.act.bf16");  // (rows, Fp) recomputed
+                      gelu_bf16(bits_of(h_bits), bits_of(act), rows, F, Fp, mask_in);
+                      linear_bf16_weight_grad_rounded(rows, g.df.data(), bits_of(act), Fp, dw2.data(), db2_out, C, F);
+                    } else {
+                      Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) recomputed
+                      gelu_forward(kept_h.data(), act.data(), rows * F, mask_in);
+                      linear_backward(rows, g.df.data(), vw2, act.data(), nullptr, dw2.data(), db2_out, precision);
+                    }
+                    c.add(3, dw2);
+                  } else if (db2_out) {
+                    linear_backward(rows, g.df.data(), vw2, nullptr, nullptr, nullptr, db2_out, precision);
                   }
-                  if (!c.wants(3) && !wants_dh) {
+                  if (c.wants(4)) c.add(4, db2);
+                  if (!wants_dh) {
                     if (c.wants(0)) c.add(0, g.dx);
                     return;
                   }
-                  Tensor hf = kept_h;  // (rows, F) h as GELU read it
-                  if (h_bf16) {
-                    hf = Tensor::empty(Shape{rows, F});
-                    expand_bits(bits_of(h_bits), hf.data(), rows * F);
-                  }
-                  if (c.wants(3)) {
-                    Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) recomputed
-                    gelu_forward(hf.data(), act.data(), rows * F, mask_in);
-                    Tensor dw2 = Tensor::empty(vw2.shape());  // (C, F) = dfᵀ · act
-                    linear_backward(rows, g.df.data(), vw2, act.data(), nullptr, dw2.data(),
-                                    c.wants(4) ? db2.data() : nullptr, precision);
-                    c.add(3, dw2);
-                    if (c.wants(4)) c.add(4, db2);
-                  }
-                  if (!wants_dh) return;
                   // (rows, F) = (df · w2) ⊙ GELU'(h) ⊙ mask_in, the GELU step in place
                   Tensor dh = Tensor::empty(Shape{rows, F});
                   linear_backward(rows, g.df.data(), vw2, nullptr, dh.data(), nullptr, nullptr, precision);
-                  gelu_backward(hf.data(), dh.data(), dh.data(), rows * F, mask_in);
-                  hf = Tensor();
+                  if (bf16) gelu_backward_bf16(bits_of(h_bits), dh.data(), dh.data(), rows * F, mask_in);
+                  else gelu_backward(kept_h.data(), dh.data(), dh.data(), rows * F, mask_in);
                   g.df = Tensor();  // released before linear1's products, which are the block's largest
                   Tensor dx = c.wants(0) ? Tensor::empty(x_shape) : Tensor();     // (rows, C) = dh · w1
                   Tensor dw1 = c.wants(1) ? Tensor::empty(vw1.shape()) : Tensor();  // (F, C) = dhᵀ · x

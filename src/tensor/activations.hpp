@@ -17,6 +17,18 @@ void gelu_forward(const real* x, real* y, int64_t n, const DropoutMask& mask = {
 void gelu_rows_inplace(real* x, int64_t ld, int64_t rows, int64_t cols);
 // dx = dy ⊙ mask ⊙ (Φ(x) + x φ(x)).
 void gelu_backward(const real* x, const real* dy, real* dx, int64_t n, const DropoutMask& mask = {});
+// GELU over bf16 storage (the feed-forward block in mixed-precision training, whose hidden
+// activation h is kept as bf16 bits): every value the one gelu_forward/gelu_backward gives the
+// rounded h, computed in blocks that stay in L1, no float32 copy of h or of the output made.
+// h (rows, cols) float32 -> h_bits = bf16(h), and act row r (at act + r·ld, ld ≥ cols, the pad
+// zeroed) = bf16(mask ⊙ GELU(value(h_bits))): the rounding linear2's bf16 product applies.
+void round_gelu_bf16(const real* h, uint16_t* h_bits, uint16_t* act, int64_t rows, int64_t cols, int64_t ld,
+                     const DropoutMask& mask);
+// The same act from h_bits alone (the backward pass recomputes it).
+void gelu_bf16(const uint16_t* h_bits, uint16_t* act, int64_t rows, int64_t cols, int64_t ld,
+               const DropoutMask& mask);
+// gelu_backward with x = value(h_bits) (n,).
+void gelu_backward_bf16(const uint16_t* h_bits, const real* dy, real* dx, int64_t n, const DropoutMask& mask);
 // The same forward elementwise in double (the reference the kernel is tested against).
 void gelu_forward_ref(const real* x, real* y, int64_t n, const DropoutMask& mask = {});
 

@@ -206,6 +206,28 @@ DG_BF16 void pack_slice_of_float_rows(const real* W, int64_t N, int64_t sk, int6
   }
 }
 
+// The same for B (K, N) held as bf16 bits, rows ldb apart: the values rounded already, only placed.
+DG_BF16 void pack_slice_of_bf16_rows(const uint16_t* B, int64_t N, int64_t ldb, int64_t k0, int64_t kk, int64_t p0,
+                                     int64_t p1, uint16_t* out) {
+  const int64_t pairs = (kk + 1) / 2;
+  for (int64_t p = p0; p < p1; ++p) {
+    const int64_t j0 = p * kPanelCols;
+    const int cols = static_cast<int>(std::min<int64_t>(kPanelCols, N - j0));
+    for (int64_t kp = 0; kp < pairs; ++kp) {
+      const uint16_t* even = B + (k0 + 2 * kp) * ldb + j0;
+      const bool has_odd = 2 * kp + 1 < kk;
+      uint16_t* dst = out + ((p - p0) * pairs + kp) * 2 * kPanelCols;  // (kPanelCols, 2), 64-byte aligned
+      for (int h = 0; h < 2; ++h) {
+        const __mmask16 m = lanes_mask(cols - 16 * h);
+        const __m512i lo = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, even + 16 * h));
+        const __m512i hi =
+            has_odd ? _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, even + ldb + 16 * h)) : _mm512_setzero_si512();
+        _mm512_store_si512(dst + 32 * h, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
+      }
+    }
+  }
+}
+
 // Where the loop reads op(A): float32, op(A)[i][k] = f[i·sr + k·sk], rounded block by block as
 // the loop reaches it.
 // Or bf16 pairs rounded before the call: pair (i, kp) at pairs + 2·(i·prs + kp·pps).
@@ -216,13 +238,16 @@ struct ASource {
   int64_t prs = 0, pps = 0;
 };
 
-// Where it reads B: packed panels (PackedMatrix), or float32 B (K, N) row-major with rows ldb
-// apart, whose panel slices each thread packs for its own panels as the depth loop reaches them
-// (no whole-matrix copy; each element rounded once when the panels are split over the team).
+// Where it reads B: packed panels (PackedMatrix), or B (K, N) row-major with rows ldb apart,
+// float32 (f) or bf16 bits, whose panel slices each thread packs for its own panels as the depth
+// loop reaches them (no whole-matrix copy; each element packed once when the panels are split
+// over the team).
 struct BSource {
   const uint16_t* panels = nullptr;
   const real* f = nullptr;
+  const uint16_t* bits = nullptr;
   int64_t ldb = 0;
+  bool streamed() const { return f || bits; }
 };
 
 void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, const real* bias, bool accumulate,
@@ -231,7 +256,7 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
   const int64_t panel_count = (N + kPanelCols - 1) / kPanelCols, tiles = (M + kTileRows - 1) / kTileRows;
   const int64_t Kp = (K + 1) / 2 * 2;  // the panels' padded depth
   // Split the rows when B is packed already: each row of A is then rounded once.
-  const bool rows_first = !b.f;
+  const bool rows_first = !b.streamed();
   gemm_split::over_team(panel_count, tiles, static_cast<double>(M) * N * K, [&](int64_t p0, int64_t p1, int64_t t0,
                                                                               int64_t t1) {
     const int64_t depth = std::min(kDepthBlock, Kp);
@@ -241,10 +266,11 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
     if (!a.pairs) scratch.resize(std::max(scratch.size(), static_cast<size_t>(kBlockTiles * kTileRows * depth)));
     uint16_t* const pairs_bf16 = scratch.data();
     // (p1 − p0, kkp / 2, kPanelCols, 2), 64-byte aligned
-    const PanelBuffer b_slice(b.f ? (p1 - p0) * depth * kPanelCols * int64_t(sizeof(uint16_t)) : 0);
+    const PanelBuffer b_slice(b.streamed() ? (p1 - p0) * depth * kPanelCols * int64_t(sizeof(uint16_t)) : 0);
     for (int64_t k0 = 0; k0 < K; k0 += kDepthBlock) {
       const int64_t kk = std::min(kDepthBlock, K - k0), kkp = (kk + 1) / 2 * 2;
       if (b.f) pack_slice_of_float_rows(b.f, N, b.ldb, k0, kk, p0, p1, b_slice.as<uint16_t>());
+      if (b.bits) pack_slice_of_bf16_rows(b.bits, N, b.ldb, k0, kk, p0, p1, b_slice.as<uint16_t>());
       for (int64_t tb0 = t0; tb0 < t1; tb0 += kBlockTiles) {
         const int64_t tb1 = std::min(t1, tb0 + kBlockTiles);
         const int64_t r0 = tb0 * kTileRows, r1 = std::min(M, tb1 * kTileRows);
@@ -255,8 +281,8 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
         for (int64_t p = p0; p < p1; ++p) {
           const int64_t j0 = p * kPanelCols;
           const int cols = static_cast<int>(std::min<int64_t>(kPanelCols, N - j0));
-          const uint16_t* bp = b.f ? b_slice.as<uint16_t>() + (p - p0) * kkp * kPanelCols  // (kkp / 2, kPanelCols, 2)
-                                   : b.panels + p * Kp * kPanelCols + k0 * kPanelCols;
+          const uint16_t* bp = b.streamed() ? b_slice.as<uint16_t>() + (p - p0) * kkp * kPanelCols  // (kkp / 2, kPanelCols, 2)
+                                           : b.panels + p * Kp * kPanelCols + k0 * kPanelCols;
           const real* bias_p = bias && k0 == 0 ? bias + j0 : nullptr;  // the bias enters once
           for (int64_t t = tb0; t < tb1; ++t) {
             const int64_t rt = t * kTileRows, rows = std::min<int64_t>(kTileRows, M - rt);
@@ -345,10 +371,36 @@ void run_blocked_streamed_pairs(int64_t M, int64_t N, int64_t K, const uint16_t*
   run(M, N, K, a, b, nullptr, false, C, ldc);
 }
 
+void run_blocked_rows_of_pairs(int64_t M, int64_t N, int64_t K, const uint16_t* a_rows, int64_t a_row_pairs,
+                               const uint16_t* panels, const real* bias, real* C, int64_t ldc) {
+  ASource a;
+  a.pairs = a_rows, a.prs = a_row_pairs, a.pps = 1;
+  BSource b;
+  b.panels = panels;
+  run(M, N, K, a, b, bias, false, C, ldc);
+}
+
+void run_blocked_streamed_pairs(int64_t M, int64_t N, int64_t K, const uint16_t* a_pairs, const uint16_t* B_bits,
+                                int64_t ldb, real* C, int64_t ldc) {
+  ASource a;
+  a.pairs = a_pairs, a.prs = 1, a.pps = M;
+  BSource b;
+  b.bits = B_bits, b.ldb = ldb;
+  run(M, N, K, a, b, nullptr, false, C, ldc);
+}
+
 #else   // real = double: bf16_supported() is false, nothing calls these
 void to_bf16(const real*, uint16_t*, int64_t) { DG_FAIL("bf16 conversion is built for float32 only"); }
 void pair_rows(const real*, int64_t, int64_t, uint16_t*, real*) { DG_FAIL("bf16 conversion is built for float32 only"); }
 void run_blocked_streamed_pairs(int64_t, int64_t, int64_t, const uint16_t*, const real*, int64_t, real*, int64_t) {
+  DG_FAIL("the bf16 GEMM is built for float32 only");
+}
+void run_blocked_streamed_pairs(int64_t, int64_t, int64_t, const uint16_t*, const uint16_t*, int64_t, real*,
+                                int64_t) {
+  DG_FAIL("the bf16 GEMM is built for float32 only");
+}
+void run_blocked_rows_of_pairs(int64_t, int64_t, int64_t, const uint16_t*, int64_t, const uint16_t*, const real*,
+                               real*, int64_t) {
   DG_FAIL("the bf16 GEMM is built for float32 only");
 }
 void pack_panels(const real*, int64_t, int64_t, int64_t, int64_t, uint16_t*) {
@@ -387,6 +439,13 @@ void gemm_bf16_streamed(bool ta, int64_t M, int64_t N, int64_t K, const real* A,
   // panels (the loop splits the panels of B), and read in place by the tiles.
   const gemm_bf16_kernel::PanelPairs pairs(A, K, M, a_sums);
   gemm_bf16_kernel::run_blocked_streamed_pairs(M, N, K, pairs.data(), B, N, C, N);
+}
+
+void gemm_bf16_streamed_bits(int64_t M, int64_t N, int64_t K, const real* A, const uint16_t* B, int64_t ldb, real* C,
+                             real* a_sums) {
+  DG_CHECK(bf16_supported(), "gemm_bf16_streamed_bits: ", precision_fallback_note(Precision::BF16));
+  const gemm_bf16_kernel::PanelPairs pairs(A, K, M, a_sums);
+  gemm_bf16_kernel::run_blocked_streamed_pairs(M, N, K, pairs.data(), B, ldb, C, N);
 }
 
 void gemm_in(Precision precision, bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B,

@@ -42,6 +42,13 @@ void run_blocked_streamed(int64_t M, int64_t N, int64_t K, const real* A, int64_
 // op(A)[i][2kp + 1]) at a_pairs + 2·(kp·M + i): pair_rows()'s layout of Aᵀ.
 void run_blocked_streamed_pairs(int64_t M, int64_t N, int64_t K, const uint16_t* a_pairs, const real* B, int64_t ldb,
                                 real* C, int64_t ldc);
+// The same with B (K, N) given as bf16 bits, rows ldb apart.
+void run_blocked_streamed_pairs(int64_t M, int64_t N, int64_t K, const uint16_t* a_pairs, const uint16_t* B_bits,
+                                int64_t ldb, real* C, int64_t ldc);
+// run_blocked() with op(A) (M, K) given as bf16 rows: pair (i, kp) at a_rows + 2·(i·a_row_pairs + kp),
+// a_row_pairs ≥ ⌈K/2⌉, an odd K's pad value zero; C overwritten.
+void run_blocked_rows_of_pairs(int64_t M, int64_t N, int64_t K, const uint16_t* a_rows, int64_t a_row_pairs,
+                               const uint16_t* panels, const real* bias, real* C, int64_t ldc);
 
 // x (n,) -> bf16 (n,), round to nearest even, vectorised; equal to bf16_bits() element by element.
 void to_bf16(const real* x, uint16_t* out, int64_t n);
@@ -85,6 +92,10 @@ void gemm_bf16_ref(bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real
 // equal bit for bit to column_sums(A, K, M) (reduce.hpp).
 void gemm_bf16_streamed(bool ta, int64_t M, int64_t N, int64_t K, const real* A, const real* B, real* C,
                         real* a_sums = nullptr);
+// gemm_bf16_streamed(true, …) with B given as bf16 bits (K, N), rows ldb apart: C (M, N) = Aᵀ · B,
+// A (K, M) float32, a_sums as there.
+void gemm_bf16_streamed_bits(int64_t M, int64_t N, int64_t K, const real* A, const uint16_t* B, int64_t ldb, real* C,
+                             real* a_sums = nullptr);
 // gemm() in float32, gemm_bf16() in bf16 where the CPU has it (effective_precision()).
 void gemm_in(Precision precision, bool ta, bool tb, int64_t M, int64_t N, int64_t K, const real* A, const real* B,
              real beta, real* C);

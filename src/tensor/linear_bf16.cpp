@@ -21,4 +21,17 @@ void linear_bf16_backward(int64_t rows, const real* g, const Tensor& W, const re
   else if (db) column_sums(g, rows, N, db);
 }
 
+void linear_bf16_forward_rounded(int64_t rows, const uint16_t* X, int64_t ldx, const Tensor& W, const real* bias,
+                                 real* out) {
+  const int64_t N = W.dim(0), K = W.dim(1);
+  DG_CHECK(ldx % 2 == 0 && ldx >= K, "linear_bf16_forward_rounded: rows of ", ldx, " values do not hold pairs of ", K);
+  const PackedMatrix P(W.data(), N, K, Precision::BF16);
+  gemm_bf16_kernel::run_blocked_rows_of_pairs(rows, N, K, X, ldx / 2, P.bf16_panels(), bias, out, N);
+}
+
+void linear_bf16_weight_grad_rounded(int64_t rows, const real* g, const uint16_t* X, int64_t ldx, real* dw, real* db,
+                                     int64_t N, int64_t K) {
+  gemm_bf16_streamed_bits(N, K, rows, g, X, ldx, dw, db);  // gᵀ (N, rows) · X (rows, K)
+}
+
 DG_NAMESPACE_END

@@ -31,4 +31,13 @@ bool linear_bf16_applies(Precision precision, const Tensor& W, int64_t rows);
 void linear_bf16_backward(int64_t rows, const real* g, const Tensor& W, const real* X, real* dx, real* dw,
                           real* db);
 
+// The layer's input given as bf16 rows instead, X (rows, ldx) of bits, ldx even ≥ K, the pad
+// zero (the feed-forward block's GELU output, kept in bf16 between its products):
+//   out (rows, N) = X · Wᵀ + bias,   dw (N, K) = gᵀ · X and db (N,) = column_sums(g) (db optional).
+// Equal bit for bit to the float32-input functions on X's values.
+void linear_bf16_forward_rounded(int64_t rows, const uint16_t* X, int64_t ldx, const Tensor& W, const real* bias,
+                                 real* out);
+void linear_bf16_weight_grad_rounded(int64_t rows, const real* g, const uint16_t* X, int64_t ldx, real* dw, real* db,
+                                     int64_t N, int64_t K);
+
 DG_NAMESPACE_END

@@ -10,6 +10,7 @@
 #include "autograd/autocast.hpp"
 #include "autograd/ops.hpp"
 #include "autograd/ops_attention.hpp"
+#include "autograd/ops_fused.hpp"
 #include "common/random_tensor.hpp"
 #include "common/skip_bf16.hpp"
 #include "common/tensor_compare.hpp"
@@ -142,6 +143,39 @@ TEST_CASE("autocast bf16: the operands rounded once give the bits of the product
   CHECK(relative_error(g.y, y) < 1e-6);
   CHECK(dgtest::max_abs_diff(g.dx, dx) == 0);
   CHECK(dgtest::max_abs_diff(g.dw, dw) == 0);  // the cached activation's dW, bit for bit
+}
+
+TEST_CASE("autocast bf16: the feed-forward block on bf16 storage, odd width, dropout, stays near float32") {
+  SKIP_WITHOUT_BF16();
+  // F odd: the bf16 activation's rows carry a pad value; both precisions draw the same masks.
+  const int64_t rows = 50, C = 24, F = 37;
+  const std::vector<Tensor> init = {dgtest::random_normal({rows, C}, 61),      dgtest::random_normal({F, C}, 62, 0.3),
+                                    dgtest::random_normal({F}, 63),            dgtest::random_normal({C, F}, 64, 0.3),
+                                    dgtest::random_normal({C}, 65),            dgtest::random_normal({C}, 66),
+                                    dgtest::random_normal({C}, 67)};
+  const Tensor r = dgtest::random_normal({rows, C}, 68);
+  auto pass = [&](Precision p) {
+    std::vector<Var> v;
+    for (const Tensor& t : init) v.emplace_back(t.clone(), true);
+    Generator gen(69);
+    Var y;
+    {
+      AutocastGuard autocast(p);
+      y = feed_forward_block(v[0], v[1], v[2], v[3], v[4], v[5], v[6], 0.3, 0.2, true, gen);
+    }
+    sum(y * Var(r)).backward();
+    std::vector<Tensor> out{y.value()};
+    for (const Var& x : v) out.push_back(x.grad());
+    return out;
+  };
+  const std::vector<Tensor> f32 = pass(Precision::Float32), b16 = pass(Precision::BF16);
+  const char* names[] = {"y", "dx", "dw1", "db1", "dw2", "db2", "dln_weight", "dln_bias"};
+  // Measured 0.0016-0.0043 (dln_bias = Σ r exactly in both); stated tolerance about 2.5x.
+  for (size_t i = 0; i < f32.size(); ++i) {
+    INFO(names[i]);
+    CHECK(relative_error(b16[i], f32[i]) < 1e-2);
+    if (i + 1 < f32.size()) CHECK(relative_error(b16[i], f32[i]) > 1e-5);  // bf16 did run
+  }
 }
 
 TEST_CASE("autocast bf16: the products read the weight as it is, before and after the optimizer writes it") {

@@ -11,6 +11,7 @@
 #include "common/random_tensor.hpp"
 #include "common/skip_bf16.hpp"
 #include "common/tensor_compare.hpp"
+#include "tensor/activations.hpp"
 #include "tensor/bf16.hpp"
 #include "tensor/gemm.hpp"
 #include "tensor/gemm_bf16.hpp"
@@ -272,4 +273,80 @@ TEST_CASE("bf16: precision names parse, and unknown ones are errors naming the o
   CHECK(effective_precision(Precision::Float32) == Precision::Float32);
   CHECK(effective_precision(Precision::BF16) == (bf16_supported() ? Precision::BF16 : Precision::Float32));
   CHECK(precision_fallback_note(Precision::BF16).empty() == bf16_supported());
+}
+
+namespace {
+// x (rows, cols) -> its bf16 bits in rows of ld values, the pad zero.
+std::vector<uint16_t> bf16_rows(const Tensor& x, int64_t rows, int64_t cols, int64_t ld) {
+  std::vector<uint16_t> out(rows * ld, 0);
+  for (int64_t r = 0; r < rows; ++r)
+    for (int64_t c = 0; c < cols; ++c) out[r * ld + c] = bf16_bits(x[r * cols + c]);
+  return out;
+}
+}  // namespace
+
+TEST_CASE("bf16 gemm on operands held as bf16 bits: the products of their float32 values, bit for bit, 1 and 2 threads") {
+  SKIP_WITHOUT_BF16();
+  const int saved = num_threads();
+  // An odd depth (a padded pair) and a depth past one block (1024); partial panels and tiles.
+  for (auto [M, N, K] : {std::tuple<int64_t, int64_t, int64_t>{61, 45, 37}, std::tuple<int64_t, int64_t, int64_t>{30, 70, 1500}}) {
+    const int64_t ld = K + K % 2;
+    const Tensor A = random_normal({M, K}, 41), W = random_normal({N, K}, 42), bias = random_normal({N}, 43);
+    const std::vector<uint16_t> a_bits = bf16_rows(A, M, K, ld);
+    Tensor want = Tensor::empty({M, N});  // A · Wᵀ + bias from the float32 A
+    gemm_packed(M, A.data(), K, PackedMatrix(W.data(), N, K, Precision::BF16), bias.data(), want.data(), N);
+    // The weight gradient's form: Gᵀ · B, B (K2, N2) held as bits, G (K2, M2) float32.
+    const int64_t K2 = M, M2 = N, N2 = K;  // depth = A's rows
+    const Tensor G = random_normal({K2, M2}, 44);
+    Tensor want_dw = Tensor::empty({M2, N2});
+    std::vector<real> want_sums(M2);
+    gemm_bf16_streamed(true, M2, N2, K2, G.data(), A.data(), want_dw.data());
+    column_sums(G.data(), K2, M2, want_sums.data());
+    for (int threads : {1, 2}) {
+      set_num_threads(threads);
+      INFO("M=" << M << " N=" << N << " K=" << K << " threads " << threads);
+      const PackedMatrix P(W.data(), N, K, Precision::BF16);
+      Tensor got = Tensor::full({M, N}, 7);
+      gemm_bf16_kernel::run_blocked_rows_of_pairs(M, N, K, a_bits.data(), ld / 2, P.bf16_panels(), bias.data(),
+                                                  got.data(), N);
+      CHECK(std::memcmp(got.data(), want.data(), sizeof(real) * M * N) == 0);
+      Tensor got_dw = Tensor::full({M2, N2}, 7);
+      std::vector<real> sums(M2, 7);
+      gemm_bf16_streamed_bits(M2, N2, K2, G.data(), a_bits.data(), ld, got_dw.data(), sums.data());
+      CHECK(std::memcmp(got_dw.data(), want_dw.data(), sizeof(real) * M2 * N2) == 0);
+      CHECK(std::memcmp(sums.data(), want_sums.data(), sizeof(real) * M2) == 0);
+    }
+  }
+  set_num_threads(saved);
+}
+
+TEST_CASE("bf16 GELU on bf16 storage: gelu_forward/gelu_backward's values on the rounded input, dropout and all") {
+  SKIP_WITHOUT_BF16();
+  const int saved = num_threads();
+  const int64_t rows = 301, cols = 37, ld = 38;  // odd width: a pad value per row; blocks of several rows
+  const Tensor h = random_normal({rows, cols}, 51, 2.0), dy = random_normal({rows, cols}, 52);
+  for (bool dropout : {false, true}) {
+    Generator gen(53);
+    const DropoutMask mask = DropoutMask::draw(gen, dropout ? 0.3 : 0.0, true, rows * cols);
+    // The composed float32 path: h rounded, GELU (with the mask), the result rounded.
+    Tensor hr = h.clone(), act = Tensor::empty({rows, cols}), dx_want = Tensor::empty({rows, cols});
+    for (int64_t i = 0; i < hr.numel(); ++i) hr[i] = round_to_bf16(hr[i]);
+    gelu_forward(hr.data(), act.data(), rows * cols, mask);
+    gelu_backward(hr.data(), dy.data(), dx_want.data(), rows * cols, mask);
+    const std::vector<uint16_t> act_want = bf16_rows(act, rows, cols, ld);
+    for (int threads : {1, 2}) {
+      set_num_threads(threads);
+      INFO("dropout " << dropout << ", threads " << threads);
+      std::vector<uint16_t> h_bits(rows * cols, 0xffff), act_bits(rows * ld, 0xffff), again(rows * ld, 0xffff);
+      round_gelu_bf16(h.data(), h_bits.data(), act_bits.data(), rows, cols, ld, mask);
+      for (int64_t i = 0; i < rows * cols; ++i) REQUIRE(h_bits[i] == bf16_bits(h[i]));
+      CHECK(act_bits == act_want);  // the pads zero too
+      gelu_bf16(h_bits.data(), again.data(), rows, cols, ld, mask);
+      CHECK(again == act_want);
+      Tensor dx = Tensor::full({rows, cols}, 7);
+      gelu_backward_bf16(h_bits.data(), dy.data(), dx.data(), rows * cols, mask);
+      CHECK(std::memcmp(dx.data(), dx_want.data(), sizeof(real) * rows * cols) == 0);
+    }
+  }
+  set_num_threads(saved);
 }
