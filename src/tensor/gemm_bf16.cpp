@@ -228,6 +228,49 @@ DG_BF16 void pack_slice_of_bf16_rows(const uint16_t* B, int64_t N, int64_t ldb, 
   }
 }
 
+// 8 rows of 8 uint32 -> their transpose, in place.
+DG_BF16 inline void transpose_8x8_epi32(__m256i r[8]) {
+  __m256i t[8], u[8];
+  for (int i = 0; i < 4; ++i) {
+    t[2 * i] = _mm256_unpacklo_epi32(r[2 * i], r[2 * i + 1]);
+    t[2 * i + 1] = _mm256_unpackhi_epi32(r[2 * i], r[2 * i + 1]);
+  }
+  for (int i = 0; i < 2; ++i) {
+    u[4 * i] = _mm256_unpacklo_epi64(t[4 * i], t[4 * i + 2]);
+    u[4 * i + 1] = _mm256_unpackhi_epi64(t[4 * i], t[4 * i + 2]);
+    u[4 * i + 2] = _mm256_unpacklo_epi64(t[4 * i + 1], t[4 * i + 3]);
+    u[4 * i + 3] = _mm256_unpackhi_epi64(t[4 * i + 1], t[4 * i + 3]);
+  }
+  for (int i = 0; i < 4; ++i) {
+    r[i] = _mm256_permute2x128_si256(u[i], u[i + 4], 0x20);
+    r[i + 4] = _mm256_permute2x128_si256(u[i], u[i + 4], 0x31);
+  }
+}
+
+// Rows [j_begin, j_end) of one panel (j_begin its first column) of W whose rows are contiguous in
+// k (W[j·sn + k]) -> the panel (⌈K/2⌉, kPanelCols, 2): 8 rows × 8 pairs at a time, each row's 16
+// values rounded in one vector and the 8 × 8 block of pairs transposed in registers; an odd K's
+// last half zero. The panel's columns past j_end are left for the caller.
+DG_BF16 void pack_panel_of_rows(const float* W, int64_t sn, int64_t j_begin, int64_t j_end, int64_t K,
+                                uint16_t* panel) {
+  const int64_t pairs = (K + 1) / 2;
+  for (int64_t jg = j_begin; jg < j_end; jg += 8) {
+    const int nr = static_cast<int>(std::min<int64_t>(8, j_end - jg));
+    const __mmask8 row_mask = static_cast<__mmask8>((1u << nr) - 1);
+    for (int64_t kp0 = 0; kp0 < pairs; kp0 += 8) {
+      const __mmask16 m = lanes_mask(static_cast<int>(K - 2 * kp0));
+      __m256i r[8];
+      for (int i = 0; i < 8; ++i)
+        r[i] = i < nr ? _mm512_cvtepi32_epi16(bf16_lanes(_mm512_maskz_loadu_ps(m, W + (jg + i) * sn + 2 * kp0)))
+                      : _mm256_setzero_si256();  // (8 pairs,) of row jg + i
+      transpose_8x8_epi32(r);                    // r[p]: pair kp0 + p of the 8 rows
+      const int np = static_cast<int>(std::min<int64_t>(8, pairs - kp0));
+      for (int p = 0; p < np; ++p)
+        _mm256_mask_storeu_epi32(panel + (kp0 + p) * 2 * kPanelCols + 2 * (jg - j_begin), row_mask, r[p]);
+    }
+  }
+}
+
 // Where the loop reads op(A): float32, op(A)[i][k] = f[i·sr + k·sk], rounded block by block as
 // the loop reaches it.
 // Or bf16 pairs rounded before the call: pair (i, kp) at pairs + 2·(i·prs + kp·pps).
@@ -329,12 +372,9 @@ void pack_panels(const real* W, int64_t N, int64_t K, int64_t sn, int64_t sk, ui
       pack_slice_of_float_rows(W, N, sk, 0, K, p0, p1, out + p0 * pairs * 2 * kPanelCols);
       return;
     }
-    if (sk == 1) {  // rows of W contiguous in k: convert a row, then place its pairs
-      std::vector<uint16_t> row(static_cast<size_t>(2 * pairs), 0);  // (2·pairs,)
-      for (int64_t j = j_begin; j < j_end; ++j) {
-        convert(W + j * sn, row.data(), K);
-        for (int64_t kp = 0; kp < pairs; ++kp) std::memcpy(at(j, kp), row.data() + 2 * kp, 2 * sizeof(uint16_t));
-      }
+    if (sk == 1) {  // rows of W contiguous in k (a weight's own layout, attention's keys)
+      for (int64_t p = p0; p < p1; ++p)
+        pack_panel_of_rows(W, sn, p * kPanelCols, std::min(N, (p + 1) * kPanelCols), K, at(p * kPanelCols, 0));
     } else {
       for (int64_t j = j_begin; j < j_end; ++j)
         for (int64_t k = 0; k < 2 * pairs; ++k) at(j, k / 2)[k % 2] = k < K ? bf16_bits(W[j * sn + k * sk]) : 0;

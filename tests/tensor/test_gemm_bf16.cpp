@@ -350,3 +350,29 @@ TEST_CASE("bf16 GELU on bf16 storage: gelu_forward/gelu_backward's values on the
   }
   set_num_threads(saved);
 }
+
+TEST_CASE("bf16 pack_panels of rows contiguous in k: each pair in its panel place, padding zero, 1 and 2 threads") {
+  SKIP_WITHOUT_BF16();
+  const int saved = num_threads();
+  constexpr int64_t P = gemm_bf16_kernel::kPanelCols;
+  // A partial panel and 8-row group, odd depths, a row stride past K (attention's keys).
+  for (auto [N, K, sn] : {std::tuple<int64_t, int64_t, int64_t>{88, 33, 40}, std::tuple<int64_t, int64_t, int64_t>{5, 2, 2},
+                          std::tuple<int64_t, int64_t, int64_t>{64, 1025, 1025}, std::tuple<int64_t, int64_t, int64_t>{33, 17, 17}}) {
+    const Tensor W = random_normal({N * sn}, 71);
+    const int64_t pairs = (K + 1) / 2, panels = (N + P - 1) / P;
+    for (int threads : {1, 2}) {
+      set_num_threads(threads);
+      INFO("N=" << N << " K=" << K << " sn=" << sn << " threads " << threads);
+      PanelBuffer buffer(panels * pairs * 2 * P * int64_t(sizeof(uint16_t)));
+      uint16_t* out = buffer.as<uint16_t>();
+      std::fill(out, out + panels * pairs * 2 * P, uint16_t(0xffff));
+      gemm_bf16_kernel::pack_panels(W.data(), N, K, sn, 1, out);
+      for (int64_t j = 0; j < panels * P; ++j)
+        for (int64_t k = 0; k < 2 * pairs; ++k) {
+          const uint16_t want = j < N && k < K ? bf16_bits(W[j * sn + k]) : 0;
+          REQUIRE(out[(j / P) * pairs * 2 * P + (k / 2) * 2 * P + 2 * (j % P) + k % 2] == want);
+        }
+    }
+  }
+  set_num_threads(saved);
+}
