@@ -4,7 +4,7 @@
 #include "tensor/gemm.hpp"
 #include "tensor/gemm_bf16.hpp"
 #include "tensor/linear_bf16.hpp"
-#include "tensor/linear_forward.hpp"
+#include "tensor/linear_products.hpp"
 
 DG_NAMESPACE_BEGIN
 

@@ -1,4 +1,4 @@
-#include "tensor/linear_forward.hpp"
+#include "tensor/linear_products.hpp"
 
 #include <algorithm>
 
