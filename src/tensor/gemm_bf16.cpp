@@ -182,46 +182,34 @@ void convert_rows(const float* A, int64_t sr, int64_t sk, int64_t r0, int64_t ro
   }
 }
 
+// 16 bf16 values of a k-row, given as their bits, in the low halves of 32-bit lanes, the
+// masked-off lanes zero (RoundedLanes for values rounded already).
+struct Bf16Lanes {
+  DG_BF16 __m512i operator()(const uint16_t* p, __mmask16 m) const {
+    return _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, p));
+  }
+};
+
 // Depth [k0, k0 + kk) of the panels [p0, p1) of pack_panels() for W with its k-rows contiguous
-// in j (sn == 1), into out (p1 − p0, ⌈kk/2⌉, kPanelCols, 2): each k-pair slice two vectors of
-// (even | odd << 16) pairs; the padding columns and the odd depth's last half come out zero.
-DG_BF16 void pack_slice_of_float_rows(const real* W, int64_t N, int64_t sk, int64_t k0, int64_t kk, int64_t p0,
-                                      int64_t p1, uint16_t* out) {
-  const RoundedLanes lanes;
+// in j (sn == 1), rows sk apart, into out (p1 − p0, ⌈kk/2⌉, kPanelCols, 2): each k-pair slice two
+// vectors of (even | odd << 16) pairs; the padding columns and the odd depth's last half come out
+// zero. W float32 (Lanes = RoundedLanes: rounded here) or bf16 bits (Bf16Lanes).
+template <class T, class Lanes>
+DG_BF16 void pack_slice_of_rows(const T* W, int64_t N, int64_t sk, int64_t k0, int64_t kk, int64_t p0, int64_t p1,
+                                uint16_t* out) {
+  const Lanes lanes;
   const int64_t pairs = (kk + 1) / 2;
   for (int64_t p = p0; p < p1; ++p) {
     const int64_t j0 = p * kPanelCols;
     const int cols = static_cast<int>(std::min<int64_t>(kPanelCols, N - j0));
     for (int64_t kp = 0; kp < pairs; ++kp) {
-      const real* even = W + (k0 + 2 * kp) * sk + j0;
+      const T* even = W + (k0 + 2 * kp) * sk + j0;
       const bool has_odd = 2 * kp + 1 < kk;
       uint16_t* dst = out + ((p - p0) * pairs + kp) * 2 * kPanelCols;  // (kPanelCols, 2), 64-byte aligned
       for (int h = 0; h < 2; ++h) {
         const __mmask16 m = lanes_mask(cols - 16 * h);
         const __m512i lo = lanes(even + 16 * h, m);
         const __m512i hi = has_odd ? lanes(even + sk + 16 * h, m) : _mm512_setzero_si512();
-        _mm512_store_si512(dst + 32 * h, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
-      }
-    }
-  }
-}
-
-// The same for B (K, N) held as bf16 bits, rows ldb apart: the values rounded already, only placed.
-DG_BF16 void pack_slice_of_bf16_rows(const uint16_t* B, int64_t N, int64_t ldb, int64_t k0, int64_t kk, int64_t p0,
-                                     int64_t p1, uint16_t* out) {
-  const int64_t pairs = (kk + 1) / 2;
-  for (int64_t p = p0; p < p1; ++p) {
-    const int64_t j0 = p * kPanelCols;
-    const int cols = static_cast<int>(std::min<int64_t>(kPanelCols, N - j0));
-    for (int64_t kp = 0; kp < pairs; ++kp) {
-      const uint16_t* even = B + (k0 + 2 * kp) * ldb + j0;
-      const bool has_odd = 2 * kp + 1 < kk;
-      uint16_t* dst = out + ((p - p0) * pairs + kp) * 2 * kPanelCols;  // (kPanelCols, 2), 64-byte aligned
-      for (int h = 0; h < 2; ++h) {
-        const __mmask16 m = lanes_mask(cols - 16 * h);
-        const __m512i lo = _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, even + 16 * h));
-        const __m512i hi =
-            has_odd ? _mm512_cvtepu16_epi32(_mm256_maskz_loadu_epi16(m, even + ldb + 16 * h)) : _mm512_setzero_si512();
         _mm512_store_si512(dst + 32 * h, _mm512_or_si512(lo, _mm512_slli_epi32(hi, 16)));
       }
     }
@@ -312,8 +300,8 @@ void run(int64_t M, int64_t N, int64_t K, const ASource& a, const BSource& b, co
     const PanelBuffer b_slice(b.streamed() ? (p1 - p0) * depth * kPanelCols * int64_t(sizeof(uint16_t)) : 0);
     for (int64_t k0 = 0; k0 < K; k0 += kDepthBlock) {
       const int64_t kk = std::min(kDepthBlock, K - k0), kkp = (kk + 1) / 2 * 2;
-      if (b.f) pack_slice_of_float_rows(b.f, N, b.ldb, k0, kk, p0, p1, b_slice.as<uint16_t>());
-      if (b.bits) pack_slice_of_bf16_rows(b.bits, N, b.ldb, k0, kk, p0, p1, b_slice.as<uint16_t>());
+      if (b.f) pack_slice_of_rows<real, RoundedLanes>(b.f, N, b.ldb, k0, kk, p0, p1, b_slice.as<uint16_t>());
+      if (b.bits) pack_slice_of_rows<uint16_t, Bf16Lanes>(b.bits, N, b.ldb, k0, kk, p0, p1, b_slice.as<uint16_t>());
       for (int64_t tb0 = t0; tb0 < t1; tb0 += kBlockTiles) {
         const int64_t tb1 = std::min(t1, tb0 + kBlockTiles);
         const int64_t r0 = tb0 * kTileRows, r1 = std::min(M, tb1 * kTileRows);
@@ -369,7 +357,7 @@ void pack_panels(const real* W, int64_t N, int64_t K, int64_t sn, int64_t sk, ui
   parallel_for(panel_count, pairs * 2 * kPanelCols, [&](int64_t p0, int64_t p1) {
     const int64_t j_begin = p0 * kPanelCols, j_end = std::min(N, p1 * kPanelCols);
     if (sn == 1) {  // k-rows contiguous in j (Wᵀ of a row-major weight, B (K, N) row-major)
-      pack_slice_of_float_rows(W, N, sk, 0, K, p0, p1, out + p0 * pairs * 2 * kPanelCols);
+      pack_slice_of_rows<real, RoundedLanes>(W, N, sk, 0, K, p0, p1, out + p0 * pairs * 2 * kPanelCols);
       return;
     }
     if (sk == 1) {  // rows of W contiguous in k (a weight's own layout, attention's keys)
