@@ -114,6 +114,11 @@ DG_BF16 void pairs_of_rows(const float* A, int64_t sk, int64_t r0, int64_t rows,
   }
 }
 
+// Lanes 8–15 of x (AVX-512F alone: _mm512_extractf32x8_ps would need AVX512DQ).
+DG_BF16 inline __m256 upper_half(__m512 x) {
+  return _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(x), 1));
+}
+
 // pairs_of_rows() of all K rows for op(A)'s rows (A's columns) [r0, r0 + rows), and their sums
 // sums[i] = Σ_k A[k][r0 + i], each in double in k order (column_sums() of reduce.hpp, bit for bit).
 // Blocks of kBlockPairs pairs, and in each, strips of 64 columns whose sums stay in registers.
@@ -142,10 +147,10 @@ DG_BF16 void pairs_of_rows_summing(const float* A, int64_t sk, int64_t r0, int64
           const __m512 e = _mm512_maskz_loadu_ps(m[v], even + 16 * v);
           const __m512 o = has_odd ? _mm512_maskz_loadu_ps(m[v], even + sk + 16 * v) : _mm512_setzero_ps();
           lo[v] = _mm512_add_pd(lo[v], _mm512_cvtps_pd(_mm512_castps512_ps256(e)));
-          hi[v] = _mm512_add_pd(hi[v], _mm512_cvtps_pd(_mm512_extractf32x8_ps(e, 1)));
+          hi[v] = _mm512_add_pd(hi[v], _mm512_cvtps_pd(upper_half(e)));
           if (has_odd) {
             lo[v] = _mm512_add_pd(lo[v], _mm512_cvtps_pd(_mm512_castps512_ps256(o)));
-            hi[v] = _mm512_add_pd(hi[v], _mm512_cvtps_pd(_mm512_extractf32x8_ps(o, 1)));
+            hi[v] = _mm512_add_pd(hi[v], _mm512_cvtps_pd(upper_half(o)));
           }
           _mm512_mask_storeu_epi32(out + 2 * (kp * os + c0 + 16 * v), m[v],
                                    _mm512_or_si512(bf16_lanes(e), _mm512_slli_epi32(bf16_lanes(o), 16)));

@@ -23,7 +23,11 @@ void softmax_row(const real* x, const real* m, real* y, int64_t cols) {
   // std::exp). A scalar max loop kept the running maximum in memory: 3/4 of the time here.
   Eigen::Map<Eigen::Array<real, Eigen::Dynamic, 1>> e(y, cols);
   const real mx = e.maxCoeff();
-  e = (e - mx).exp();
+  // Below −104 exp(x) is below the smallest denormal: exactly 0, as a −FLT_MAX mask needs. Said
+  // here because Eigen's exp clamps its input to about −88 in an SSE2 (portable) build, which
+  // would give masked keys a weight of ~1e-38 there; AVX-512's exp already gives 0.
+  e = e - mx;
+  e = (e > real(-104)).select(e.exp(), real(0));
   // The sum in double over 8 lanes (tensor/lane_sum.hpp: vectorised, where one serial chain of
   // double additions took as long as the exp), in a fixed order whatever the threads.
   const double sum = lane_sum(y, cols);
