@@ -109,6 +109,12 @@ add_test(NAME test_discovery COMMAND ${CMAKE_COMMAND} -DBUILD_DIR=${CMAKE_BINARY
 add_test(NAME layering COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/src
          -P ${CMAKE_CURRENT_SOURCE_DIR}/check_layering.cmake)
 
+# Hand-written vector code compiles for a portable (-DDG_NATIVE=OFF) x86-64 build too.
+get_target_property(_eigen_include Eigen3::Eigen INTERFACE_INCLUDE_DIRECTORIES)
+add_test(NAME portable_compile COMMAND ${CMAKE_COMMAND} -DSRC=${CMAKE_SOURCE_DIR}/src -DCXX=${CMAKE_CXX_COMPILER}
+         "-DEIGEN=${_eigen_include}" -DPROCESSOR=${CMAKE_SYSTEM_PROCESSOR}
+         -P ${CMAKE_CURRENT_SOURCE_DIR}/check_portable_compile.cmake)
+
 # The fuzz run's classifier of libhdf5-internal findings, on reports in libFuzzer's real layout
 # (runs without the clang fuzz build).
 add_test(NAME fuzz_classifier COMMAND ${CMAKE_COMMAND} -P ${CMAKE_CURRENT_SOURCE_DIR}/check_fuzz_classifier.cmake)
