@@ -3,11 +3,8 @@
 #include <algorithm>
 
 #include "autograd/autocast.hpp"
-#include "tensor/broadcast.hpp"
 #include "tensor/activations.hpp"
 #include "tensor/fused.hpp"
-#include "tensor/gemm.hpp"
-#include "tensor/gemm_bf16.hpp"
 #include "tensor/linear_bf16.hpp"
 #include "tensor/linear_products.hpp"
 #include "tensor/threads.hpp"
