@@ -166,7 +166,7 @@ Var feed_forward_block(const Var& x, const Var& w1, const Var& b1, const Var& w2
                     if (bf16) {
                       Tensor act = bf16_bits_tensor(rows * Fp, "ffn.act.bf16");  // (rows, Fp) recomputed
                       gelu_bf16(bits_of(h_bits), bits_of(act), rows, F, Fp, mask_in);
-                      linear_bf16_weight_grad_rounded(rows, g.df.data(), bits_of(act), Fp, dw2.data(), db2_out, C, F);
+                      linear_bf16_weight_grad_rounded(rows, g.df.data(), bits_of(act), Fp, vw2, dw2.data(), db2_out);
                     } else {
                       Tensor act = Tensor::empty(Shape{rows, F});  // (rows, F) recomputed
                       gelu_forward(kept_h.data(), act.data(), rows * F, mask_in);

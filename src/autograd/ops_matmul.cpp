@@ -1,9 +1,6 @@
 #include "autograd/ops.hpp"
-#include "tensor/broadcast.hpp"
 #include "autograd/autocast.hpp"
 #include "tensor/gemm.hpp"
-#include "tensor/gemm_bf16.hpp"
-#include "tensor/linear_bf16.hpp"
 #include "tensor/linear_products.hpp"
 
 DG_NAMESPACE_BEGIN

@@ -29,8 +29,10 @@ void linear_bf16_forward_rounded(int64_t rows, const uint16_t* X, int64_t ldx, c
   gemm_bf16_kernel::run_blocked_rows_of_pairs(rows, N, K, X, ldx / 2, P.bf16_panels(), bias, out, N);
 }
 
-void linear_bf16_weight_grad_rounded(int64_t rows, const real* g, const uint16_t* X, int64_t ldx, real* dw, real* db,
-                                     int64_t N, int64_t K) {
+void linear_bf16_weight_grad_rounded(int64_t rows, const real* g, const uint16_t* X, int64_t ldx, const Tensor& W,
+                                     real* dw, real* db) {
+  const int64_t N = W.dim(0), K = W.dim(1);
+  DG_CHECK(ldx >= K, "linear_bf16_weight_grad_rounded: rows of ", ldx, " values are shorter than ", K);
   gemm_bf16_streamed_bits(N, K, rows, g, X, ldx, dw, db);  // gᵀ (N, rows) · X (rows, K)
 }
 

@@ -37,7 +37,7 @@ void linear_bf16_backward(int64_t rows, const real* g, const Tensor& W, const re
 // Equal bit for bit to the float32-input functions on X's values.
 void linear_bf16_forward_rounded(int64_t rows, const uint16_t* X, int64_t ldx, const Tensor& W, const real* bias,
                                  real* out);
-void linear_bf16_weight_grad_rounded(int64_t rows, const real* g, const uint16_t* X, int64_t ldx, real* dw, real* db,
-                                     int64_t N, int64_t K);
+void linear_bf16_weight_grad_rounded(int64_t rows, const real* g, const uint16_t* X, int64_t ldx, const Tensor& W,
+                                     real* dw, real* db);
 
 DG_NAMESPACE_END
